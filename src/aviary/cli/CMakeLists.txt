@@ -1,0 +1,1 @@
+add_executable(aviary main.cc)

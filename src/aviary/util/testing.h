@@ -1,0 +1,26 @@
+// Test helpers shared by every module's tests: a fresh temporary directory per test.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace aviary::testing {
+
+// Creates a new empty directory under the system temp dir, removed in the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Path of the shared third-party data (../shared/data); fails the test loudly if absent.
+std::filesystem::path SharedDataDir();
+
+}  // namespace aviary::testing
