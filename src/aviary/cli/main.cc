@@ -1,1 +1,3 @@
-int main() { return 0; }
+#include "aviary/cli/command.h"
+
+int main(int argc, char** argv) { return aviary::cli::Main(argc, argv); }

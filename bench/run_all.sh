@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Runs every benchmark and prints its figures. Usage: bench/run_all.sh BUILD_DIR
+# Each benchmark pairs an Aviary kernel with a baseline (OpenCV's routine for the same job)
+# in the same process, so compare ratios, not absolute times, across machines.
+set -euo pipefail
+build=${1:-build}
+echo "== geometry: undistortion and triangulation, Aviary vs OpenCV (2000 points per iteration)"
+"$build/bench/geometry_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true

@@ -1,0 +1,228 @@
+// End-to-end tests of the `aviary` binary (run as a child process, as a user would) and of
+// the library functions behind its calib commands.
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
+
+#include "aviary/calib/calibration_io.h"
+#include "aviary/cli/calib_commands.h"
+#include "aviary/geometry/synthetic_rig.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/error.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+struct RunResult {
+  int status = -1;
+  std::string out, err;
+};
+
+// Runs `aviary <args>` with stdout and stderr captured in files of `dir`.
+RunResult RunAviary(const testing::TempDir& dir, const std::string& args) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string command = fmt::format("'{}' {} >'{}' 2>'{}'", AVIARY_CLI_PATH, args,
+                                          out.string(), err.string());
+  const int raw = std::system(command.c_str());
+  RunResult result;
+  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  result.out = ReadTextFile(out);
+  result.err = ReadTextFile(err);
+  return result;
+}
+
+std::vector<Eigen::Vector3d> RandomAviaryPoints(int n) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(0.0, 6.0), uy(0.0, 2.4), uz(0.0, 2.4);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < n; ++i) points.emplace_back(ux(rng), uy(rng), uz(rng));
+  return points;
+}
+
+// Largest pixel difference over the points each camera of `a` sees; counts comparisons.
+double MaxPixelDifference(const Rig& a, const Rig& b, int* compared) {
+  double worst = 0;
+  *compared = 0;
+  for (std::size_t c = 0; c < a.size(); ++c) {
+    for (const auto& x : RandomAviaryPoints(1000)) {
+      if (!a.cameras()[c].Sees(x)) continue;
+      const auto pa = a.cameras()[c].Project(x);
+      const auto pb = b.cameras()[c].Project(x);
+      if (!pb) return INFINITY;
+      worst = std::max(worst, (*pa - *pb).norm());
+      ++*compared;
+    }
+  }
+  return worst;
+}
+
+TEST(Cli, VersionHelpAndUnknownCommands) {
+  testing::TempDir dir;
+  RunResult r = RunAviary(dir, "--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("aviary 0."));
+  r = RunAviary(dir, "--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("calib"));
+  r = RunAviary(dir, "calib convert --help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("--from"));
+  EXPECT_THAT(r.out, HasSubstr("--config"));
+  r = RunAviary(dir, "fly-away");
+  EXPECT_EQ(r.status, 2);
+  r = RunAviary(dir, "calib convert --in x.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--out is required"));
+}
+
+// The acceptance check, through the binary: a Kalibr file of 8 cameras converted to
+// anipose TOML and to OpenCV YAML and back projects 1,000 random world points to the same
+// pixels (max difference <= 1e-6 px) through every route.
+TEST(Cli, KalibrThroughEveryFormatAndBackProjectsTheSame) {
+  testing::TempDir dir;
+  BoxRigOptions options;
+  options.distortion = {-0.21, 0.09, 4e-4, -3e-4, 0.0};  // Kalibr's radtan has no k3
+  WriteCalibration(MakeBoxRig(options), dir / "rig-camchain.yaml", CalibrationFormat::kKalibr);
+  const Rig original = ReadCalibration(dir / "rig-camchain.yaml");
+  ASSERT_EQ(original.size(), 8u);
+
+  const std::vector<std::pair<std::string, std::string>> routes = {
+      {"rig-camchain.yaml", "a.toml"}, {"rig-camchain.yaml", "b.yml"},
+      {"a.toml", "a-back-camchain.yaml"}, {"b.yml", "b-back-camchain.yaml"},
+      {"a.toml", "c.yaml"}, {"c.yaml", "c-back.toml"},
+  };
+  for (const auto& [in, out] : routes) {
+    const RunResult r = RunAviary(
+        dir, fmt::format("calib convert --in '{}' --out '{}'", (dir / in).string(), (dir / out).string()));
+    ASSERT_EQ(r.status, 0) << in << " -> " << out << ": " << r.err;
+    EXPECT_TRUE(fs::exists(dir / (out + ".options.toml")));
+    int compared = 0;
+    EXPECT_LE(MaxPixelDifference(original, ReadCalibration(dir / out), &compared), 1e-6) << out;
+    EXPECT_GT(compared, 1000) << "too few points seen to compare";
+  }
+  EXPECT_EQ(DetectCalibrationFormat(dir / "b.yml"), CalibrationFormat::kOpenCv);
+  EXPECT_EQ(DetectCalibrationFormat(dir / "a-back-camchain.yaml"), CalibrationFormat::kKalibr);
+  // The effective options record what was done and can be re-used as --config.
+  const std::string effective = ReadTextFile(dir / "a.toml.options.toml");
+  EXPECT_THAT(effective, HasSubstr("command = 'calib convert'"));
+  EXPECT_THAT(effective, HasSubstr("a.toml"));
+}
+
+TEST(Cli, CheckWithANanFocalLengthNamesTheCameraAndField) {
+  testing::TempDir dir;
+  WriteCalibration(MakeBoxRig(), dir / "rig.toml", CalibrationFormat::kAnipose);
+  std::string text = ReadTextFile(dir / "rig.toml");
+  // Corrupt cam3's fx (first entry of its matrix).
+  const auto section = text.find("[cam_3]");
+  ASSERT_NE(section, std::string::npos) << text;
+  const auto matrix = text.find("matrix", section);
+  const auto first = text.find_first_of("0123456789", text.find('[', text.find('[', matrix) + 1));
+  const auto end = text.find_first_of(",", first);
+  text.replace(first, end - first, "nan");
+  { std::ofstream(dir / "rig.toml") << text; }
+
+  const RunResult r = RunAviary(dir, fmt::format("calib check '{}'", (dir / "rig.toml").string()));
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.err, HasSubstr("cam3"));
+  EXPECT_THAT(r.err, HasSubstr("fx"));
+  EXPECT_THAT(r.err, HasSubstr("matrix"));
+  EXPECT_THAT(r.err, Not(HasSubstr("terminate")));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one message
+
+  // Converting it fails the same way and writes nothing.
+  const RunResult c = RunAviary(dir, fmt::format("calib convert --in '{}' --out '{}'",
+                                                 (dir / "rig.toml").string(),
+                                                 (dir / "out.yml").string()));
+  EXPECT_EQ(c.status, 2);
+  EXPECT_FALSE(fs::exists(dir / "out.yml"));
+  EXPECT_FALSE(fs::exists(dir / "out.yml.options.toml"));
+}
+
+TEST(Cli, ExampleCheckAndConfigFile) {
+  testing::TempDir dir;
+  { std::ofstream(dir / "example.toml") << "width = 960\nheight = 600\n"; }
+  RunResult r = RunAviary(dir, fmt::format("calib example --config '{}' --out '{}' --height 640",
+                                           (dir / "example.toml").string(),
+                                           (dir / "rig.toml").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Rig rig = ReadCalibration(dir / "rig.toml");
+  ASSERT_EQ(rig.size(), 8u);
+  EXPECT_EQ(rig.cameras()[0].intrinsics().width, 960);   // from the config file
+  EXPECT_EQ(rig.cameras()[0].intrinsics().height, 640);  // the flag wins
+  EXPECT_THAT(ReadTextFile(dir / "rig.toml.options.toml"), HasSubstr("height = 640"));
+
+  r = RunAviary(dir, fmt::format("calib check '{}'", (dir / "rig.toml").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("8 cameras"));
+  EXPECT_THAT(r.out, HasSubstr("cam7"));
+  EXPECT_THAT(r.out, HasSubstr("baseline"));
+
+  { std::ofstream(dir / "bad.toml") << "widht = 960\n"; }
+  r = RunAviary(dir, fmt::format("calib example --config '{}' --out '{}'",
+                                 (dir / "bad.toml").string(), (dir / "x.toml").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("unknown option 'widht'"));
+  EXPECT_FALSE(fs::exists(dir / "x.toml"));
+  r = RunAviary(dir, fmt::format("calib example --width -5 --out '{}'", (dir / "x.toml").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("image size -5x1200"));
+}
+
+TEST(Cli, CheckAgainstARecording) {
+  testing::TempDir dir;
+  BoxRigOptions options;
+  options.width = 64;
+  options.height = 40;
+  WriteCalibration(MakeBoxRig(options), dir / "rig.toml", CalibrationFormat::kAnipose);
+  fs::create_directory(dir / "rec");
+  for (int i = 0; i < 8; ++i) {
+    cv::VideoWriter writer((dir / "rec" / fmt::format("cam{}.mkv", i)).string(), cv::CAP_FFMPEG,
+                           cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 40.0,
+                           cv::Size(64, i == 5 ? 48 : 40), true);
+    for (int f = 0; f < 3; ++f) writer.write(cv::Mat(i == 5 ? 48 : 40, 64, CV_8UC3, cv::Scalar(f)));
+  }
+  CalibCheckOptions check;
+  check.calibration = dir / "rig.toml";
+  check.recording = dir / "rec";
+  try {
+    CheckCalibration(check);
+    ADD_FAILURE() << "cam5 has the wrong height";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("camera 'cam5': the calibration says 64x40"));
+  }
+  cv::VideoWriter writer((dir / "rec" / "cam5.mkv").string(), cv::CAP_FFMPEG,
+                         cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 40.0, cv::Size(64, 40), true);
+  for (int f = 0; f < 3; ++f) writer.write(cv::Mat(40, 64, CV_8UC3, cv::Scalar(f)));
+  writer.release();
+  const RunResult r = RunAviary(dir, fmt::format("calib check '{}' --recording '{}'",
+                                                 (dir / "rig.toml").string(),
+                                                 (dir / "rec").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("8 videos, 3 frames in common"));
+  EXPECT_THAT(r.out, HasSubstr("every camera has a video of its calibrated size"));
+}
+
+TEST(Cli, ConvertRefusesToOverwriteItsInput) {
+  testing::TempDir dir;
+  WriteCalibration(MakeBoxRig(), dir / "rig.toml", CalibrationFormat::kAnipose);
+  CalibConvertOptions options;
+  options.in = dir / "rig.toml";
+  options.out = dir / "rig.toml";
+  EXPECT_THROW(ConvertCalibration(options), InputError);
+  options.out = dir / "rig.txt";
+  EXPECT_THROW(ConvertCalibration(options), InputError);  // unknown extension
+  EXPECT_FALSE(fs::exists(dir / "rig.txt"));
+}
+
+}  // namespace
+}  // namespace aviary

@@ -1,0 +1,40 @@
+// The `aviary` command table. Each command declares its options once in an
+// OptionRegistry (flags, --config keys, effective options and docs all come from it),
+// checks them, and calls a library function with typed arguments. Main() catches
+// InputError once: one message on stderr, exit status 2, nothing half-written (every
+// output goes through AtomicFile).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aviary/util/options.h"
+
+namespace aviary::cli {
+
+class Command {
+ public:
+  virtual ~Command() = default;
+  // Declares the command's options (fields of the command object).
+  virtual void Register(OptionRegistry& registry) = 0;
+  // Runs after the options were finalized. Commands that write outputs also write
+  // `registry.WriteEffective(...)` beside them.
+  virtual void Run(const OptionRegistry& registry) = 0;
+};
+
+struct CommandSpec {
+  std::string path;     // words after `aviary`, e.g. "calib convert"
+  std::string summary;  // one line for `aviary --help`
+  std::function<std::unique_ptr<Command>()> make;
+};
+
+// Every command, in the order `aviary --help` lists them.
+const std::vector<CommandSpec>& Commands();
+
+// The whole CLI: returns the process exit status (0 success, 1 internal error, 2 bad input
+// or usage).
+int Main(int argc, char** argv);
+
+}  // namespace aviary::cli
