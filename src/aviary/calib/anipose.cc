@@ -63,6 +63,15 @@ Rig ParseAnipose(const std::string& text, const std::string& source) {
     ThrowInput("{}:{}:{}: invalid TOML: {}", source, e.source().begin.line,
                e.source().begin.column, e.description());
   }
+  if (const auto* version = root.at_path("metadata.aviary_format_version").node()) {
+    const auto v = version->value_exact<int64_t>();
+    if (!v || *v != kAniposeAviaryVersion) {
+      ThrowInput("{}:{}: [metadata] aviary_format_version {} is not supported (this Aviary reads "
+                 "version {})",
+                 source, version->source().begin.line,
+                 v ? std::to_string(*v) : std::string("(not an integer)"), kAniposeAviaryVersion);
+    }
+  }
   // Camera tables in the order of the number after "cam_" (anipose's own naming).
   std::map<long, std::pair<std::string, const toml::table*>> by_index;
   for (const auto& [key, node] : root) {

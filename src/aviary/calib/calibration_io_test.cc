@@ -250,6 +250,14 @@ TEST(CalibrationIo, KalibrCannotHoldK3AndNothingIsWritten) {
   EXPECT_LE(MaxPixelDifference(rig, ReadCalibration(dir / "k3.toml"), RandomAviaryPoints(200)), 1e-6);
 }
 
+TEST(CalibrationIo, AniposeOfAnotherAviaryVersionIsRefused) {
+  std::string text = FormatAnipose(MakeBoxRig());
+  EXPECT_NO_THROW(ParseAnipose(text, "v1.toml"));
+  text.replace(text.find("aviary_format_version = 1"), 25, "aviary_format_version = 7");
+  ExpectInputError([&] { ParseAnipose(text, "v7.toml"); },
+                   {"v7.toml", "aviary_format_version 7 is not supported"});
+}
+
 TEST(CalibrationIo, FormatNamesAndExtensions) {
   EXPECT_EQ(ParseCalibrationFormat("Kalibr"), CalibrationFormat::kKalibr);
   EXPECT_THROW(ParseCalibrationFormat("colmap"), InputError);

@@ -7,3 +7,4 @@ target_link_libraries(aviary PRIVATE aviary_cli)
 aviary_test(cli_test
   SOURCES cli_test.cc
   DEPS aviary_cli aviary_testing opencv_core opencv_videoio)
+target_compile_definitions(cli_test PRIVATE AVIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

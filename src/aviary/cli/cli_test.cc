@@ -226,3 +226,19 @@ TEST(Cli, ConvertRefusesToOverwriteItsInput) {
 
 }  // namespace
 }  // namespace aviary
+
+namespace aviary {
+namespace {
+
+// docs/cli.md holds the option tables; they must be what the binary says.
+TEST(Cli, DocsHoldTheCurrentOptionTables) {
+  testing::TempDir dir;
+  const RunResult r = RunAviary(dir, "options --markdown");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string docs = ReadTextFile(fs::path(AVIARY_SOURCE_DIR) / "docs" / "cli.md");
+  EXPECT_NE(docs.find(r.out), std::string::npos)
+      << "docs/cli.md is out of date: regenerate its tables with 'aviary options --markdown'";
+}
+
+}  // namespace
+}  // namespace aviary
