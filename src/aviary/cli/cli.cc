@@ -149,15 +149,10 @@ class OptionsDoc : public Command {
   bool markdown_ = false;
 };
 
-template <typename T>
-CommandSpec Spec(std::string path, std::string summary) {
-  return {std::move(path), std::move(summary), [] { return std::make_unique<T>(); }};
-}
-
 }  // namespace
 
-const std::vector<CommandSpec>& Commands() {
-  static const std::vector<CommandSpec> commands = {
+std::vector<CommandSpec> CoreCommands() {
+  return {
       Spec<CalibConvert>("calib convert", "convert a calibration between anipose, Kalibr, OpenCV"),
       Spec<CalibCheck>("calib check",
                        "print a rig's cameras and view overlaps; check it against a recording"),
@@ -165,6 +160,17 @@ const std::vector<CommandSpec>& Commands() {
       Spec<RecordingInfo>("recording info", "list a recording's videos, sizes and frame counts"),
       Spec<OptionsDoc>("options", "list every command's options (--markdown for docs/cli.md)"),
   };
+}
+
+const std::vector<CommandSpec>& Commands() {
+  static const std::vector<CommandSpec> commands = [] {
+    std::vector<CommandSpec> all;
+    // One line per command group; each group lives in its own <group>_commands.cc.
+    for (auto group : {CoreCommands}) {
+      for (auto& spec : group()) all.push_back(std::move(spec));
+    }
+    return all;
+  }();
   return commands;
 }
 

@@ -30,8 +30,16 @@ struct CommandSpec {
   std::function<std::unique_ptr<Command>()> make;
 };
 
-// Every command, in the order `aviary --help` lists them.
+template <typename T>
+CommandSpec Spec(std::string path, std::string summary) {
+  return {std::move(path), std::move(summary), [] { return std::make_unique<T>(); }};
+}
+
+// Every command, in the order `aviary --help` lists them: the groups below, concatenated.
 const std::vector<CommandSpec>& Commands();
+
+// Command groups, each defined in its own <group>_commands.cc.
+std::vector<CommandSpec> CoreCommands();  // calib, recording, options (cli.cc)
 
 // The whole CLI: returns the process exit status (0 success, 1 internal error, 2 bad input
 // or usage).
