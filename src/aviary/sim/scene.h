@@ -37,11 +37,11 @@ struct AviaryGeometryOptions {
   // 12 central perches 0.4 m below the ceiling, in 2 rows of 6 along x (the paper's layout).
   int central_perches = 12;
   double central_drop = 0.4;
-  double central_length = 0.5;
+  double central_length = 0.7;
   // 8 side perches 0.5 m below the ceiling, 4 on each long wall.
   int side_perches = 8;
   double side_drop = 0.5;
-  double side_length = 0.5;
+  double side_length = 0.7;
   double perch_radius = 0.012;
   // Vertical poles, floor to ceiling, holding the central perches (occluders).
   bool poles = true;
@@ -80,6 +80,9 @@ struct BirdPose {
   Eigen::Vector3d tail = Eigen::Vector3d::Zero();  // tip of the tail
   BirdState state = BirdState::kPerched;
   bool singing = false;  // a song starts at this frame
+  // False where the bird is not in the scene at this frame (external trajectories cover
+  // only part of the time for some birds); the renderer draws nothing for it.
+  bool present = true;
 };
 
 // All birds' poses at one frame, indexed by bird id.
