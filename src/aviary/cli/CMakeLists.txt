@@ -1,6 +1,6 @@
 aviary_library(cli
-  SOURCES cli.cc calib_commands.cc
-  PUBLIC_DEPS aviary_io aviary_calib aviary_util
+  SOURCES cli.cc calib_commands.cc sim_commands.cc
+  PUBLIC_DEPS aviary_sim aviary_io aviary_calib aviary_util
   PRIVATE_DEPS CLI11::CLI11)
 add_executable(aviary main.cc)
 target_link_libraries(aviary PRIVATE aviary_cli)

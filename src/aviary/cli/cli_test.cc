@@ -242,3 +242,30 @@ TEST(Cli, DocsHoldTheCurrentOptionTables) {
 
 }  // namespace
 }  // namespace aviary
+
+namespace aviary {
+namespace {
+
+TEST(Cli, SimulateWritesADatasetAndItsOptions) {
+  testing::TempDir dir;
+  const std::string out = (dir / "d").string();
+  RunResult r = RunAviary(dir, fmt::format("simulate --seed 3 --duration 20 --no-render --out '{}'", out));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("15 birds, 800 frames"));
+  const std::string options = ReadTextFile(dir / "d" / "options.toml");
+  EXPECT_THAT(options, HasSubstr("seed = 3"));
+  EXPECT_THAT(options, HasSubstr("[behaviour]"));
+  // The effective options reproduce the run.
+  r = RunAviary(dir, fmt::format("simulate --config '{}/options.toml' --out '{}'", out,
+                                 (dir / "e").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(ReadTextFile(dir / "d" / "truth" / "trajectories.csv"),
+            ReadTextFile(dir / "e" / "truth" / "trajectories.csv"));
+  r = RunAviary(dir, fmt::format("simulate --no-render --birds 0 --out '{}'", (dir / "f").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--birds 0"));
+  EXPECT_FALSE(fs::exists(dir / "f"));
+}
+
+}  // namespace
+}  // namespace aviary

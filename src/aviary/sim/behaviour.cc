@@ -124,9 +124,21 @@ class Simulator {
  private:
   double Uniform(double lo, double hi) { return rng_.Uniform(lo, hi); }
 
-  // Two-piece log-normal: exact median and 10th/90th percentiles.
+  // Two-piece log-normal: exact median and 10th/90th percentiles. The quantile is drawn
+  // stratified: every block of kStrata draws takes one from each 1/kStrata slice of the
+  // distribution, in random order, so that even a 15-minute session (about 250 periods)
+  // reproduces the percentiles closely instead of scattering by +-20% as iid draws would.
   double StationaryDuration() {
-    const double z = rng_.Normal();
+    constexpr int kStrata = 20;
+    if (strata_.empty()) {
+      for (int i = 0; i < kStrata; ++i) strata_.push_back(i);
+      for (std::size_t i = strata_.size(); i > 1; --i) {
+        std::swap(strata_[i - 1], strata_[rng_.Index(i)]);
+      }
+    }
+    const int stratum = strata_.back();
+    strata_.pop_back();
+    const double z = SimRandom::InverseNormalCdf((stratum + rng_.Uniform()) / kStrata);
     const double z90 = 1.2815515655446004;
     const double sigma = z < 0 ? std::log(o_.stationary_median_s / o_.stationary_p10_s) / z90
                                : std::log(o_.stationary_p90_s / o_.stationary_median_s) / z90;
@@ -182,6 +194,16 @@ class Simulator {
     return s;
   }
 
+  // Faces a perched bird one way or the other across its bar; by the wall, into the aviary.
+  void OrientOnPerch(Spot& s) {
+    if (scene_.perches[s.perch].kind == PerchKind::kSide) {
+      const Vector3d inward = Horizontal(scene_.size / 2 - s.centre);
+      if (s.forward.dot(inward) < 0) s.forward = -s.forward;
+    } else if (rng_.Bernoulli(0.5)) {
+      s.forward = -s.forward;
+    }
+  }
+
   Spot RandomSpot(double floor_weight, double wall_weight) {
     const double u = rng_.Uniform();
     const Vector3d& size = scene_.size;
@@ -203,7 +225,7 @@ class Simulator {
     }
     const int perch = static_cast<int>(rng_.Index(scene_.perches.size()));
     s = PerchSpot(perch, Uniform(0.06, 0.94));
-    if (rng_.Bernoulli(0.5)) s.forward = -s.forward;
+    OrientOnPerch(s);
     s.forward = RotateYaw(s.forward, Uniform(-0.4, 0.4));
     return s;
   }
@@ -237,7 +259,7 @@ class Simulator {
         const double along = along0 + (rng_.Bernoulli(0.5) ? offset : -offset);
         if (along < 0.03 || along > 0.97) continue;
         s = PerchSpot(target.perch, along);
-        if (rng_.Bernoulli(0.5)) s.forward = -s.forward;
+        OrientOnPerch(s);
       } else {
         s = target;
         s.perch = -1;
@@ -578,6 +600,7 @@ class Simulator {
   const BehaviourOptions& o_;
   SimRandom rng_;
   std::vector<BirdTimeline> birds_;
+  std::vector<int> strata_;                // stratified quantile draws left in the block
   std::vector<int> rank_;                   // dominance rank of each male (0 = top), -1 female
   std::vector<std::vector<int>> partner_;   // bonded partners of each bird
   SocialTruth social_;

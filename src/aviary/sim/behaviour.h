@@ -26,11 +26,11 @@ struct BehaviourOptions {
   // and 10th/90th percentiles. Displacements (a bird made to leave early) and the session's
   // ends shorten the periods actually observed, so these are set above the paper's measured
   // 3.7 / 17.6 / 165 s such that the measured ones land on them (docs/sim.md).
-  double stationary_median_s = 19.0;
-  double stationary_p10_s = 4.2;
-  double stationary_p90_s = 210.0;
+  double stationary_median_s = 17.5;
+  double stationary_p10_s = 3.8;
+  double stationary_p90_s = 250.0;
   double stationary_min_s = 0.5;
-  double stationary_max_s = 1200.0;
+  double stationary_max_s = 600.0;
   // Trips: the number of flight legs is 1 + Geometric(extra_leg_probability).
   double extra_leg_probability = 0.3;
   double pause_min_s = 0.3;  // pauses between legs of one trip (inside a motion sequence)
