@@ -1,10 +1,10 @@
 aviary_library(cli
-  SOURCES cli.cc calib_commands.cc
-  PUBLIC_DEPS aviary_io aviary_calib aviary_util
+  SOURCES cli.cc calib_commands.cc eval_commands.cc
+  PUBLIC_DEPS aviary_wild aviary_io aviary_calib aviary_util
   PRIVATE_DEPS CLI11::CLI11)
 add_executable(aviary main.cc)
 target_link_libraries(aviary PRIVATE aviary_cli)
 aviary_test(cli_test
   SOURCES cli_test.cc
-  DEPS aviary_cli aviary_testing opencv_core opencv_videoio)
+  DEPS aviary_cli aviary_testing opencv_core opencv_videoio nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE AVIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

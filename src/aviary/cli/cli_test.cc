@@ -7,6 +7,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "aviary/calib/calibration_io.h"
@@ -224,6 +225,99 @@ TEST(Cli, ConvertRefusesToOverwriteItsInput) {
   EXPECT_FALSE(fs::exists(dir / "rig.txt"));
 }
 
+
+// `aviary eval mot` end to end on the hand-worked case of
+// MotMetrics.TwoObjectsThreeFramesEveryFigureByHand (mot_metrics_test.cc has the arithmetic).
+TEST(Cli, EvalMotPrintsAndWritesEveryFigure) {
+  testing::TempDir dir;
+  {
+    std::ofstream gt(dir / "gt.txt");
+    for (int frame = 1; frame <= 3; ++frame) {
+      gt << frame << ",1,-1,-1,-1,-1,1,0,0,0\n" << frame << ",2,-1,-1,-1,-1,1,1,0,0\n";
+    }
+    std::ofstream(dir / "pred.txt") << "1,10,-1,-1,-1,-1,1,0.018,0,0\n1,11,-1,-1,-1,-1,1,1.053,0,0\n"
+                                       "2,10,-1,-1,-1,-1,1,0.004,0,0\n3,10,-1,-1,-1,-1,1,1.012,0,0\n"
+                                       "3,11,-1,-1,-1,-1,1,0.034,0,0\n";
+  }
+  const std::string files =
+      fmt::format("--gt '{}' --pred '{}'", (dir / "gt.txt").string(), (dir / "pred.txt").string());
+  const fs::path json = dir / "eval.json";
+  RunResult r = RunAviary(
+      dir, fmt::format("eval mot {} --format mot3d --json '{}'", files, json.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("MOTA         0.5000"));
+  EXPECT_THAT(r.out, HasSubstr("IDF1         0.5455"));  // 6/11
+  EXPECT_THAT(r.out, HasSubstr("IDSW 2  Frag 1"));
+  EXPECT_THAT(r.out, HasSubstr("HOTA 0.4351"));
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(json));
+  EXPECT_NEAR(j["clear"]["mota"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(j["clear"]["motp"].get<double>(), 0.0242, 1e-12);
+  EXPECT_EQ(j["clear"]["id_switches"].get<int>(), 2);
+  EXPECT_NEAR(j["identity"]["idf1"].get<double>(), 6.0 / 11.0, 1e-12);
+  EXPECT_NEAR(j["hota"]["hota"].get<double>(), 0.435089, 1e-6);
+  EXPECT_EQ(j["hota"]["per_alpha"].size(), 19u);
+  EXPECT_EQ(j["dist"].get<double>(), 0.1);
+  // The effective options repeat the run as --config (they hold both --iou and --dist).
+  const fs::path effective = dir / "eval.json.options.toml";
+  ASSERT_TRUE(fs::exists(effective));
+  r = RunAviary(dir, fmt::format("eval mot --config '{}' --json '{}'", effective.string(),
+                                 (dir / "again.json").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  nlohmann::json again = nlohmann::json::parse(ReadTextFile(dir / "again.json"));
+  EXPECT_EQ(again["clear"], j["clear"]);
+  EXPECT_EQ(again["hota"], j["hota"]);
+
+  // A tighter --dist: of the five near pairs (0.018, 0.053, 0.004, 0.012, 0.034 m) only the
+  // three under 0.02 m match; 11's two rows become false positives.
+  r = RunAviary(dir, fmt::format("eval mot {} --format mot3d --dist 0.02", files));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("distance <= 0.02 m"));
+  EXPECT_THAT(r.out, HasSubstr("GT 6  TP 3  FP 2  FN 3"));  // only 0.018, 0.004, 0.012 match
+
+  // Usage errors: one message, exit 2, nothing written.
+  const fs::path none = dir / "none.json";
+  r = RunAviary(dir, fmt::format("eval mot {} --format mot3d --iou 0.5 --json '{}'", files,
+                                 none.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--iou is for mot2d"));
+  r = RunAviary(dir, fmt::format("eval mot {} --format mot2d --iou 0.5 --dist 0.2", files));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("not both"));
+  r = RunAviary(dir, fmt::format("eval mot {} --format mot3d --dist -1", files));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--dist -1"));
+  r = RunAviary(dir, fmt::format("eval mot {} --format 3d", files));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--format: unknown MOT format '3d'"));
+  r = RunAviary(dir, fmt::format("eval mot --pred '{}' --format mot3d", (dir / "pred.txt").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--gt is required"));
+  { std::ofstream(dir / "bad.txt") << "1,10,-1,-1,-1,-1,1,0,0,0\n1,10,-1,-1,-1,-1,1,0,0,0\n"; }
+  r = RunAviary(dir, fmt::format("eval mot --gt '{}' --pred '{}' --format mot3d --json '{}'",
+                                 (dir / "gt.txt").string(), (dir / "bad.txt").string(),
+                                 none.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("bad.txt:2: frame 1 has id 10 twice"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(none));
+  EXPECT_FALSE(fs::exists(dir / "none.json.options.toml"));
+}
+
+TEST(Cli, EvalMot2dIgnoresGroundTruthMarkedZero) {
+  testing::TempDir dir;
+  // Frame 1: gt 1 and a gt 2 whose "consider" flag is 0; the prediction covers gt 1 with
+  // IoU 0.9 (10 x 9 inside 10 x 10) and has nothing on gt 2: no miss, MOTA 1,
+  // MOTP = 1 - 0.9 = 0.1.
+  std::ofstream(dir / "gt.txt") << "1,1,0,0,10,10,1,1,1\n1,2,50,50,10,10,0,1,1\n";
+  std::ofstream(dir / "pred.txt") << "1,4,0,0,10,9,0.7,-1,-1,-1\n";
+  const RunResult r = RunAviary(dir, fmt::format("eval mot --gt '{}' --pred '{}' --format mot2d",
+                                                 (dir / "gt.txt").string(),
+                                                 (dir / "pred.txt").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("1 rows, 1 ids (1 rows with conf 0 ignored)"));
+  EXPECT_THAT(r.out, HasSubstr("MOTA         1.0000"));
+  EXPECT_THAT(r.out, HasSubstr("MOTP         0.1000   mean 1 - IoU"));
+}
 }  // namespace
 }  // namespace aviary
 
