@@ -235,8 +235,10 @@ TEST(Cli, EvalMotPrintsAndWritesEveryFigure) {
     for (int frame = 1; frame <= 3; ++frame) {
       gt << frame << ",1,-1,-1,-1,-1,1,0,0,0\n" << frame << ",2,-1,-1,-1,-1,1,1,0,0\n";
     }
-    std::ofstream(dir / "pred.txt") << "1,10,-1,-1,-1,-1,1,0.018,0,0\n1,11,-1,-1,-1,-1,1,1.053,0,0\n"
-                                       "2,10,-1,-1,-1,-1,1,0.004,0,0\n3,10,-1,-1,-1,-1,1,1.012,0,0\n"
+    std::ofstream(dir / "pred.txt") << "1,10,-1,-1,-1,-1,1,0.018,0,0\n"
+                                       "1,11,-1,-1,-1,-1,1,1.053,0,0\n"
+                                       "2,10,-1,-1,-1,-1,1,0.004,0,0\n"
+                                       "3,10,-1,-1,-1,-1,1,1.012,0,0\n"
                                        "3,11,-1,-1,-1,-1,1,0.034,0,0\n";
   }
   const std::string files =
@@ -289,7 +291,8 @@ TEST(Cli, EvalMotPrintsAndWritesEveryFigure) {
   r = RunAviary(dir, fmt::format("eval mot {} --format 3d", files));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--format: unknown MOT format '3d'"));
-  r = RunAviary(dir, fmt::format("eval mot --pred '{}' --format mot3d", (dir / "pred.txt").string()));
+  r = RunAviary(dir,
+                fmt::format("eval mot --pred '{}' --format mot3d", (dir / "pred.txt").string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--gt is required"));
   { std::ofstream(dir / "bad.txt") << "1,10,-1,-1,-1,-1,1,0,0,0\n1,10,-1,-1,-1,-1,1,0,0,0\n"; }

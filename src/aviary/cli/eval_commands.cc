@@ -89,7 +89,8 @@ class EvalMot : public Command {
 
 std::vector<CommandSpec> EvalCommands() {
   return {
-      Spec<EvalMot>("eval mot", "CLEAR MOT, IDF1 and HOTA of a tracker's output against ground truth"),
+      Spec<EvalMot>("eval mot",
+                    "CLEAR MOT, IDF1 and HOTA of a tracker's output against ground truth"),
   };
 }
 

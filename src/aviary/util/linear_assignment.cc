@@ -1,5 +1,6 @@
 #include "aviary/util/linear_assignment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -86,8 +87,8 @@ std::vector<int> MaxCardinalityMinCostAssignment(const Eigen::MatrixXd& cost) {
   }
   const double r = static_cast<double>(std::min(cost.rows(), cost.cols()));
   const double forbidden = 2.0 * r * c + 1.0;
-  const Eigen::MatrixXd dense = cost.unaryExpr(
-      [forbidden](double x) { return std::isfinite(x) ? x : forbidden; });
+  const Eigen::MatrixXd dense =
+      cost.unaryExpr([forbidden](double x) { return std::isfinite(x) ? x : forbidden; });
   std::vector<int> col_of_row = MinCostAssignment(dense);
   for (int i = 0; i < static_cast<int>(col_of_row.size()); ++i) {
     if (col_of_row[i] >= 0 && !std::isfinite(cost(i, col_of_row[i]))) col_of_row[i] = -1;

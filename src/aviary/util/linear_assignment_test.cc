@@ -22,8 +22,8 @@ struct Best {
 // Exhaustive search over every partial injection of rows into columns: the reference the
 // solver is checked against (tiny sizes only). With `max_cardinality`, pairings with more
 // allowed (finite) pairs win first; without it, every row of the smaller side is paired.
-void Search(const Eigen::MatrixXd& cost, int row, std::vector<char>& used, int pairs,
-            double total, bool max_cardinality, Best* best) {
+void Search(const Eigen::MatrixXd& cost, int row, std::vector<char>& used, int pairs, double total,
+            bool max_cardinality, Best* best) {
   if (row == cost.rows()) {
     const int needed = static_cast<int>(std::min(cost.rows(), cost.cols()));
     if (!max_cardinality && pairs != needed) return;

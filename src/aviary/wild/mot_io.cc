@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <map>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -14,8 +15,8 @@
 namespace aviary {
 namespace {
 
-constexpr const char* kFieldNames[] = {"frame",     "id",        "bb_left", "bb_top", "bb_width",
-                                       "bb_height", "conf",      "x",       "y",      "z"};
+constexpr const char* kFieldNames[] = {"frame",     "id",   "bb_left", "bb_top", "bb_width",
+                                       "bb_height", "conf", "x",       "y",      "z"};
 
 std::string_view Trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t");
@@ -27,7 +28,8 @@ std::string_view Trim(std::string_view s) {
 // One row's fields, with the location for messages.
 class MotRow {
  public:
-  MotRow(const std::string& source, int line, std::string_view text) : source_(source), line_(line) {
+  MotRow(const std::string& source, int line, std::string_view text)
+      : source_(source), line_(line) {
     std::size_t start = 0;
     while (true) {
       const auto comma = text.find(',', start);
@@ -106,8 +108,10 @@ MotSequence ParseMotText(std::string_view text, std::string source, MotFormat fo
     const long frame = row.Integer(0), id = row.Integer(1);
     if (frame < 0) ThrowInput("{}field 1 (frame): {} is negative", row.Where(), frame);
     if (id < 0) {
-      ThrowInput("{}field 2 (id): {} is negative (a detection file without identities is not "
-                 "a tracking file)", row.Where(), id);
+      ThrowInput(
+          "{}field 2 (id): {} is negative (a detection file without identities is not "
+          "a tracking file)",
+          row.Where(), id);
     }
     d.frame = frame_t(frame);
     d.id = track_t(id);

@@ -32,10 +32,10 @@ struct MotBox {
 
 struct MotDetection {
   frame_t frame;
-  track_t id;                   // the trajectory (ground-truth object or hypothesis)
-  MotBox box;                   // mot2d: the box; mot3d: unused (written as -1)
+  track_t id;  // the trajectory (ground-truth object or hypothesis)
+  MotBox box;  // mot2d: the box; mot3d: unused (written as -1)
   Eigen::Vector3d position_in_world = Eigen::Vector3d::Constant(-1);  // mot3d: metres
-  double conf = -1;             // as in the file; -1 where not given
+  double conf = -1;  // as in the file; -1 where not given
 };
 
 struct MotSequence {
@@ -54,8 +54,7 @@ struct MotSequence {
 // InputError naming file, line and field. An empty file is an empty sequence.
 MotSequence ReadMotFile(const std::filesystem::path& path, MotFormat format, MotRole role);
 // Parses `text` as if read from a file named `source` (tests, in-memory data).
-MotSequence ParseMotText(std::string_view text, std::string source, MotFormat format,
-                         MotRole role);
+MotSequence ParseMotText(std::string_view text, std::string source, MotFormat format, MotRole role);
 
 // Writes MOT3D rows "frame,id,-1,-1,-1,-1,conf,x,y,z" sorted by (frame, id), atomically.
 // The detections must have finite positions and unique (frame, id) pairs (InternalError

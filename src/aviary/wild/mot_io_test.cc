@@ -50,7 +50,8 @@ TEST(MotIo, ReadsMot17GroundTruthAndSkipsIgnoredRows) {
   // The same rows as a prediction: column 7 is a score and every row counts.
   EXPECT_EQ(ParseMotText(text, "p.txt", MotFormat::kMot2d, MotRole::kPrediction).detections.size(),
             3u);
-  EXPECT_TRUE(ParseMotText("", "e.txt", MotFormat::kMot3d, MotRole::kPrediction).detections.empty());
+  EXPECT_TRUE(
+      ParseMotText("", "e.txt", MotFormat::kMot3d, MotRole::kPrediction).detections.empty());
 }
 
 TEST(MotIo, BadRowsNameFileLineAndField) {
@@ -61,24 +62,27 @@ TEST(MotIo, BadRowsNameFileLineAndField) {
   EXPECT_THAT(Error2d("1,1,0,0,-4,10,1,-1,-1,-1\n"),
               HasSubstr("t.txt:1: field 5 (bb_width): -4 must be > 0"));
   EXPECT_THAT(Error2d("1,1,0,0,4,0,1,-1,-1,-1\n"), HasSubstr("field 6 (bb_height): 0 must be > 0"));
-  EXPECT_THAT(Error2d("-1,1,0,0,4,4,1,-1,-1,-1\n"), HasSubstr("t.txt:1: field 1 (frame): -1 is negative"));
+  EXPECT_THAT(Error2d("-1,1,0,0,4,4,1,-1,-1,-1\n"),
+              HasSubstr("t.txt:1: field 1 (frame): -1 is negative"));
   EXPECT_THAT(Error2d("1,-1,0,0,4,4,1,-1,-1,-1\n"), HasSubstr("field 2 (id): -1 is negative"));
-  EXPECT_THAT(Error2d("1.5,1,0,0,4,4,1,-1,-1,-1\n"), HasSubstr("field 1 (frame): '1.5' is not an integer"));
+  EXPECT_THAT(Error2d("1.5,1,0,0,4,4,1,-1,-1,-1\n"),
+              HasSubstr("field 1 (frame): '1.5' is not an integer"));
   EXPECT_THAT(Error2d("1,1,0,0,4\n"), HasSubstr("t.txt:1: 5 fields, expected 6 to 10 for mot2d"));
   EXPECT_THAT(Error2d("1,1,0,0,4,4,1,-1,-1,-1,9\n"), HasSubstr("11 fields"));
   EXPECT_THAT(Error2d("1,1,0,0,4,4,1,-1,x,-1\n"), HasSubstr("field 9 (y): 'x' is not a number"));
   // Duplicates are errors even where one of them is an ignored gt row.
-  EXPECT_THAT(Error2d("3,7,0,0,4,4,1,1,1\n4,7,0,0,4,4,1,1,1\n3,7,1,1,4,4,0,1,1\n",
-                      MotRole::kGroundTruth),
-              HasSubstr("t.txt:3: frame 3 has id 7 twice (first on line 1)"));
+  EXPECT_THAT(
+      Error2d("3,7,0,0,4,4,1,1,1\n4,7,0,0,4,4,1,1,1\n3,7,1,1,4,4,0,1,1\n", MotRole::kGroundTruth),
+      HasSubstr("t.txt:3: frame 3 has id 7 twice (first on line 1)"));
   EXPECT_THAT(Error3d("1,1,-1,-1,-1,-1,1,0.5,1\n"), HasSubstr("9 fields, expected 10 for mot3d"));
   EXPECT_THAT(Error3d("1,1,-1,-1,-1,-1,1,0.5,1,inf\n"),
               HasSubstr("field 10 (z): 'inf' is not a finite number"));
   // mot3d does not use the box: -1 there is fine.
   EXPECT_EQ(Error3d("1,1,-1,-1,-1,-1,1,0.5,1,2\n"), "(no error)");
   EXPECT_THAT(ErrorOf([] { ParseMotFormat("mot4d"); }), HasSubstr("expected mot2d or mot3d"));
-  EXPECT_THAT(ErrorOf([] { ReadMotFile("/nonexistent/x.txt", MotFormat::kMot3d, MotRole::kGroundTruth); }),
-              HasSubstr("/nonexistent/x.txt"));
+  EXPECT_THAT(
+      ErrorOf([] { ReadMotFile("/nonexistent/x.txt", MotFormat::kMot3d, MotRole::kGroundTruth); }),
+      HasSubstr("/nonexistent/x.txt"));
 }
 
 TEST(MotIo, Mot3dRoundTripIsExact) {

@@ -176,10 +176,10 @@ class ClearAccumulator {
 
  private:
   struct GtState {
-    int last_hyp = -1;            // hypothesis of the last match ever (py-motmetrics' m)
-    long last_match_frame = -2;   // index (in the merged frames) of that match
+    int last_hyp = -1;           // hypothesis of the last match ever (py-motmetrics' m)
+    long last_match_frame = -2;  // index (in the merged frames) of that match
     long present = 0, tracked = 0;
-    bool was_tracked = false;     // at this trajectory's previous frame
+    bool was_tracked = false;       // at this trajectory's previous frame
     bool pending_fragment = false;  // missed since being tracked; counts if tracked again
   };
 
@@ -247,8 +247,8 @@ void FinishHota(MotMetrics* r) {
 // between every gt and predicted trajectory; per frame, the assignment maximizing
 // alignment x similarity is computed once and each alpha keeps its pairs with
 // similarity >= alpha; association and localization scores follow per alpha.
-void ComputeHota(const std::vector<Frame>& frames, MotFormat format,
-                 const MotMatchOptions& options, MotMetrics* r) {
+void ComputeHota(const std::vector<Frame>& frames, MotFormat format, const MotMatchOptions& options,
+                 MotMetrics* r) {
   r->hota_per_alpha.assign(kAlphas, HotaAtAlpha{});
   for (int a = 0; a < kAlphas; ++a) r->hota_per_alpha[a].alpha = Alpha(a);
   if (r->pred_detections == 0 || r->gt_detections == 0) {  // TrackEval's early returns

@@ -36,20 +36,20 @@ struct HotaAtAlpha {
 // TrackEval, which divides by max(1, ...) and so is always defined.
 struct MotMetrics {
   MotFormat format = MotFormat::kMot3d;
-  long frames = 0;                 // frames with a ground-truth or predicted row
+  long frames = 0;  // frames with a ground-truth or predicted row
   long gt_detections = 0, pred_detections = 0;
   long gt_ids = 0, pred_ids = 0;
 
   // CLEAR MOT (Bernardin and Stiefelhagen 2008, as py-motmetrics).
-  long tp = 0;               // matched ground-truth rows (py-motmetrics num_detections)
-  long fp = 0, fn = 0;       // unmatched predictions, unmatched ground truth (misses)
-  long id_switches = 0;      // a gt matched to another hypothesis than at its last match
-  long fragmentations = 0;   // tracked -> missed transitions inside a gt's tracked span
-  long mostly_tracked = 0;   // gt trajectories matched in >= 80% of their frames
+  long tp = 0;                 // matched ground-truth rows (py-motmetrics num_detections)
+  long fp = 0, fn = 0;         // unmatched predictions, unmatched ground truth (misses)
+  long id_switches = 0;        // a gt matched to another hypothesis than at its last match
+  long fragmentations = 0;     // tracked -> missed transitions inside a gt's tracked span
+  long mostly_tracked = 0;     // gt trajectories matched in >= 80% of their frames
   long partially_tracked = 0;  // in >= 20% and < 80%
-  long mostly_lost = 0;      // in < 20%
-  double mota = 0;           // 1 - (fn + fp + id_switches) / gt_detections
-  double motp = 0;           // mean over matches: metres (mot3d), 1 - IoU (mot2d)
+  long mostly_lost = 0;        // in < 20%
+  double mota = 0;             // 1 - (fn + fp + id_switches) / gt_detections
+  double motp = 0;             // mean over matches: metres (mot3d), 1 - IoU (mot2d)
   double recall = 0, precision = 0;
 
   // Identity measures (Ristani et al. 2016).

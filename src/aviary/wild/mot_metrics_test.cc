@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <random>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -268,8 +269,8 @@ TEST(MotMetrics, PointsJustInsideAndOutsideTheDistance) {
 //   frame 3: 10 at 1.012 (B, S 0.88), 11 at 0.034 (A, S 0.66): the two swap.
 TEST(MotMetrics, TwoObjectsThreeFramesEveryFigureByHand) {
   const auto gt = Mot3d({{1, 1, 0}, {1, 2, 1}, {2, 1, 0}, {2, 2, 1}, {3, 1, 0}, {3, 2, 1}});
-  const auto pred = Mot3d({{1, 10, 0.018}, {1, 11, 1.053}, {2, 10, 0.004}, {3, 10, 1.012},
-                           {3, 11, 0.034}});
+  const auto pred =
+      Mot3d({{1, 10, 0.018}, {1, 11, 1.053}, {2, 10, 0.004}, {3, 10, 1.012}, {3, 11, 0.034}});
   const MotMetrics m = Eval(gt, pred);
   EXPECT_EQ(m.frames, 3);
   EXPECT_EQ(m.gt_detections, 6);
@@ -353,6 +354,60 @@ TEST(MotMetrics, TwoObjectsThreeFramesEveryFigureByHand) {
   EXPECT_NEAR(m.loc_a, 15.642 / 19, kTol);
   EXPECT_NEAR(ass_a, 6.31 / 19, kTol);  // the table above agrees with the sum in the comment
   EXPECT_NEAR(loc_a, 15.642 / 19, kTol);
+}
+
+// Seeded random scenes: identities every evaluation must keep, whatever the figures are.
+// TP + FN = GT rows, TP + FP = predicted rows, the same for IDTP and for HOTA at every alpha,
+// every HOTA figure in [0, 1]; and a prediction that copies the truth under other ids scores
+// exactly 1.
+TEST(MotMetrics, RandomScenesKeepTheCountIdentities) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> jitter(-0.12, 0.12);
+  std::bernoulli_distribution present(0.8), relabel(0.05);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Row> gt, pred, copy;
+    long next_pred_id = 100;
+    std::vector<long> pred_id_of(6);
+    for (long& id : pred_id_of) id = next_pred_id++;
+    for (long f = 0; f < 30; ++f) {
+      for (long o = 0; o < 6; ++o) {
+        if (!present(rng)) continue;
+        const double x = 0.5 * o + 0.01 * f;  // objects 0.5 m apart, drifting
+        gt.push_back({f, o, x});
+        copy.push_back({f, o + 1000, x});
+        if (!present(rng)) continue;
+        if (relabel(rng)) pred_id_of[o] = next_pred_id++;  // the tracker loses and restarts
+        pred.push_back({f, pred_id_of[o], x + jitter(rng)});
+      }
+    }
+    const MotMetrics m = Eval(Mot3d(gt), Mot3d(pred));
+    EXPECT_EQ(m.tp + m.fn, m.gt_detections);
+    EXPECT_EQ(m.tp + m.fp, m.pred_detections);
+    EXPECT_EQ(m.idtp + m.idfn, m.gt_detections);
+    EXPECT_EQ(m.idtp + m.idfp, m.pred_detections);
+    EXPECT_GE(m.idfn, 0);
+    EXPECT_GE(m.idfp, 0);
+    EXPECT_EQ(m.mostly_tracked + m.partially_tracked + m.mostly_lost, m.gt_ids);
+    EXPECT_GT(m.tp, 0);
+    EXPECT_GT(m.fp, 0);  // jitter beyond 0.1 m makes some
+    for (const HotaAtAlpha& h : m.hota_per_alpha) {
+      EXPECT_EQ(h.tp + h.fn, m.gt_detections);
+      EXPECT_EQ(h.tp + h.fp, m.pred_detections);
+      for (double v : {h.det_a, h.ass_a, h.loc_a, h.hota}) {
+        EXPECT_GE(v, 0.0);
+        EXPECT_LE(v, 1.0 + kTol);
+      }
+    }
+    // Higher alphas can only lose TPs: the assignment is shared, the threshold rises.
+    for (std::size_t a = 1; a < m.hota_per_alpha.size(); ++a) {
+      EXPECT_LE(m.hota_per_alpha[a].tp, m.hota_per_alpha[a - 1].tp);
+    }
+    const MotMetrics perfect = Eval(Mot3d(gt), Mot3d(copy));
+    EXPECT_NEAR(perfect.mota, 1.0, kTol);
+    EXPECT_NEAR(perfect.idf1, 1.0, kTol);
+    EXPECT_NEAR(perfect.hota, 1.0, kTol);
+    EXPECT_EQ(perfect.id_switches, 0);
+  }
 }
 
 TEST(MotMetrics, RejectsBadOptionsAndMixedFormats) {

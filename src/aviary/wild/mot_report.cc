@@ -38,10 +38,10 @@ std::string MotMetricsTable(const MotMetrics& m, const MotReportInputs& in) {
                    is_3d ? "mean distance of matches, m" : "mean 1 - IoU of matches");
   t += fmt::format("  recall     {:>8}   TP / GT\n", Fixed(m.recall));
   t += fmt::format("  precision  {:>8}   TP / (TP + FP)\n", Fixed(m.precision));
-  t += fmt::format("  GT {}  TP {}  FP {}  FN {}  IDSW {}  Frag {}\n", m.gt_detections, m.tp,
-                   m.fp, m.fn, m.id_switches, m.fragmentations);
-  t += fmt::format("  MT {}  PT {}  ML {}   of {} ground-truth trajectories\n\n",
-                   m.mostly_tracked, m.partially_tracked, m.mostly_lost, m.gt_ids);
+  t += fmt::format("  GT {}  TP {}  FP {}  FN {}  IDSW {}  Frag {}\n", m.gt_detections, m.tp, m.fp,
+                   m.fn, m.id_switches, m.fragmentations);
+  t += fmt::format("  MT {}  PT {}  ML {}   of {} ground-truth trajectories\n\n", m.mostly_tracked,
+                   m.partially_tracked, m.mostly_lost, m.gt_ids);
   t += "Identity (Ristani et al. 2016)\n";
   t += fmt::format("  IDF1       {:>8}\n  IDP        {:>8}\n  IDR        {:>8}\n", Fixed(m.idf1),
                    Fixed(m.idp), Fixed(m.idr));
@@ -49,8 +49,8 @@ std::string MotMetricsTable(const MotMetrics& m, const MotReportInputs& in) {
   t += "HOTA (as TrackEval; means over alpha = 0.05 ... 0.95)\n";
   t += fmt::format("  HOTA {}  DetA {}  AssA {}  LocA {}\n", Fixed(m.hota), Fixed(m.det_a),
                    Fixed(m.ass_a), Fixed(m.loc_a));
-  t += fmt::format("  DetRe {}  DetPr {}  AssRe {}  AssPr {}\n", Fixed(m.det_re),
-                   Fixed(m.det_pr), Fixed(m.ass_re), Fixed(m.ass_pr));
+  t += fmt::format("  DetRe {}  DetPr {}  AssRe {}  AssPr {}\n", Fixed(m.det_re), Fixed(m.det_pr),
+                   Fixed(m.ass_re), Fixed(m.ass_pr));
   t += "  alpha    HOTA    DetA    AssA    LocA      TP      FN      FP\n";
   for (const HotaAtAlpha& h : m.hota_per_alpha) {
     t += fmt::format("  {:>5.2f}  {:>6}  {:>6}  {:>6}  {:>6}  {:>6}  {:>6}  {:>6}\n", h.alpha,
@@ -71,9 +71,12 @@ std::string MotMetricsJson(const MotMetrics& m, const MotReportInputs& in) {
   } else {
     j["dist"] = in.options.dist;
   }
-  j["counts"] = {{"frames", m.frames},          {"gt_rows", m.gt_detections},
-                 {"gt_ignored_rows", in.gt_ignored_rows}, {"gt_ids", m.gt_ids},
-                 {"pred_rows", m.pred_detections}, {"pred_ids", m.pred_ids}};
+  j["counts"] = {{"frames", m.frames},
+                 {"gt_rows", m.gt_detections},
+                 {"gt_ignored_rows", in.gt_ignored_rows},
+                 {"gt_ids", m.gt_ids},
+                 {"pred_rows", m.pred_detections},
+                 {"pred_ids", m.pred_ids}};
   j["clear"] = {{"mota", Number(m.mota)},
                 {"motp", Number(m.motp)},
                 {"recall", Number(m.recall)},
@@ -90,10 +93,18 @@ std::string MotMetricsJson(const MotMetrics& m, const MotReportInputs& in) {
                    {"idtp", m.idtp},         {"idfp", m.idfp},       {"idfn", m.idfn}};
   nlohmann::json per_alpha = nlohmann::json::array();
   for (const HotaAtAlpha& h : m.hota_per_alpha) {
-    per_alpha.push_back({{"alpha", h.alpha}, {"hota", h.hota},     {"det_a", h.det_a},
-                         {"ass_a", h.ass_a}, {"loc_a", h.loc_a},   {"det_re", h.det_re},
-                         {"det_pr", h.det_pr}, {"ass_re", h.ass_re}, {"ass_pr", h.ass_pr},
-                         {"tp", h.tp},       {"fn", h.fn},         {"fp", h.fp}});
+    per_alpha.push_back({{"alpha", h.alpha},
+                         {"hota", h.hota},
+                         {"det_a", h.det_a},
+                         {"ass_a", h.ass_a},
+                         {"loc_a", h.loc_a},
+                         {"det_re", h.det_re},
+                         {"det_pr", h.det_pr},
+                         {"ass_re", h.ass_re},
+                         {"ass_pr", h.ass_pr},
+                         {"tp", h.tp},
+                         {"fn", h.fn},
+                         {"fp", h.fp}});
   }
   j["hota"] = {{"hota", m.hota},     {"det_a", m.det_a},   {"ass_a", m.ass_a},
                {"loc_a", m.loc_a},   {"det_re", m.det_re}, {"det_pr", m.det_pr},
