@@ -44,6 +44,11 @@ using frame_t = StrongId<FrameTag>;    // frame index at the recording's rate, 0
 using track_t = StrongId<TrackTag>;
 using bird_t = StrongId<BirdTag>;
 
+// Sex of an animal (the social analysis and the WILD files need it; it lives here, at the
+// bottom of the module order, so that both can use it).
+enum class Sex { kMale, kFemale };
+inline const char* ToString(Sex sex) { return sex == Sex::kMale ? "male" : "female"; }
+
 }  // namespace aviary
 
 template <typename Tag>

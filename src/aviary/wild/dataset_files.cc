@@ -27,7 +27,6 @@ std::string Point(const Eigen::Vector3d& p) {
 
 }  // namespace
 
-const char* ToString(Sex sex) { return sex == Sex::kMale ? "male" : "female"; }
 const char* ToString(SequenceKind kind) {
   return kind == SequenceKind::kStationary ? "stationary" : "motion";
 }

@@ -12,9 +12,6 @@
 
 namespace aviary {
 
-enum class Sex { kMale, kFemale };
-const char* ToString(Sex sex);  // "male" | "female"
-
 enum class SequenceKind { kStationary, kMotion };
 const char* ToString(SequenceKind kind);  // "stationary" | "motion"
 
