@@ -1,7 +1,6 @@
 #include "aviary/sim/simulate.h"
 
 #include <cmath>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -52,45 +51,6 @@ void Validate(const SimulateOptions& o) {
     ThrowInput("simulate: rendering is not built yet; use --no-render for truth and dataset only");
   }
 }
-
-// A temporary directory beside the output, removed unless Commit() renamed it into place.
-class TempOutputDir {
- public:
-  explicit TempOutputDir(const fs::path& target) : target_(target) {
-    const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    if (!fs::is_directory(parent)) {
-      ThrowInput("{}: the parent directory does not exist", target.string());
-    }
-    if (fs::exists(target) && !(fs::is_directory(target) && fs::is_empty(target))) {
-      ThrowInput("{}: already exists and is not empty; choose another --out or remove it",
-                 target.string());
-    }
-    path_ = parent / fmt::format(".{}.tmp-{}", target.filename().string(), getpid());
-    fs::remove_all(path_);
-    std::error_code ec;
-    if (!fs::create_directories(path_, ec)) {
-      ThrowInput("{}: cannot create a directory here: {}", path_.string(), ec.message());
-    }
-  }
-  ~TempOutputDir() {
-    if (!committed_) {
-      std::error_code ec;
-      fs::remove_all(path_, ec);
-    }
-  }
-  const fs::path& path() const { return path_; }
-  void Commit() {
-    std::error_code ec;
-    if (fs::exists(target_)) fs::remove(target_, ec);  // an empty directory only (checked)
-    fs::rename(path_, target_, ec);
-    if (ec) ThrowInput("{}: cannot move the finished output into place: {}", target_.string(), ec.message());
-    committed_ = true;
-  }
-
- private:
-  fs::path target_, path_;
-  bool committed_ = false;
-};
 
 Rig NoisyRig(const Rig& rig, const CalibrationNoiseOptions& n, std::uint64_t seed) {
   SimRandom rng(seed ^ 0x9e3779b97f4a7c15ULL);
@@ -172,7 +132,7 @@ SimulateSummary RunSimulation(const SimulateOptions& o, const std::string& effec
   const long frames = static_cast<long>(std::llround(o.duration_s * o.fps));
   if (frames < 1) ThrowInput("simulate: --duration {} s gives no frame at {} Hz", o.duration_s, o.fps);
 
-  TempOutputDir dir(o.out);  // fails now, before any work, if `out` cannot be written
+  AtomicDirectory dir(o.out);  // fails now, before any work, if `out` cannot be written
   std::vector<BirdIdentity> flock;
   std::vector<FramePoses> poses;
   std::vector<TruePeriod> periods;

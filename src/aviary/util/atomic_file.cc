@@ -71,4 +71,41 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   return contents.str();
 }
 
+AtomicDirectory::AtomicDirectory(std::filesystem::path target) : target_(std::move(target)) {
+  namespace fs = std::filesystem;
+  const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent)) {
+    ThrowInput("{}: the parent directory does not exist", target_.string());
+  }
+  if (fs::exists(target_) && !(fs::is_directory(target_) && fs::is_empty(target_))) {
+    ThrowInput("{}: already exists and is not empty; choose another output or remove it",
+               target_.string());
+  }
+  path_ = parent / fmt::format(".{}.tmp-{}", target_.filename().string(), ::getpid());
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+  if (!fs::create_directories(path_, ec)) {
+    ThrowInput("{}: cannot create a directory here: {}", path_.string(), ec.message());
+  }
+}
+
+AtomicDirectory::~AtomicDirectory() {
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+}
+
+void AtomicDirectory::Commit() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(target_)) fs::remove(target_, ec);  // an empty directory (checked above)
+  fs::rename(path_, target_, ec);
+  if (ec) {
+    ThrowInput("{}: cannot move the finished output into place: {}", target_.string(),
+               ec.message());
+  }
+  committed_ = true;
+}
+
 }  // namespace aviary

@@ -33,6 +33,25 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// An output directory that appears under its final name only when Commit() succeeds: its
+// contents are written into a temporary sibling (".<name>.tmp-<pid>"), removed if the
+// object is destroyed first. The target must not exist, or be an empty directory
+// (InputError otherwise: nothing already written is touched).
+class AtomicDirectory {
+ public:
+  explicit AtomicDirectory(std::filesystem::path target);
+  ~AtomicDirectory();
+  AtomicDirectory(const AtomicDirectory&) = delete;
+  AtomicDirectory& operator=(const AtomicDirectory&) = delete;
+  // Where to write the contents.
+  const std::filesystem::path& path() const { return path_; }
+  void Commit();
+
+ private:
+  std::filesystem::path target_, path_;
+  bool committed_ = false;
+};
+
 // Writes `contents` to `path` atomically (see AtomicFile).
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view contents);
 
