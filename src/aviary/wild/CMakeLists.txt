@@ -1,6 +1,12 @@
 aviary_library(wild
-  SOURCES dataset_files.cc
-  PUBLIC_DEPS aviary_io Eigen3::Eigen)
+  SOURCES dataset_files.cc dataset.cc
+  PUBLIC_DEPS aviary_io Eigen3::Eigen opencv_core
+  PRIVATE_DEPS tomlplusplus::tomlplusplus)
+# Tiny hand-made WILD datasets for the tests of wild and cli.
+aviary_library(wild_testing
+  SOURCES test_dataset.cc
+  PUBLIC_DEPS aviary_wild opencv_core
+  PRIVATE_DEPS opencv_videoio)
 aviary_test(wild_test
-  SOURCES dataset_files_test.cc
-  DEPS aviary_wild aviary_testing)
+  SOURCES dataset_files_test.cc dataset_test.cc
+  DEPS aviary_wild aviary_wild_testing aviary_testing)

@@ -75,6 +75,7 @@ std::vector<WildSequence> ReadSequences(const std::filesystem::path& path) {
     s.start_tail = ReadPoint(csv, col[9]);
     s.end_head = ReadPoint(csv, col[12]);
     s.end_tail = ReadPoint(csv, col[15]);
+    s.source_line = csv.line();
     sequences.push_back(s);
   }
   return sequences;
@@ -136,7 +137,7 @@ std::vector<WildSong> ReadSongs(const std::filesystem::path& path) {
   const int id = csv.Column("bird_id"), frame = csv.Column("frame");
   std::vector<WildSong> songs;
   while (csv.Next()) {
-    WildSong s{bird_t(csv.Int(id)), frame_t(csv.Int(frame))};
+    WildSong s{bird_t(csv.Int(id)), frame_t(csv.Int(frame)), csv.line()};
     if (s.bird.value() < 0 || s.frame.value() < 0) {
       ThrowInput("{}bird_id and frame must be >= 0", csv.Where());
     }

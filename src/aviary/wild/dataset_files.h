@@ -27,6 +27,9 @@ struct WildSequence {
   frame_t end_frame;     // last frame (inclusive), >= start_frame
   Eigen::Vector3d start_head = Eigen::Vector3d::Zero(), start_tail = Eigen::Vector3d::Zero();
   Eigen::Vector3d end_head = Eigen::Vector3d::Zero(), end_tail = Eigen::Vector3d::Zero();
+  // Line of sequences.csv it was read from (0: not read from a file), for messages about
+  // checks that span files (WildDataset).
+  int source_line = 0;
   // Number of frames, end_frame - start_frame + 1 (what the WILD length bins use).
   long length() const { return end_frame.value() - start_frame.value() + 1; }
 };
@@ -40,6 +43,7 @@ struct WildBird {
 struct WildSong {
   bird_t bird;
   frame_t frame;
+  int source_line = 0;  // line of songs.csv it was read from (0: not read from a file)
 };
 
 // sequences.csv: kind,seq_id,bird_id,segment,start_frame,end_frame,start_head_x,...,end_tail_z
