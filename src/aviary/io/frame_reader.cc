@@ -1,11 +1,11 @@
 #include "aviary/io/frame_reader.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
-#include <optional>
-
 #include <opencv2/videoio.hpp>
-#include <tbb/parallel_for.h>
+#include <optional>
 
 #include "aviary/util/error.h"
 
@@ -52,8 +52,7 @@ void CheckCamerasAgree(const std::vector<const RecordingCamera*>& cameras, doubl
             "{}: camera '{}' frame {} has time {} s but camera '{}' frame {} has {} s: more "
             "than half a frame period ({:.4g} s) apart, so the cameras are not synchronized by "
             "frame index (a dropped or duplicated frame?)",
-            camera.timestamps_file->string(), camera.name, k, b, reference.name, k, a,
-            period);
+            camera.timestamps_file->string(), camera.name, k, b, reference.name, k, a, period);
       }
     }
   }
@@ -71,8 +70,7 @@ struct MultiViewReader::View {
   void Open() {
     capture.release();
     if (!capture.open(camera->video.string(), cv::CAP_FFMPEG)) {
-      ThrowInput("{}: cannot open the video of camera '{}'", camera->video.string(),
-                 camera->name);
+      ThrowInput("{}: cannot open the video of camera '{}'", camera->video.string(), camera->name);
     }
     position = 0;
   }

@@ -5,10 +5,9 @@
 #pragma once
 
 #include <memory>
+#include <opencv2/core/mat.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core/mat.hpp>
 
 #include "aviary/io/recording.h"
 #include "aviary/util/ids.h"

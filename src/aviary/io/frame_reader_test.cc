@@ -1,10 +1,10 @@
 #include "aviary/io/frame_reader.h"
 
-#include <cmath>
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
 #include <opencv2/videoio.hpp>
 
 #include "aviary/util/error.h"
@@ -20,7 +20,9 @@ constexpr int kWidth = 48, kHeight = 32;
 
 // Frame f of camera c is uniform BGR (8 f, 20 c + 10, 250 - 8 f): the blue channel says
 // which frame came back, the green one which camera.
-cv::Scalar Code(int camera, int frame) { return cv::Scalar(8 * frame, 20 * camera + 10, 250 - 8 * frame); }
+cv::Scalar Code(int camera, int frame) {
+  return cv::Scalar(8 * frame, 20 * camera + 10, 250 - 8 * frame);
+}
 
 void WriteCodedVideo(const fs::path& path, int fourcc, int camera, int frames) {
   cv::VideoWriter writer(path.string(), cv::CAP_FFMPEG, fourcc, 40.0, cv::Size(kWidth, kHeight),
@@ -31,7 +33,8 @@ void WriteCodedVideo(const fs::path& path, int fourcc, int camera, int frames) {
 
 void WriteTimestamps(const fs::path& path, int frames, double offset_from, double offset) {
   std::ofstream out(path);
-  for (int f = 0; f < frames; ++f) out << f << " " << f * 0.025 + (f >= offset_from ? offset : 0) << "\n";
+  for (int f = 0; f < frames; ++f)
+    out << f << " " << f * 0.025 + (f >= offset_from ? offset : 0) << "\n";
 }
 
 const int kFfv1 = cv::VideoWriter::fourcc('F', 'F', 'V', '1');
@@ -53,7 +56,8 @@ void ExpectFrame(const std::vector<cv::Mat>& frames, const std::vector<int>& cam
 
 TEST(MultiViewReader, ReadsEveryCameraFrameByFrame) {
   testing::TempDir dir;
-  for (int c = 0; c < 3; ++c) WriteCodedVideo(dir / fmt::format("cam{}.mkv", c), kFfv1, c, c == 2 ? 32 : 30);
+  for (int c = 0; c < 3; ++c)
+    WriteCodedVideo(dir / fmt::format("cam{}.mkv", c), kFfv1, c, c == 2 ? 32 : 30);
   MultiViewReader reader(Recording::Open(dir.path()));
   EXPECT_EQ(reader.camera_count(), 3u);
   EXPECT_EQ(reader.frame_count(), 30);  // the shortest video's

@@ -1,10 +1,10 @@
 #include "aviary/wild/dataset.h"
 
-#include <cmath>
-#include <set>
-
 #include <spdlog/spdlog.h>
 #include <toml++/toml.h>
+
+#include <cmath>
+#include <set>
 
 #include "aviary/calib/calibration_io.h"
 #include "aviary/util/atomic_file.h"
@@ -30,7 +30,8 @@ std::string OptionalString(const toml::table& root, const char* key, const fs::p
   const auto* node = root.get(key);
   if (!node) return fallback;
   const auto value = node->value_exact<std::string>();
-  if (!value || value->empty()) ThrowInput("{}: key '{}' must be a non-empty string", path.string(), key);
+  if (!value || value->empty())
+    ThrowInput("{}: key '{}' must be a non-empty string", path.string(), key);
   return *value;
 }
 
@@ -132,8 +133,8 @@ WildDataset WildDataset::Open(const fs::path& dir) {
                  s.bird.value());
     }
     if (s.segment != d.manifest_.segment) {
-      ThrowInput("{}:{}: segment {}, but the dataset is segment {} (dataset.toml)",
-                 sequences_file, s.source_line, s.segment, d.manifest_.segment);
+      ThrowInput("{}:{}: segment {}, but the dataset is segment {} (dataset.toml)", sequences_file,
+                 s.source_line, s.segment, d.manifest_.segment);
     }
     if (s.end_frame.value() >= frames) {
       ThrowInput("{}:{}: end_frame {} is not before the recording's {} frames (dataset.toml)",

@@ -7,11 +7,10 @@
 
 #include <filesystem>
 #include <memory>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core/mat.hpp>
 
 #include "aviary/geometry/rig.h"
 #include "aviary/io/frame_reader.h"
@@ -40,9 +39,9 @@ void WriteWildManifest(const std::filesystem::path& path, const WildManifest& ma
 
 // One synchronized multi-view frame of a sequence.
 struct WildFrame {
-  frame_t frame;                 // index in the recording
-  bool preroll = false;          // before the sequence's start_frame
-  std::vector<cv::Mat> views;    // one BGR image per camera, in the rig's camera order
+  frame_t frame;               // index in the recording
+  bool preroll = false;        // before the sequence's start_frame
+  std::vector<cv::Mat> views;  // one BGR image per camera, in the rig's camera order
 };
 
 // The frames of one sequence, streamed: from start_frame - preroll (pre-roll clamped at

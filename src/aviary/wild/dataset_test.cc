@@ -1,9 +1,9 @@
 #include "aviary/wild/dataset.h"
 
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"

@@ -1,10 +1,10 @@
 #include "aviary/wild/evaluate.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
 #include <map>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "aviary/util/csv.h"
@@ -103,7 +103,8 @@ WildEvalResult EvaluateWild(const WildDataset& dataset,
 
 std::string FormatWildTable(const WildEvalResult& result) {
   std::string text = fmt::format("{:<10} {:>6}", "Length", "Count");
-  for (std::size_t i = 0; i < kWildThresholds.size(); ++i) text += fmt::format(" {:>6}", ThresholdKey(i));
+  for (std::size_t i = 0; i < kWildThresholds.size(); ++i)
+    text += fmt::format(" {:>6}", ThresholdKey(i));
   text += "\n";
   auto row = [&](const WildAccuracy& r) {
     text += fmt::format("{:<10} {:>6}", r.name, r.count);

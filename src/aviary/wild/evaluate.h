@@ -7,13 +7,12 @@
 // stationary or an already predicted sequence is an InputError naming its line.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <nlohmann/json_fwd.hpp>
 
 #include "aviary/wild/dataset.h"
 
@@ -33,9 +32,9 @@ std::vector<WildPrediction> ReadWildPredictions(const std::filesystem::path& pat
 
 // One row of the table: sequences of one length bin (or all of them).
 struct WildAccuracy {
-  std::string name;        // "<=100", "101-300", ">300" or "all"
-  long count = 0;          // motion sequences in the bin
-  long missing = 0;        // of which without a prediction
+  std::string name;              // "<=100", "101-300", ">300" or "all"
+  long count = 0;                // motion sequences in the bin
+  long missing = 0;              // of which without a prediction
   std::array<long, 4> within{};  // sequences within kWildThresholds[i] (distance <= d)
   // within / count; NaN for an empty bin.
   double Accuracy(std::size_t threshold) const;
@@ -43,16 +42,16 @@ struct WildAccuracy {
 
 struct WildSequenceResult {
   long seq_id = 0;
-  long length = 0;         // frames
+  long length = 0;  // frames
   bool predicted = false;
-  double distance = 0;     // metres; +infinity without a prediction
+  double distance = 0;  // metres; +infinity without a prediction
 };
 
 struct WildEvalResult {
   std::vector<WildAccuracy> bins;  // the three length bins, in order
   WildAccuracy overall;
-  long missing = 0;                     // motion sequences without a prediction
-  std::vector<long> missing_ids;        // their seq_ids, in dataset order
+  long missing = 0;                           // motion sequences without a prediction
+  std::vector<long> missing_ids;              // their seq_ids, in dataset order
   std::vector<WildSequenceResult> sequences;  // every motion sequence, in dataset order
 };
 

@@ -1,10 +1,10 @@
 #include "aviary/wild/evaluate.h"
 
-#include <random>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
@@ -50,10 +50,10 @@ WildDataset MakeBinnedDataset(const testing::TempDir& dir) {
   sequences.push_back(perched);
   WildManifest manifest;
   manifest.frames = start;
-  testing::WriteWildDatasetFiles(dir.path(), manifest, testing::TinyWildRig(),
-                                 {{bird_t(0), "Red+Green", Sex::kMale},
-                                  {bird_t(1), "Teal+Pink", Sex::kFemale}},
-                                 sequences, {});
+  testing::WriteWildDatasetFiles(
+      dir.path(), manifest, testing::TinyWildRig(),
+      {{bird_t(0), "Red+Green", Sex::kMale}, {bird_t(1), "Teal+Pink", Sex::kFemale}}, sequences,
+      {});
   return WildDataset::Open(dir.path());
 }
 
@@ -67,7 +67,8 @@ std::vector<WildPrediction> TruePredictions(const WildDataset& dataset) {
 
 void ExpectRow(const WildAccuracy& row, long count, const std::array<double, 4>& ac) {
   EXPECT_EQ(row.count, count) << row.name;
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(row.Accuracy(i), ac[i]) << row.name << " " << i;
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_DOUBLE_EQ(row.Accuracy(i), ac[i]) << row.name << " " << i;
 }
 
 TEST(WildEval, LengthBinsSplitAt100And300) {

@@ -1,13 +1,12 @@
 #include "aviary/wild/show.h"
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <tuple>
-
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-#include <spdlog/spdlog.h>
+#include <tuple>
 
 #include "aviary/util/error.h"
 
@@ -23,8 +22,8 @@ const cv::Scalar kEndColour(0, 0, 255);    // BGR red
 class TemporaryVideo {
  public:
   explicit TemporaryVideo(const fs::path& out) {
-    path_ = out.parent_path() / fmt::format("{}.tmp-{}{}", out.stem().string(), ::getpid(),
-                                            out.extension().string());
+    path_ = out.parent_path() /
+            fmt::format("{}.tmp-{}{}", out.stem().string(), ::getpid(), out.extension().string());
   }
   ~TemporaryVideo() {
     if (!committed_) {
@@ -52,8 +51,8 @@ cv::VideoWriter OpenWriter(const fs::path& path, double fps, cv::Size size, std:
   cv::VideoWriter writer;
   for (const char* fourcc : {"avc1", "mp4v"}) {
     if (writer.open(path.string(), cv::CAP_FFMPEG,
-                    cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]), fps,
-                    size, true)) {
+                    cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]), fps, size,
+                    true)) {
       *codec = fourcc;
       if (*codec != "avc1") {
         spdlog::warn("this OpenCV cannot write H.264 ('avc1'); writing MPEG-4 part 2 ('mp4v')");
@@ -61,9 +60,10 @@ cv::VideoWriter OpenWriter(const fs::path& path, double fps, cv::Size size, std:
       return writer;
     }
   }
-  ThrowInput("cannot write a video to {} (neither H.264 nor MPEG-4 encoding is available for "
-             "this extension; use .mp4)",
-             path.string());
+  ThrowInput(
+      "cannot write a video to {} (neither H.264 nor MPEG-4 encoding is available for "
+      "this extension; use .mp4)",
+      path.string());
 }
 
 void PutText(cv::Mat& image, const std::string& text, cv::Point origin, double scale) {
@@ -78,7 +78,8 @@ void PutText(cv::Mat& image, const std::string& text, cv::Point origin, double s
 void WildShowOptions::Check() const {
   if (sequence_index < 0) ThrowInput("wild show: --seq must be >= 0 (got {})", sequence_index);
   if (preroll < 0) ThrowInput("wild show: --preroll must be >= 0 frames (got {})", preroll);
-  if (!(scale > 0 && scale <= 4)) ThrowInput("wild show: --scale must be in (0, 4] (got {})", scale);
+  if (!(scale > 0 && scale <= 4))
+    ThrowInput("wild show: --scale must be in (0, 4] (got {})", scale);
   if (out.empty()) ThrowInput("wild show: --out is required");
   if (!out.parent_path().empty() && !fs::is_directory(out.parent_path())) {
     ThrowInput("wild show: cannot write {}: directory {} does not exist", out.string(),
@@ -93,16 +94,18 @@ Eigen::Vector2d ScalePixel(const Eigen::Vector2d& pixel, double scale) {
 WildShowResult ShowWildSequence(const WildDataset& dataset, const WildShowOptions& options) {
   options.Check();
   const WildSequence& sequence = dataset.motion(static_cast<std::size_t>(options.sequence_index));
-  WildFrames frames = dataset.Frames(static_cast<std::size_t>(options.sequence_index),
-                                     options.preroll);
+  WildFrames frames =
+      dataset.Frames(static_cast<std::size_t>(options.sequence_index), options.preroll);
   const Rig& rig = dataset.rig();
   const int n = static_cast<int>(rig.size());
   const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
   const int rows = (n + columns - 1) / columns;
   int cell_width = 1, cell_height = 1;
   for (const Camera& camera : rig.cameras()) {
-    cell_width = std::max(cell_width, static_cast<int>(std::lround(options.scale * camera.width())));
-    cell_height = std::max(cell_height, static_cast<int>(std::lround(options.scale * camera.height())));
+    cell_width =
+        std::max(cell_width, static_cast<int>(std::lround(options.scale * camera.width())));
+    cell_height =
+        std::max(cell_height, static_cast<int>(std::lround(options.scale * camera.height())));
   }
   cv::Size size(columns * cell_width, rows * cell_height + kWildShowBannerHeight);
   size.width += size.width % 2;
@@ -137,10 +140,11 @@ WildShowResult ShowWildSequence(const WildDataset& dataset, const WildShowOption
       if (!camera.Sees(point)) continue;
       const Eigen::Vector2d pixel = *camera.Project(point);
       const double x = ScalePixel(pixel, static_cast<double>(cell_size.width) / camera.width()).x();
-      const double y = ScalePixel(pixel, static_cast<double>(cell_size.height) / camera.height()).y();
-      markers.push_back({origin + cv::Point(static_cast<int>(std::lround(x)),
-                                            static_cast<int>(std::lround(y))),
-                         colour});
+      const double y =
+          ScalePixel(pixel, static_cast<double>(cell_size.height) / camera.height()).y();
+      markers.push_back(
+          {origin + cv::Point(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))),
+           colour});
       names->push_back(camera.name());
     }
   }

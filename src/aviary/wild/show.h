@@ -23,10 +23,10 @@ struct WildShowOptions {
 };
 
 struct WildShowResult {
-  long frames = 0;          // frames written
-  long preroll = 0;         // pre-roll frames actually available and written
+  long frames = 0;            // frames written
+  long preroll = 0;           // pre-roll frames actually available and written
   int width = 0, height = 0;  // of the output video
-  std::string codec;        // "avc1" (H.264) or "mp4v" (when this OpenCV cannot write H.264)
+  std::string codec;          // "avc1" (H.264) or "mp4v" (when this OpenCV cannot write H.264)
   std::vector<std::string> views_seeing_start, views_seeing_end;  // camera names
 };
 

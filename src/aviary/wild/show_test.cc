@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
 #include <opencv2/videoio.hpp>
 
 #include "aviary/util/error.h"

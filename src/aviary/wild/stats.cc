@@ -1,11 +1,11 @@
 #include "aviary/wild/stats.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "aviary/wild/evaluate.h"
@@ -19,7 +19,9 @@ std::string Number(double v, const char* format = "{:.3g}") {
   return std::isnan(v) ? "-" : fmt::format(fmt::runtime(format), v);
 }
 
-nlohmann::json JsonNumber(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+nlohmann::json JsonNumber(double v) {
+  return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+}
 
 }  // namespace
 
@@ -69,8 +71,8 @@ WildStats ComputeWildStats(const WildDataset& dataset) {
 std::string FormatWildStats(const WildStats& stats) {
   const WildStats paper = PaperWildStats();
   std::string text = fmt::format("{} stationary and {} motion sequences (paper: {} and {})\n",
-                                 stats.stationary_count, stats.motion_count,
-                                 paper.stationary_count, paper.motion_count);
+                                 stats.stationary_count, stats.motion_count, paper.stationary_count,
+                                 paper.motion_count);
   text += fmt::format("{:<38} {:>9} {:>9} {:>7}\n", "statistic", "dataset", "paper", "ratio");
   auto row = [&](const std::string& name, double value, double reference) {
     text += fmt::format("{:<38} {:>9} {:>9} {:>7}\n", name, Number(value), Number(reference),
@@ -78,8 +80,8 @@ std::string FormatWildStats(const WildStats& stats) {
   };
   const char* const names[] = {"10th", "50th", "90th"};
   for (std::size_t i = 0; i < 3; ++i) {
-    row(fmt::format("stationary duration {} percentile, s", names[i]),
-        stats.stationary_seconds[i], paper.stationary_seconds[i]);
+    row(fmt::format("stationary duration {} percentile, s", names[i]), stats.stationary_seconds[i],
+        paper.stationary_seconds[i]);
   }
   for (std::size_t i = 0; i < 3; ++i) {
     row(fmt::format("motion length {} percentile, frames", names[i]), stats.motion_frames[i],
@@ -102,7 +104,8 @@ nlohmann::json WildStatsToJson(const WildStats& stats) {
   };
   const char* const keys[] = {"p10", "p50", "p90"};
   for (std::size_t i = 0; i < 3; ++i) {
-    j["stationary_seconds"][keys[i]] = entry(stats.stationary_seconds[i], paper.stationary_seconds[i]);
+    j["stationary_seconds"][keys[i]] =
+        entry(stats.stationary_seconds[i], paper.stationary_seconds[i]);
     j["motion_frames"][keys[i]] = entry(stats.motion_frames[i], paper.motion_frames[i]);
   }
   j["mean_motion_distance_m"] = entry(stats.mean_motion_distance_m, paper.mean_motion_distance_m);

@@ -1,9 +1,9 @@
 #include "aviary/wild/stats.h"
 
-#include <cmath>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "aviary/util/testing.h"
@@ -67,9 +67,12 @@ TEST(WildStats, PercentilesAndDistanceOfAHandMadeDataset) {
   EXPECT_NEAR(stats.mean_motion_distance_m, 2.0, tolerance);
 
   const std::string text = FormatWildStats(stats);
-  EXPECT_THAT(text, HasSubstr("stationary duration 50th percentile, s         3      17.6    0.17"));
-  EXPECT_THAT(text, HasSubstr("motion length 90th percentile, frames         37       180    0.21"));
-  EXPECT_THAT(text, HasSubstr("motion start-to-end head distance, m           2       1.9    1.05"));
+  EXPECT_THAT(text,
+              HasSubstr("stationary duration 50th percentile, s         3      17.6    0.17"));
+  EXPECT_THAT(text,
+              HasSubstr("motion length 90th percentile, frames         37       180    0.21"));
+  EXPECT_THAT(text,
+              HasSubstr("motion start-to-end head distance, m           2       1.9    1.05"));
   const nlohmann::json j = WildStatsToJson(stats);
   EXPECT_NEAR(j["motion_frames"]["p10"]["value"].get<double>(), 13, tolerance);
   EXPECT_DOUBLE_EQ(j["stationary_seconds"]["p90"]["paper"].get<double>(), 165);
@@ -85,8 +88,10 @@ TEST(WildStats, InfoCountsSequencesBirdsSongsAndTheRecording) {
   EXPECT_THAT(info, HasSubstr("motion lengths: 2 of <=100 frames, 0 of 101-300, 0 of >300"));
   EXPECT_THAT(info, HasSubstr("songs: 2\n"));
   // bird 0: 2 stationary, 1 motion of 10 frames (0.25 s), 2 songs; bird 1: 1, 1 of 25, 0.
-  EXPECT_THAT(info, HasSubstr("     0  Pink+Yellow          male            2       1      0.25      2"));
-  EXPECT_THAT(info, HasSubstr("     1  Blue+Teal            female          1       1      0.62      0"));
+  EXPECT_THAT(info,
+              HasSubstr("     0  Pink+Yellow          male            2       1      0.25      2"));
+  EXPECT_THAT(info,
+              HasSubstr("     1  Blue+Teal            female          1       1      0.62      0"));
   EXPECT_THAT(info, HasSubstr("4 cameras, 30 frames in common, 40 Hz, 64x40"));
 
   testing::TempDir bare;

@@ -1,7 +1,6 @@
 #include "aviary/wild/test_dataset.h"
 
 #include <fstream>
-
 #include <opencv2/videoio.hpp>
 
 #include "aviary/calib/calibration_io.h"
@@ -27,8 +26,8 @@ void WriteCodedRecording(const fs::path& dir, const Rig& rig, long frames, doubl
     if (!writer.isOpened()) throw InternalError("cannot write test video " + video.string());
     std::ofstream timestamps(dir / (camera.name() + "_ts.txt"));
     for (long f = 0; f < frames; ++f) {
-      writer.write(cv::Mat(camera.height(), camera.width(), CV_8UC3,
-                           CodedColour(static_cast<int>(c), f)));
+      writer.write(
+          cv::Mat(camera.height(), camera.width(), CV_8UC3, CodedColour(static_cast<int>(c), f)));
       timestamps << f << " " << fmt::format("{:.6f}", static_cast<double>(f) / fps) << "\n";
     }
   }
@@ -78,8 +77,8 @@ std::vector<WildSequence> WriteTinyWildDataset(const fs::path& dir, bool with_re
   using K = SequenceKind;
   const Eigen::Vector3d a(2.8, 1.2, 1.0), b(4.0, 1.0, 1.5), c(2.5, 1.5, 1.2), d(3.5, 0.8, 0.8);
   const std::vector<WildSequence> sequences = {
-      make(K::kStationary, 1, 0, 0, 9, a, a),     make(K::kMotion, 2, 0, 10, 19, a, b),
-      make(K::kStationary, 3, 0, 20, 29, b, b),   make(K::kMotion, 4, 1, 3, 27, c, d),
+      make(K::kStationary, 1, 0, 0, 9, a, a),   make(K::kMotion, 2, 0, 10, 19, a, b),
+      make(K::kStationary, 3, 0, 20, 29, b, b), make(K::kMotion, 4, 1, 3, 27, c, d),
       make(K::kStationary, 5, 1, 0, 2, c, c),
   };
   for (const auto& p : {a, b, c, d}) {

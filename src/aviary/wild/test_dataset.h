@@ -4,9 +4,8 @@
 #pragma once
 
 #include <filesystem>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "aviary/geometry/rig.h"
 #include "aviary/wild/dataset.h"
@@ -20,8 +19,7 @@ cv::Scalar CodedColour(int camera, long frame);
 
 // Writes one FFV1 .mkv per camera of `rig` (its size), `frames` frames each, plus a
 // timestamp file per camera at `fps`, into `dir` (created).
-void WriteCodedRecording(const std::filesystem::path& dir, const Rig& rig, long frames,
-                         double fps);
+void WriteCodedRecording(const std::filesystem::path& dir, const Rig& rig, long frames, double fps);
 
 // Writes dataset.toml, calibration.toml, birds.csv, sequences.csv and songs.csv into `dir`
 // (created); no recording.
