@@ -1,10 +1,10 @@
 aviary_library(cli
-  SOURCES cli.cc calib_commands.cc
-  PUBLIC_DEPS aviary_io aviary_calib aviary_util
-  PRIVATE_DEPS CLI11::CLI11)
+  SOURCES cli.cc calib_commands.cc wild_commands.cc
+  PUBLIC_DEPS aviary_wild aviary_io aviary_calib aviary_util
+  PRIVATE_DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(aviary main.cc)
 target_link_libraries(aviary PRIVATE aviary_cli)
 aviary_test(cli_test
-  SOURCES cli_test.cc
-  DEPS aviary_cli aviary_testing opencv_core opencv_videoio)
+  SOURCES cli_test.cc wild_commands_test.cc
+  DEPS aviary_cli aviary_wild_testing aviary_testing opencv_core opencv_videoio)
 target_compile_definitions(cli_test PRIVATE AVIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -40,6 +40,7 @@ const std::vector<CommandSpec>& Commands();
 
 // Command groups, each defined in its own <group>_commands.cc.
 std::vector<CommandSpec> CoreCommands();  // calib, recording, options (cli.cc)
+std::vector<CommandSpec> WildCommands();  // wild info, eval, show, stats (wild_commands.cc)
 
 // The whole CLI: returns the process exit status (0 success, 1 internal error, 2 bad input
 // or usage).
