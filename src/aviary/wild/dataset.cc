@@ -73,8 +73,10 @@ WildManifest ReadWildManifest(const fs::path& path) {
   m.recording = OptionalString(root, "recording", path, m.recording.string());
   // Unknown keys are warned about, not refused: the simulator may record more about how it
   // made the dataset than this reader needs; a misspelt key still shows.
-  static const std::set<std::string> kKnown = {"format_version", "fps",         "frames",
-                                               "segment",        "calibration", "recording"};
+  // Keys the simulator writes about how it made the dataset are known too (docs/formats.md).
+  static const std::set<std::string> kKnown = {
+      "format_version", "fps",       "frames", "segment",        "calibration",
+      "recording",      "simulated", "seed",   "aviary_version", "noisy_calibration"};
   for (const auto& [key, node] : root) {
     if (!kKnown.count(std::string(key.str()))) {
       spdlog::warn("{}: unknown key '{}' ignored", path.string(), key.str());
