@@ -67,6 +67,8 @@ class Simulate : public Command {
     r.Add("behaviour.min_spacing_m", &b.min_spacing_m, "closest two birds perch (body centres, m)");
     r.Add("behaviour.bond_attraction", &b.bond_attraction,
           "weight factor of a destination near a bonded partner");
+    r.Add("behaviour.partner_seek_probability", &b.partner_seek_probability,
+          "share of a bonded bird's trips that go straight to its partner");
     r.Add("behaviour.male_approach_probability", &b.male_approach_probability,
           "share of a male's trips that approach another male (more for dominant males)");
     r.Add("behaviour.displacement_probability", &b.displacement_probability,

@@ -285,11 +285,16 @@ class Simulator {
       const double n = static_cast<double>(social_.dominance.size());
       const double p = o_.male_approach_probability * (1.5 - rank_[b] / std::max(1.0, n - 1));
       if (rng_.Bernoulli(p)) {
-        std::vector<int> others;
+        // Mostly a subordinate male (the paper's dominant male "frequently approaches" the
+        // males that then leave), sometimes any other male.
+        std::vector<int> others, below;
         for (const auto& m : social_.dominance) {
           const int id = static_cast<int>(m.value());
-          if (id != b && !birds_[id].flying) others.push_back(id);
+          if (id == b || birds_[id].flying) continue;
+          others.push_back(id);
+          if (rank_[id] > rank_[b]) below.push_back(id);
         }
+        if (!below.empty() && rng_.Bernoulli(0.8)) others = below;
         if (!others.empty()) {
           const int target = others[rng_.Index(others.size())];
           if (auto s = SpotNear(birds_[target].reserved, b)) return *s;
@@ -311,13 +316,23 @@ class Simulator {
           w *= o_.bond_attraction;
         }
       }
+      if (!IsMale(b)) {
+        // A female keeps away from males other than her partner.
+        for (const auto& m : social_.dominance) {
+          const int male = static_cast<int>(m.value());
+          if (Bonded(b, male)) continue;
+          if ((birds_[male].reserved.centre - s.centre).norm() < o_.interaction_distance_m) {
+            w *= 0.2;
+          }
+        }
+      }
       candidates.push_back(s);
       weights.push_back(w);
       total += w;
     }
     // A bonded bird also seeks its partner directly now and then.
     for (int partner : partner_[b]) {
-      if (birds_[partner].flying || !rng_.Bernoulli(0.35)) continue;
+      if (birds_[partner].flying || !rng_.Bernoulli(o_.partner_seek_probability)) continue;
       if (auto s = SpotNear(birds_[partner].reserved, b)) return *s;
     }
     if (candidates.empty()) return RandomFreeSpot(b);
@@ -642,6 +657,7 @@ void ValidateBehaviourOptions(const BehaviourOptions& o) {
   positive(o.min_spacing_m, "min_spacing_m");
   if (!(o.bond_attraction >= 0)) ThrowInput("behaviour.bond_attraction must be >= 0");
   probability(o.male_approach_probability, "male_approach_probability");
+  probability(o.partner_seek_probability, "partner_seek_probability");
   probability(o.displacement_probability, "displacement_probability");
   probability(o.female_leave_probability, "female_leave_probability");
   positive(o.interaction_distance_m, "interaction_distance_m");

@@ -26,9 +26,9 @@ struct BehaviourOptions {
   // and 10th/90th percentiles. Displacements (a bird made to leave early) and the session's
   // ends shorten the periods actually observed, so these are set above the paper's measured
   // 3.7 / 17.6 / 165 s such that the measured ones land on them (docs/sim.md).
-  double stationary_median_s = 17.5;
+  double stationary_median_s = 19.0;
   double stationary_p10_s = 3.8;
-  double stationary_p90_s = 250.0;
+  double stationary_p90_s = 300.0;
   double stationary_min_s = 0.5;
   double stationary_max_s = 600.0;
   // Trips: the number of flight legs is 1 + Geometric(extra_leg_probability).
@@ -48,14 +48,15 @@ struct BehaviourOptions {
   double min_spacing_m = 0.12;  // body centres closer than this are not chosen
   // Social structure.
   double bond_attraction = 6.0;     // weight factor for a spot near one's bonded partner
-  double male_approach_probability = 0.3;  // a male's trip targets another male
-  double displacement_probability = 0.85;  // lower-ranked male leaves when approached
+  double partner_seek_probability = 0.5;   // a trip goes straight to the bonded partner
+  double male_approach_probability = 0.5;  // a male's trip targets another male
+  double displacement_probability = 0.9;   // lower-ranked male leaves when approached
   double female_leave_probability = 0.5;   // a female leaves a non-bonded male's approach
   double interaction_distance_m = 0.5;     // the paper's interaction distance
   double leave_window_s = 1.0;             // a displaced bird leaves within this time
   // Songs (males, while stationary): Poisson rates per second by context.
-  double song_rate_near_bonded = 0.12;
-  double song_rate_near_female = 0.02;
+  double song_rate_near_bonded = 0.2;
+  double song_rate_near_female = 0.003;
   double song_rate_alone = 0.01;
   // Small moves inside a stationary period: hops along the perch (< 10 cm, the annotators'
   // threshold) and turns, at this rate per second.

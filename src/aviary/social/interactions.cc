@@ -229,7 +229,7 @@ std::vector<PairBond> FindPairBonds(const SocialInput& input, const InteractionS
     for (const auto& [male, count] : from) total += count;
     for (const auto& [male, count] : from) {
       const double share = static_cast<double>(count) / total;
-      if (share > o.bond_threshold) {
+      if (share > o.bond_threshold && count >= o.min_bond_songs) {
         bonds.push_back({bird_t(female), bird_t(male), share, count, total});
       }
     }

@@ -100,6 +100,9 @@ std::vector<DominanceRow> Dominance(const SocialInput& input, const InteractionS
   for (const auto& d : set.displacements) {
     if (d.time < t0 || d.time >= t1) continue;
     const int w = order.index_of[d.winner.value()], l = order.index_of[d.loser.value()];
+    // A female leaving a male who lands beside her is courtship, not rank (it shows in the
+    // leave matrix): dominance is scored within each sex.
+    if (order.birds[w].sex != order.birds[l].sex) continue;
     wins(w, l) += 1;
     // Elo: the expected chance that the winner wins, and the update (in time order).
     const double expected = 1.0 / (1.0 + std::pow(10.0, (elo(l) - elo(w)) / 400.0));

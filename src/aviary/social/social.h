@@ -58,6 +58,8 @@ struct SocialOptions {
   double interaction_distance_m = 0.5;  // the paper's interaction distance (inclusive)
   double stay_window_s = 1.0;           // "stayed" = not left within this (strictly longer)
   double bond_threshold = 0.5;          // a bond needs a share of songs strictly above this
+  long min_bond_songs = 3;              // ...and at least this many songs from the male (one
+                                        // stray song is not a bond; the paper has no minimum)
   double transition_max_gap_s = 60.0;   // consecutive interactions of a pair further apart
                                         // than this are not a transition
   double association_step_s = 1.0;      // sampling step of the association index

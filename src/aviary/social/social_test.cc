@@ -129,18 +129,27 @@ TEST(SocialPairBonds, SongsNobodyInRangeAndAFemaleWithoutSongs) {
   EXPECT_EQ(bonds[0].songs, 3);
 }
 
-TEST(SocialPairBonds, ExactlyHalfIsNoBond) {
+TEST(SocialPairBonds, ExactlyHalfIsNoBondAndOneStraySongIsNone) {
   SocialInput in = Base();
   Perch(in, 2, 0, 1000, {1, 0, 2});
   Perch(in, 0, 0, 1000, {1.3, 0, 2});
   Perch(in, 1, 0, 1000, {0.7, 0, 2});
   in.songs = {{bird_t(0), frame_t(10), "a"}, {bird_t(1), frame_t(50), "b"}};
-  const auto set = DetectInteractions(in, SocialOptions{});
-  EXPECT_TRUE(FindPairBonds(in, set, SocialOptions{}).empty());  // 50% is not > 50%
+  SocialOptions o;
+  o.min_bond_songs = 1;  // the paper's rule alone
+  EXPECT_TRUE(FindPairBonds(in, DetectInteractions(in, o), o).empty());  // 50% is not > 50%
   in.songs.push_back({bird_t(0), frame_t(90), "c"});
-  const auto bonds = FindPairBonds(in, DetectInteractions(in, SocialOptions{}), SocialOptions{});
+  auto bonds = FindPairBonds(in, DetectInteractions(in, o), o);
   ASSERT_EQ(bonds.size(), 1u);
   EXPECT_NEAR(bonds[0].share, 2.0 / 3.0, 1e-12);
+  // With the default minimum of 3 songs, 2 songs from him are not yet a bond; 3 are.
+  o.min_bond_songs = 3;
+  EXPECT_TRUE(FindPairBonds(in, DetectInteractions(in, o), o).empty());
+  in.songs.push_back({bird_t(0), frame_t(95), "d"});
+  bonds = FindPairBonds(in, DetectInteractions(in, o), o);
+  ASSERT_EQ(bonds.size(), 1u);
+  EXPECT_EQ(bonds[0].songs, 3);
+  EXPECT_EQ(bonds[0].total, 4);
 }
 
 TEST(SocialDominance, DavidsScoreByHand) {
