@@ -2,3 +2,7 @@
 # they cannot rot, but never run by ctest.
 add_executable(geometry_bench geometry_bench.cc)
 target_link_libraries(geometry_bench PRIVATE aviary_geometry benchmark::benchmark opencv_core opencv_calib3d)
+add_executable(render_bench render_bench.cc)
+target_link_libraries(render_bench PRIVATE aviary_sim benchmark::benchmark opencv_core opencv_videoio TBB::tbb)
+add_executable(render_stills render_stills.cc)
+target_link_libraries(render_stills PRIVATE aviary_sim opencv_core opencv_imgproc opencv_imgcodecs)

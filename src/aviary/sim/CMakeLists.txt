@@ -1,3 +1,8 @@
 aviary_library(sim
-  SOURCES scene.cc
-  PUBLIC_DEPS aviary_wild aviary_geometry Eigen3::Eigen)
+  SOURCES scene.cc render.cc render_background.cc render_birds.cc render_shadows.cc
+          instance_io.cc matroska_uids.cc recording_writer.cc
+  PUBLIC_DEPS aviary_wild aviary_geometry Eigen3::Eigen opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_videoio TBB::tbb spdlog::spdlog)
+aviary_test(sim_render_test
+  SOURCES render_test.cc instance_io_test.cc recording_writer_test.cc
+  DEPS aviary_sim aviary_io aviary_testing opencv_core opencv_imgproc opencv_videoio)
