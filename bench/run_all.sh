@@ -6,3 +6,5 @@ set -euo pipefail
 build=${1:-build}
 echo "== geometry: undistortion and triangulation, Aviary vs OpenCV (2000 points per iteration)"
 "$build/bench/geometry_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true
+echo "== render: view-frames per second on one core (8-camera rig, 15 birds), and FFV1 encoding apart"
+"$build/bench/render_bench" --benchmark_min_time=0.5 --benchmark_counters_tabular=true
