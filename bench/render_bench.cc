@@ -94,8 +94,8 @@ void BM_EncodeFfv1(benchmark::State& state) {
   const auto path = std::filesystem::temp_directory_path() / "aviary_render_bench.mkv";
   long written = 0;
   for (auto _ : state) {
-    cv::VideoWriter writer(path.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'),
-                           40, frames[0].size(), true);
+    cv::VideoWriter writer(path.string(), cv::CAP_FFMPEG,
+                           cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 40, frames[0].size(), true);
     for (const auto& frame : frames) writer.write(frame);
     writer.release();
     written += static_cast<long>(frames.size());

@@ -29,7 +29,8 @@ BirdPose Perched(const Eigen::Vector3d& head, double heading, double length,
 // Crop of `size` centred on the projection of `point` (clamped into the image).
 cv::Mat CropAround(const cv::Mat& image, const Camera& camera, const Eigen::Vector3d& point,
                    cv::Size size) {
-  const Eigen::Vector2d p = camera.Project(point).value_or(Eigen::Vector2d(image.cols / 2.0, image.rows / 2.0));
+  const Eigen::Vector2d p =
+      camera.Project(point).value_or(Eigen::Vector2d(image.cols / 2.0, image.rows / 2.0));
   const int x = std::clamp(static_cast<int>(p.x()) - size.width / 2, 0, image.cols - size.width);
   const int y = std::clamp(static_cast<int>(p.y()) - size.height / 2, 0, image.rows - size.height);
   return image(cv::Rect(x, y, size.width, size.height)).clone();
@@ -88,10 +89,8 @@ int Main(int argc, char** argv) {
     Eigen::Vector3d at;
   };
   const Still stills[] = {
-      {"perched_pair", 0, perch_top},
-      {"flight_blur", 0, poses[1].head},
-      {"female_floor", 0, poses[3].head},
-      {"behind_pole_cam0", 0, hidden},
+      {"perched_pair", 0, perch_top},     {"flight_blur", 0, poses[1].head},
+      {"female_floor", 0, poses[3].head}, {"behind_pole_cam0", 0, hidden},
       {"behind_pole_cam3", 3, hidden},
   };
   for (const Still& s : stills) {

@@ -20,11 +20,11 @@ std::vector<cv::Mat> TestMaps(int width, int height, int frames) {
     cv::Mat m = cv::Mat::zeros(height, width, CV_8UC1);
     for (int b = 0; b < 6; ++b) {
       const int x = static_cast<int>(rng() % width), y = static_cast<int>(rng() % height);
-      m(cv::Rect(x, y, 9, 5) & cv::Rect(0, 0, width, height)) =
-          static_cast<int>(1 + rng() % 254);
+      m(cv::Rect(x, y, 9, 5) & cv::Rect(0, 0, width, height)) = static_cast<int>(1 + rng() % 254);
     }
     if (f == 1) {
-      for (int i = 0; i < 256; ++i) m.at<std::uint8_t>(i / width, i % width) = static_cast<std::uint8_t>(i);
+      for (int i = 0; i < 256; ++i)
+        m.at<std::uint8_t>(i / width, i % width) = static_cast<std::uint8_t>(i);
     }
     if (f == 2) m.setTo(255);  // one run of width * height (a three-byte varint)
     maps.push_back(m);

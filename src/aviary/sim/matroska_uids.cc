@@ -114,7 +114,8 @@ struct UidRewriter {
       first = false;
       if (e.id == kSegmentUid) {
         for (std::size_t i = 0; i < n; ++i) {
-          buf[data + i] = static_cast<std::uint8_t>(Mix(seed ^ Mix(0x5e9 + i / 8)) >> (8 * (i % 8)));
+          buf[data + i] =
+              static_cast<std::uint8_t>(Mix(seed ^ Mix(0x5e9 + i / 8)) >> (8 * (i % 8)));
         }
       } else if ((e.id == kTrackUid || e.id == kTagTrackUid) && n >= 1 && n <= 8) {
         const std::uint64_t old = ReadUint(buf.data() + data, n);
@@ -169,7 +170,8 @@ void MakeMatroskaUidsDeterministic(const std::filesystem::path& path, std::uint6
       AVIARY_CHECK(file);
       rewriter.Master(buf, 0, buf.size());
       file.seekp(static_cast<std::streamoff>(data));
-      file.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+      file.write(reinterpret_cast<const char*>(buf.data()),
+                 static_cast<std::streamsize>(buf.size()));
       if (!file) ThrowInput("cannot write {}: {}", path.string(), std::strerror(errno));
     }
     at = data + e.size;

@@ -29,8 +29,10 @@ struct CodecInfo {
 
 CodecInfo Codec(VideoCodec codec) {
   switch (codec) {
-    case VideoCodec::kFfv1: return {cv::VideoWriter::fourcc('F', 'F', 'V', '1'), ".mkv"};
-    case VideoCodec::kH264: return {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), ".mp4"};
+    case VideoCodec::kFfv1:
+      return {cv::VideoWriter::fourcc('F', 'F', 'V', '1'), ".mkv"};
+    case VideoCodec::kH264:
+      return {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), ".mp4"};
   }
   throw InternalError("unknown codec");
 }
@@ -114,23 +116,21 @@ std::string ManifestText(const Rig& rig, const RecordingWriteOptions& write) {
       write.fps);
   if (!write.calibration.empty()) text += fmt::format("calibration = \"{}\"\n", write.calibration);
   for (const Camera& camera : rig.cameras()) {
-    text += fmt::format("\n[[camera]]\nname = \"{0}\"\nvideo = \"{0}{1}\"\ntimestamps = \"{0}_ts.txt\"\n",
-                        camera.name(), Codec(write.codec).extension);
+    text += fmt::format(
+        "\n[[camera]]\nname = \"{0}\"\nvideo = \"{0}{1}\"\ntimestamps = \"{0}_ts.txt\"\n",
+        camera.name(), Codec(write.codec).extension);
   }
   return text;
 }
 
 }  // namespace
 
-const char* ToString(VideoCodec codec) {
-  return codec == VideoCodec::kFfv1 ? "ffv1" : "h264";
-}
+const char* ToString(VideoCodec codec) { return codec == VideoCodec::kFfv1 ? "ffv1" : "h264"; }
 
 void RenderRecording(const Rig& rig, const AviaryScene& scene,
-                     const std::vector<BirdIdentity>& birds,
-                     const std::vector<FramePoses>& poses, const RenderOptions& render,
-                     const RecordingWriteOptions& write, std::uint64_t seed,
-                     const fs::path& out_dir) {
+                     const std::vector<BirdIdentity>& birds, const std::vector<FramePoses>& poses,
+                     const RenderOptions& render, const RecordingWriteOptions& write,
+                     std::uint64_t seed, const fs::path& out_dir) {
   // Everything that can be checked is checked before anything is written.
   render.Check();
   if (!(write.fps > 0) || !std::isfinite(write.fps)) {
@@ -159,9 +159,10 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
     cv::VideoWriter writer(probe.string(), cv::CAP_FFMPEG, codec.fourcc, write.fps,
                            cv::Size(64, 48), true);
     if (!writer.isOpened()) {
-      ThrowInput("video codec {} is not available in this OpenCV/FFmpeg build (cannot write {}); "
-                 "use ffv1",
-                 ToString(write.codec), probe.filename().string());
+      ThrowInput(
+          "video codec {} is not available in this OpenCV/FFmpeg build (cannot write {}); "
+          "use ffv1",
+          ToString(write.codec), probe.filename().string());
     }
   }
 
@@ -188,33 +189,32 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
       long next = 0;
       // A few frames in flight per view: rendering in parallel, writing in order.
       tbb::parallel_pipeline(
-          4,
-          tbb::make_filter<void, long>(tbb::filter_mode::serial_in_order,
-                                       [&](tbb::flow_control& flow) -> long {
-                                         if (next >= frames) {
-                                           flow.stop();
-                                           return 0;
-                                         }
-                                         return next++;
-                                       }) &
-              tbb::make_filter<long, RenderedFrame>(
-                  tbb::filter_mode::parallel,
-                  [&](long f) {
-                    RenderedFrame out;
-                    out.index = f;
-                    const auto i = static_cast<std::size_t>(f);
-                    renderer.Render(camera_t(static_cast<std::int64_t>(c)), frame_t(f),
-                                    static_cast<double>(f) / write.fps, poses[i],
-                                    poses[i == 0 ? 0 : i - 1], &out.image,
-                                    ids ? &out.ids : nullptr);
-                    return out;
-                  }) &
-              tbb::make_filter<RenderedFrame, void>(tbb::filter_mode::serial_in_order,
-                                                    [&](const RenderedFrame& frame) {
-                                                      writer.write(frame.image);
-                                                      if (ids) ids->Write(frame.ids);
-                                                      progress.Add();
-                                                    }));
+          4, tbb::make_filter<void, long>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& flow) -> long {
+                                            if (next >= frames) {
+                                              flow.stop();
+                                              return 0;
+                                            }
+                                            return next++;
+                                          }) &
+                 tbb::make_filter<long, RenderedFrame>(
+                     tbb::filter_mode::parallel,
+                     [&](long f) {
+                       RenderedFrame out;
+                       out.index = f;
+                       const auto i = static_cast<std::size_t>(f);
+                       renderer.Render(camera_t(static_cast<std::int64_t>(c)), frame_t(f),
+                                       static_cast<double>(f) / write.fps, poses[i],
+                                       poses[i == 0 ? 0 : i - 1], &out.image,
+                                       ids ? &out.ids : nullptr);
+                       return out;
+                     }) &
+                 tbb::make_filter<RenderedFrame, void>(tbb::filter_mode::serial_in_order,
+                                                       [&](const RenderedFrame& frame) {
+                                                         writer.write(frame.image);
+                                                         if (ids) ids->Write(frame.ids);
+                                                         progress.Add();
+                                                       }));
       writer.release();
       if (ids) ids->Close();
       if (write.codec == VideoCodec::kFfv1) {
@@ -238,7 +238,9 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
     // Maps of an earlier render would describe other videos.
     std::error_code error;
     fs::rename(out_dir / "truth" / "instances", staging.path() / "old-instances", error);
-    if (error) ThrowInput("cannot remove stale {}: {}", (out_dir / "truth" / "instances").string(), error.message());
+    if (error)
+      ThrowInput("cannot remove stale {}: {}", (out_dir / "truth" / "instances").string(),
+                 error.message());
   }
   spdlog::info("render: wrote {}", (out_dir / "recording").string());
 }

@@ -40,9 +40,8 @@ struct RecordingWriteOptions {
 // number of birds or non-finite values, bad options, an unwritable out_dir or a codec the
 // OpenCV/FFmpeg build lacks.
 void RenderRecording(const Rig& rig, const AviaryScene& scene,
-                     const std::vector<BirdIdentity>& birds,
-                     const std::vector<FramePoses>& poses, const RenderOptions& render,
-                     const RecordingWriteOptions& write, std::uint64_t seed,
-                     const std::filesystem::path& out_dir);
+                     const std::vector<BirdIdentity>& birds, const std::vector<FramePoses>& poses,
+                     const RenderOptions& render, const RecordingWriteOptions& write,
+                     std::uint64_t seed, const std::filesystem::path& out_dir);
 
 }  // namespace aviary

@@ -26,7 +26,9 @@ std::uint64_t Mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-double Uniform(std::uint64_t h) { return (static_cast<double>(h >> 11) + 0.5) / 9007199254740992.0; }
+double Uniform(std::uint64_t h) {
+  return (static_cast<double>(h >> 11) + 0.5) / 9007199254740992.0;
+}
 
 // Gaussian noise values (grey levels, clipped at 4 sigma), drawn by Box-Muller from our own
 // generator so that the pool is the same with every standard library.
@@ -40,7 +42,8 @@ std::vector<std::int8_t> MakeNoisePool(std::size_t size, double sigma, std::uint
     const double a = 2 * std::numbers::pi * u2;
     pool[i] = static_cast<std::int8_t>(std::clamp(std::round(r * std::cos(a)), -limit, limit));
     if (i + 1 < size) {
-      pool[i + 1] = static_cast<std::int8_t>(std::clamp(std::round(r * std::sin(a)), -limit, limit));
+      pool[i + 1] =
+          static_cast<std::int8_t>(std::clamp(std::round(r * std::sin(a)), -limit, limit));
     }
   }
   return pool;
@@ -96,21 +99,21 @@ void RenderOptions::Check() const {
   require(sun_elevation_deg >= 10 && sun_elevation_deg <= 90, "sun_elevation_deg", "10..90",
           sun_elevation_deg);
   require(std::isfinite(sun_azimuth_deg), "sun_azimuth_deg", "a finite angle", sun_azimuth_deg);
-  require(std::isfinite(sun_azimuth_rate_deg_per_s), "sun_azimuth_rate_deg_per_s",
-          "a finite rate", sun_azimuth_rate_deg_per_s);
+  require(std::isfinite(sun_azimuth_rate_deg_per_s), "sun_azimuth_rate_deg_per_s", "a finite rate",
+          sun_azimuth_rate_deg_per_s);
   require(sun_elevation_wobble_deg >= 0 && sun_elevation_deg - sun_elevation_wobble_deg >= 10 &&
               sun_elevation_deg + sun_elevation_wobble_deg <= 90,
-          "sun_elevation_wobble_deg", "an elevation staying within 10..90", sun_elevation_wobble_deg);
+          "sun_elevation_wobble_deg", "an elevation staying within 10..90",
+          sun_elevation_wobble_deg);
   require(sun_elevation_period_s > 0, "sun_elevation_period_s", "> 0", sun_elevation_period_s);
   require(ambient >= 0 && ambient <= 2, "ambient", "0..2", ambient);
   require(diffuse >= 0 && diffuse <= 2, "diffuse", "0..2", diffuse);
-  require(shadow_strength >= 0 && shadow_strength <= 1, "shadow_strength", "0..1",
-          shadow_strength);
+  require(shadow_strength >= 0 && shadow_strength <= 1, "shadow_strength", "0..1", shadow_strength);
   require(shadow_softness_px >= 1 && shadow_softness_px <= 31, "shadow_softness_px", "1..31",
           shadow_softness_px);
-  require(drift_amplitude >= 0 && flicker_amplitude >= 0 &&
-              drift_amplitude + flicker_amplitude < 0.9,
-          "drift_amplitude", "amplitudes >= 0 summing below 0.9", drift_amplitude);
+  require(
+      drift_amplitude >= 0 && flicker_amplitude >= 0 && drift_amplitude + flicker_amplitude < 0.9,
+      "drift_amplitude", "amplitudes >= 0 summing below 0.9", drift_amplitude);
   require(drift_period_s > 0, "drift_period_s", "> 0", drift_period_s);
   require(flicker_period_s > 0, "flicker_period_s", "> 0", flicker_period_s);
   require(noise_sigma >= 0 && noise_sigma <= 30, "noise_sigma", "0..30 grey levels", noise_sigma);
@@ -118,10 +121,8 @@ void RenderOptions::Check() const {
   require(shutter_fraction > 0 && shutter_fraction <= 1, "shutter_fraction", "(0, 1]",
           shutter_fraction);
   require(fps > 0 && std::isfinite(fps), "fps", "> 0", fps);
-  require(female_contrast >= 0 && female_contrast <= 1, "female_contrast", "0..1",
-          female_contrast);
-  require(band_radius_m > 0 && band_radius_m < 0.05, "band_radius_m", "0..0.05 m",
-          band_radius_m);
+  require(female_contrast >= 0 && female_contrast <= 1, "female_contrast", "0..1", female_contrast);
+  require(band_radius_m > 0 && band_radius_m < 0.05, "band_radius_m", "0..0.05 m", band_radius_m);
   require(wingbeat_hz >= 0 && wingbeat_hz < 100, "wingbeat_hz", "0..100", wingbeat_hz);
   require(colour_jitter >= 0 && colour_jitter < 0.5, "colour_jitter", "0..0.5", colour_jitter);
   require(instance_min_coverage > 0 && instance_min_coverage <= 1, "instance_min_coverage",
@@ -130,8 +131,7 @@ void RenderOptions::Check() const {
 
 void CheckFramePoses(const FramePoses& poses, std::size_t birds, long frame, const char* what) {
   if (poses.size() != birds) {
-    ThrowInput("frame {}: {} has {} birds, but the flock has {}", frame, what, poses.size(),
-               birds);
+    ThrowInput("frame {}: {} has {} birds, but the flock has {}", frame, what, poses.size(), birds);
   }
   for (std::size_t k = 0; k < poses.size(); ++k) {
     const BirdPose& p = poses[k];
@@ -140,15 +140,14 @@ void CheckFramePoses(const FramePoses& poses, std::size_t birds, long frame, con
                  what, k, p.head.x(), p.head.y(), p.head.z(), p.tail.x(), p.tail.y(), p.tail.z());
     }
     if ((p.head - p.tail).norm() < 1e-6) {
-      ThrowInput("frame {}: {} of bird {}: head and tail coincide at ({}, {}, {})", frame, what,
-                 k, p.head.x(), p.head.y(), p.head.z());
+      ThrowInput("frame {}: {} of bird {}: head and tail coincide at ({}, {}, {})", frame, what, k,
+                 p.head.x(), p.head.y(), p.head.z());
     }
   }
 }
 
-Renderer::Renderer(const Rig& rig, const AviaryScene& scene,
-                   const std::vector<BirdIdentity>& birds, const RenderOptions& options,
-                   std::uint64_t seed)
+Renderer::Renderer(const Rig& rig, const AviaryScene& scene, const std::vector<BirdIdentity>& birds,
+                   const RenderOptions& options, std::uint64_t seed)
     : rig_(rig), scene_(scene), birds_(birds), options_(options), seed_(seed) {
   options_.Check();
   if (rig_.empty()) ThrowInput("renderer: the rig has no cameras");
@@ -158,8 +157,8 @@ Renderer::Renderer(const Rig& rig, const AviaryScene& scene,
   std::size_t largest = 0;
   for (const Camera& camera : rig_.cameras()) {
     if (camera.width() <= 0 || camera.height() <= 0) {
-      ThrowInput("renderer: camera '{}' has no image size ({}x{})", camera.name(),
-                 camera.width(), camera.height());
+      ThrowInput("renderer: camera '{}' has no image size ({}x{})", camera.name(), camera.width(),
+                 camera.height());
     }
     largest = std::max(largest, static_cast<std::size_t>(camera.width()) * camera.height() * 3);
   }
@@ -226,8 +225,8 @@ void Renderer::Render(camera_t camera, frame_t frame, double time_s, const Frame
     const int n = options_.motion_blur && (moved || flapping) ? options_.blur_samples : 1;
     for (int s = 0; s < n; ++s) {
       const double back = n == 1 ? 0.0 : options_.shutter_fraction * (n - 1 - s) / (n - 1);
-      exposures[k].push_back(BirdParts(Lerp(previous[k], poses[k], 1 - back), looks_[k],
-                                       options_, time_s - back * interval));
+      exposures[k].push_back(BirdParts(Lerp(previous[k], poses[k], 1 - back), looks_[k], options_,
+                                       time_s - back * interval));
     }
     depth[k] = cam.Depth(0.5 * (poses[k].head + poses[k].tail));
   }

@@ -32,8 +32,8 @@ enum class Surface : std::uint8_t {
 
 struct ViewBackground {
   int width = 0, height = 0;
-  cv::Mat colour;             // CV_8UC3 BGR, lit, before illumination drift and noise
-  std::vector<float> depth;   // z-depth (camera frame, metres) of the nearest structure
+  cv::Mat colour;            // CV_8UC3 BGR, lit, before illumination drift and noise
+  std::vector<float> depth;  // z-depth (camera frame, metres) of the nearest structure
   std::vector<Surface> surface;
   // Normalized (undistorted) coordinates x/z, y/z of each pixel centre's ray; NaN where the
   // pixel has no ray. A camera-frame point t * (x, y, 1) lies on the ray at z-depth t.

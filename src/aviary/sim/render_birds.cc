@@ -31,7 +31,7 @@ double Uniform(std::uint64_t h) { return static_cast<double>(h >> 11) / 90071992
 
 // A part prepared for ray casting in one camera's frame.
 struct PreparedPart {
-  Eigen::Matrix3f m;  // camera-frame point -> unit-sphere coordinates (inverse of the axes)
+  Eigen::Matrix3f m;   // camera-frame point -> unit-sphere coordinates (inverse of the axes)
   Eigen::Vector3f u0;  // the camera centre in unit-sphere coordinates
   Eigen::Vector3f albedo, underside;
   float gloss = 0;
@@ -118,8 +118,7 @@ Eigen::Vector3d BandAlbedo(const std::string& colour) {
   ThrowInput("band colour '{}' is not one of blue, teal, green, pink, red, yellow", colour);
 }
 
-BirdLook MakeBirdLook(const BirdIdentity& bird, const RenderOptions& options,
-                      std::uint64_t seed) {
+BirdLook MakeBirdLook(const BirdIdentity& bird, const RenderOptions& options, std::uint64_t seed) {
   BirdLook look;
   look.body_length = bird.body_length;
   const std::uint64_t h = Mix(seed ^ Mix(static_cast<std::uint64_t>(bird.id.value()) + 17));
@@ -176,18 +175,18 @@ std::vector<Ellipsoid> BirdParts(const BirdPose& pose, const BirdLook& look,
   std::vector<Ellipsoid> parts;
   parts.reserve(8);
   const Eigen::Vector3d at_body = pose.tail + 0.58 * length * forward;
-  parts.push_back(part(at_body, forward, 0.30 * bl, left, 0.15 * bl, up, 0.16 * bl, look.body,
-                       look.belly));
-  parts.push_back(part(pose.head, forward, 0.10 * bl, left, 0.095 * bl, up, 0.10 * bl,
-                       look.head, look.head));
-  parts.push_back(part(pose.head + 0.11 * bl * forward - 0.01 * bl * up, forward, 0.055 * bl,
-                       left, 0.028 * bl, up, 0.028 * bl, look.beak, look.beak));
+  parts.push_back(
+      part(at_body, forward, 0.30 * bl, left, 0.15 * bl, up, 0.16 * bl, look.body, look.belly));
+  parts.push_back(
+      part(pose.head, forward, 0.10 * bl, left, 0.095 * bl, up, 0.10 * bl, look.head, look.head));
+  parts.push_back(part(pose.head + 0.11 * bl * forward - 0.01 * bl * up, forward, 0.055 * bl, left,
+                       0.028 * bl, up, 0.028 * bl, look.beak, look.beak));
   parts.back().casts_shadow = false;
   parts.push_back(part(pose.tail + 0.18 * length * forward + 0.02 * bl * up, forward, 0.19 * bl,
                        left, 0.07 * bl, up, 0.02 * bl, look.tail, look.tail));
   if (options.wings && pose.state == BirdState::kFlying) {
-    const double angle = 1.1 * std::sin(2 * std::numbers::pi * options.wingbeat_hz * time_s +
-                                         look.wing_phase);
+    const double angle =
+        1.1 * std::sin(2 * std::numbers::pi * options.wingbeat_hz * time_s + look.wing_phase);
     for (const double side : {1.0, -1.0}) {
       const Eigen::Vector3d span = std::cos(angle) * side * left + std::sin(angle) * up;
       const Eigen::Vector3d shoulder = pose.tail + 0.66 * length * forward + 0.05 * bl * up;
@@ -201,9 +200,9 @@ std::vector<Ellipsoid> BirdParts(const BirdPose& pose, const BirdLook& look,
     for (const double side : {1.0, -1.0}) {
       // Tucked under the belly: seen from below and from the side, hidden from above.
       const Eigen::Vector3d at = at_body - (0.16 * bl + 0.8 * r) * up + side * 0.03 * bl * left;
-      Ellipsoid band = part(at, forward, r, left, r, up, 1.4 * r,
-                            side > 0 ? look.left_band : look.right_band,
-                            side > 0 ? look.left_band : look.right_band);
+      Ellipsoid band =
+          part(at, forward, r, left, r, up, 1.4 * r, side > 0 ? look.left_band : look.right_band,
+               side > 0 ? look.left_band : look.right_band);
       band.gloss = 0;
       band.casts_shadow = false;
       parts.push_back(band);
@@ -224,8 +223,7 @@ cv::Rect PartsBox(const Camera& camera, const std::vector<Ellipsoid>& parts) {
 
 void DrawBird(const Camera& camera, const ViewBackground& view, const BirdLighting& lighting,
               const std::vector<std::vector<Ellipsoid>>& samples, double min_coverage,
-              std::uint8_t instance_id, BirdScratch& scratch, cv::Mat* image,
-              cv::Mat* instances) {
+              std::uint8_t instance_id, BirdScratch& scratch, cv::Mat* image, cv::Mat* instances) {
   const int width = view.width;
   float* zbuffer = scratch.zbuffer.data();
   float colour[3];

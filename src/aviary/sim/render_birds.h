@@ -22,7 +22,7 @@ struct BirdLook {
   double body_length = 0.17;
   Eigen::Vector3d body, belly, head, tail, beak, wing;
   Eigen::Vector3d left_band, right_band;
-  double gloss = 0;  // specular strength (males' plumage is glossy)
+  double gloss = 0;       // specular strength (males' plumage is glossy)
   double wing_phase = 0;  // radians, so that birds do not flap in step
 };
 

@@ -59,7 +59,8 @@ void FillPolygon(const std::vector<cv::Point2f>& polygon, const ViewBackground& 
       const cv::Point2f& a = polygon[i];
       const cv::Point2f& b = polygon[(i + 1) % polygon.size()];
       if ((a.y <= y && b.y >= y) || (b.y <= y && a.y >= y)) {
-        const float x = a.y == b.y ? std::min(a.x, b.x) : a.x + (b.x - a.x) * (y - a.y) / (b.y - a.y);
+        const float x =
+            a.y == b.y ? std::min(a.x, b.x) : a.x + (b.x - a.x) * (y - a.y) / (b.y - a.y);
         const float x2 = a.y == b.y ? std::max(a.x, b.x) : x;
         xmin = std::min(xmin, x);
         xmax = std::max(xmax, x2);
@@ -84,7 +85,9 @@ void CylinderShadow(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r
                     std::vector<std::vector<Eigen::Vector3d>>* quads) {
   const double nd = plane.normal.dot(light);
   if (std::abs(nd) < 1e-9) return;
-  auto along_light = [&](const Eigen::Vector3d& p) { return (plane.offset - plane.normal.dot(p)) / nd; };
+  auto along_light = [&](const Eigen::Vector3d& p) {
+    return (plane.offset - plane.normal.dot(p)) / nd;
+  };
   Eigen::Vector3d side = (b - a).cross(light);
   if (side.norm() < 1e-9) return;  // the segment points along the light: a dot, ignored
   side = side.normalized() * radius;
@@ -138,8 +141,9 @@ std::vector<Eigen::Vector3d> EllipsoidShadow(const Ellipsoid& caster, const Shad
   std::vector<Eigen::Vector3d> outline;
   for (int k = 0; k < points; ++k) {
     const double phi = 2 * std::numbers::pi * k / points;
-    const Eigen::Vector2d w = eig.eigenvectors() * Eigen::Vector2d(std::cos(phi) / std::sqrt(lambda[0]),
-                                                                   std::sin(phi) / std::sqrt(lambda[1]));
+    const Eigen::Vector2d w =
+        eig.eigenvectors() *
+        Eigen::Vector2d(std::cos(phi) / std::sqrt(lambda[0]), std::sin(phi) / std::sqrt(lambda[1]));
     outline.push_back(centre + basis * w);
   }
   return outline;
@@ -158,7 +162,8 @@ void DrawShadows(const Camera& camera, const ViewBackground& view, const AviaryS
     for (const Ellipsoid& caster : casters) {
       if (!caster.casts_shadow) continue;
       const auto outline = EllipsoidShadow(caster, plane, light);
-      if (!outline.empty()) FillPolygon(ProjectPolygon(camera, outline), view, plane.surface, mask, &dirty);
+      if (!outline.empty())
+        FillPolygon(ProjectPolygon(camera, outline), view, plane.surface, mask, &dirty);
     }
     if (!options.structure_shadows) continue;
     std::vector<std::vector<Eigen::Vector3d>> quads;
@@ -176,9 +181,9 @@ void DrawShadows(const Camera& camera, const ViewBackground& view, const AviaryS
   const int soft = options.shadow_softness_px;
   cv::Rect region = dirty;
   if (soft > 1) {
-    region = cv::Rect(dirty.x - soft, dirty.y - soft, dirty.width + 2 * soft,
-                      dirty.height + 2 * soft) &
-             cv::Rect(0, 0, view.width, view.height);
+    region =
+        cv::Rect(dirty.x - soft, dirty.y - soft, dirty.width + 2 * soft, dirty.height + 2 * soft) &
+        cv::Rect(0, 0, view.width, view.height);
     cv::Mat roi = (*mask)(region);
     cv::blur(roi, roi, cv::Size(soft, soft), cv::Point(-1, -1), cv::BORDER_REPLICATE);
   }
@@ -190,7 +195,8 @@ void DrawShadows(const Camera& camera, const ViewBackground& view, const AviaryS
     for (int x = region.x; x < region.x + region.width; ++x) {
       if (m[x] == 0) continue;
       const int keep = 65536 - strength * m[x];
-      for (int k = 0; k < 3; ++k) row[3 * x + k] = static_cast<std::uint8_t>((row[3 * x + k] * keep) >> 16);
+      for (int k = 0; k < 3; ++k)
+        row[3 * x + k] = static_cast<std::uint8_t>((row[3 * x + k] * keep) >> 16);
       m[x] = 0;
     }
   }

@@ -82,7 +82,8 @@ TEST_F(RenderTest, SameInputsGiveIdenticalPixelsOnAnyThread) {
   previous[2].tail.x() -= 0.1;
   cv::Mat a, b, ids_a, ids_b;
   renderer.Render(camera_t(1), frame_t(7), 0.175, poses, previous, &a, &ids_a);
-  std::thread other([&] { renderer.Render(camera_t(1), frame_t(7), 0.175, poses, previous, &b, &ids_b); });
+  std::thread other(
+      [&] { renderer.Render(camera_t(1), frame_t(7), 0.175, poses, previous, &b, &ids_b); });
   other.join();
   ASSERT_EQ(a.type(), CV_8UC3);
   ASSERT_EQ(ids_a.type(), CV_8UC1);
@@ -98,7 +99,8 @@ TEST_F(RenderTest, SameInputsGiveIdenticalPixelsOnAnyThread) {
 
 TEST_F(RenderTest, InstanceIdAtProjectedBodyCentreIsThatBird) {
   const Renderer renderer(rig_, scene_, flock_, QuietOptions(), 1);
-  const FramePoses poses = {BirdAt({4.2, 1.3, 1.1}, {1, 0.3, 0}), BirdAt({1.5, 0.9, 0.9}, {0, 1, 0}),
+  const FramePoses poses = {BirdAt({4.2, 1.3, 1.1}, {1, 0.3, 0}),
+                            BirdAt({1.5, 0.9, 0.9}, {0, 1, 0}),
                             BirdAt({3.0, 1.9, 1.5}, {-1, 0, 0.2})};
   int checked = 0;
   for (std::size_t c = 0; c < rig_.size(); ++c) {
@@ -256,11 +258,14 @@ TEST_F(RenderTest, IlluminationDriftScalesTheFramePerCamera) {
   cv::Mat t0, t1;
   flat.Render(camera_t(0), frame_t(0), 0, poses, poses, &t0, nullptr);
   flat.Render(camera_t(0), frame_t(0), 75, poses, poses, &t1, nullptr);
-  const double g0 = flat.IlluminationGain(camera_t(0), 0), g1 = flat.IlluminationGain(camera_t(0), 75);
+  const double g0 = flat.IlluminationGain(camera_t(0), 0),
+               g1 = flat.IlluminationGain(camera_t(0), 75);
   EXPECT_GT(std::abs(g1 - g0), 0.03);
   EXPECT_NEAR(cv::mean(t1)[1] / cv::mean(t0)[1], g1 / g0, 0.03);
   // Cameras drift at their own phases.
-  EXPECT_GT(std::abs(renderer.IlluminationGain(camera_t(0), 0) - renderer.IlluminationGain(camera_t(1), 0)), 1e-3);
+  EXPECT_GT(std::abs(renderer.IlluminationGain(camera_t(0), 0) -
+                     renderer.IlluminationGain(camera_t(1), 0)),
+            1e-3);
 }
 
 TEST_F(RenderTest, MotionBlurSpreadsAFlyingBirdIntoPartialPixels) {
@@ -290,10 +295,10 @@ TEST_F(RenderTest, BandsShowFromBesideAndBelowNotFromAbove) {
   // Two cameras of the reference intrinsics: one low, beside the bird; one straight above.
   const Camera& reference = SmallRig(640, 400).cameras()[0];
   const Eigen::Vector3d bird(2.9, 1.2, 0.65);
-  const Rig rig({Camera("beside", reference.intrinsics(),
-                        CamFromWorldLookingAt({2.9, 0.1, 0.3}, bird)),
-                 Camera("above", reference.intrinsics(),
-                        CamFromWorldLookingAt({2.9, 1.2, 2.3}, bird, Eigen::Vector3d::UnitX()))});
+  const Rig rig(
+      {Camera("beside", reference.intrinsics(), CamFromWorldLookingAt({2.9, 0.1, 0.3}, bird)),
+       Camera("above", reference.intrinsics(),
+              CamFromWorldLookingAt({2.9, 1.2, 2.3}, bird, Eigen::Vector3d::UnitX()))});
   RenderOptions with_bands = QuietOptions(), no_bands = QuietOptions();
   no_bands.leg_bands = false;
   const Renderer a(rig, scene_, flock_, with_bands, 5), b(rig, scene_, flock_, no_bands, 5);
@@ -336,16 +341,19 @@ TEST_F(RenderTest, BadPosesAndOptionsAreInputErrors) {
                       BirdAt({4, 1, 1}, {1, 0, 0})};
   cv::Mat image;
   FramePoses short_poses(poses.begin(), poses.begin() + 2);
-  EXPECT_THROW(renderer.Render(camera_t(0), frame_t(0), 0, short_poses, short_poses, &image, nullptr),
-               InputError);
+  EXPECT_THROW(
+      renderer.Render(camera_t(0), frame_t(0), 0, short_poses, short_poses, &image, nullptr),
+      InputError);
   FramePoses nan = poses;
   nan[1].head.y() = std::nan("");
-  EXPECT_THROW(renderer.Render(camera_t(0), frame_t(0), 0, nan, poses, &image, nullptr), InputError);
+  EXPECT_THROW(renderer.Render(camera_t(0), frame_t(0), 0, nan, poses, &image, nullptr),
+               InputError);
   FramePoses degenerate = poses;
   degenerate[0].tail = degenerate[0].head;
   EXPECT_THROW(renderer.Render(camera_t(0), frame_t(0), 0, poses, degenerate, &image, nullptr),
                InputError);
-  EXPECT_THROW(renderer.Render(camera_t(99), frame_t(0), 0, poses, poses, &image, nullptr), InputError);
+  EXPECT_THROW(renderer.Render(camera_t(99), frame_t(0), 0, poses, poses, &image, nullptr),
+               InputError);
   RenderOptions bad;
   bad.blur_samples = 0;
   EXPECT_THROW(Renderer(rig_, scene_, flock_, bad, 1), InputError);
