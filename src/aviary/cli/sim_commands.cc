@@ -88,6 +88,50 @@ class Simulate : public Command {
     r.Add("behaviour.small_move_max_m", &b.small_move_max_m, "longest hop along a perch (m, < 0.1)");
     r.Add("behaviour.warm_up_s", &b.warm_up_s, "simulated time before frame 0 (s)");
 
+    RenderOptions& v = o.render;
+    r.Add("render.textures", &v.textures, "procedural textures (gravel floor, scenery behind the mesh)");
+    r.Add("render.texture_contrast", &v.texture_contrast, "scale of every texture's contrast");
+    r.Add("render.wire_mesh", &v.wire_mesh, "wire mesh of the walls and ceiling");
+    r.Add("render.mesh_spacing_m", &v.mesh_spacing_m, "mesh spacing (m)");
+    r.Add("render.mesh_wire_m", &v.mesh_wire_m, "mesh wire thickness (m)");
+    r.Add("render.mesh_opacity", &v.mesh_opacity, "mesh opacity");
+    r.Add("render.background_supersampling", &v.background_supersampling,
+          "background samples per pixel along each axis");
+    r.Add("render.sun_elevation_deg", &v.sun_elevation_deg, "sun elevation (degrees)");
+    r.Add("render.sun_azimuth_deg", &v.sun_azimuth_deg, "sun azimuth at time 0 (degrees from +x)");
+    r.Add("render.sun_azimuth_rate_deg_per_s", &v.sun_azimuth_rate_deg_per_s,
+          "sun azimuth drift (degrees/s): shadows move faster than perched birds");
+    r.Add("render.sun_elevation_wobble_deg", &v.sun_elevation_wobble_deg,
+          "slow oscillation of the sun's elevation (degrees)");
+    r.Add("render.sun_elevation_period_s", &v.sun_elevation_period_s, "its period (s)");
+    r.Add("render.ambient", &v.ambient, "sky light, fraction of the albedo");
+    r.Add("render.diffuse", &v.diffuse, "direct sun at normal incidence, fraction of the albedo");
+    r.Add("render.shadows", &v.shadows, "cast shadows of birds (and structures) on floor and walls");
+    r.Add("render.shadow_strength", &v.shadow_strength, "brightness removed in full shadow");
+    r.Add("render.shadow_softness_px", &v.shadow_softness_px, "shadow edge blur (pixels)");
+    r.Add("render.structure_shadows", &v.structure_shadows, "perches and poles cast shadows too");
+    r.Add("render.illumination_drift", &v.illumination_drift, "slow global gain drift per camera");
+    r.Add("render.drift_amplitude", &v.drift_amplitude, "relative gain of the slow drift");
+    r.Add("render.drift_period_s", &v.drift_period_s, "period of the slow drift (s)");
+    r.Add("render.flicker_amplitude", &v.flicker_amplitude, "relative gain of the faster drift");
+    r.Add("render.flicker_period_s", &v.flicker_period_s, "period of the faster drift (s)");
+    r.Add("render.noise", &v.noise, "Gaussian sensor noise");
+    r.Add("render.noise_sigma", &v.noise_sigma, "sensor noise (grey levels)");
+    r.Add("render.motion_blur", &v.motion_blur, "motion blur of moving birds");
+    r.Add("render.blur_samples", &v.blur_samples, "sub-frame samples of the exposure");
+    r.Add("render.shutter_fraction", &v.shutter_fraction, "exposure, fraction of the frame interval");
+    r.Add("render.camouflage_females", &v.camouflage_females,
+          "females' brown pulled towards the floor colour");
+    r.Add("render.female_contrast", &v.female_contrast,
+          "1: a distinct brown; 0: the floor's own colour");
+    r.Add("render.leg_bands", &v.leg_bands, "coloured leg bands (seen from some views only)");
+    r.Add("render.band_radius_m", &v.band_radius_m, "leg band radius (m)");
+    r.Add("render.wings", &v.wings, "flapping wings in flight");
+    r.Add("render.wingbeat_hz", &v.wingbeat_hz, "wing beats per second");
+    r.Add("render.colour_jitter", &v.colour_jitter, "per-bird variation of the plumage albedo");
+    r.Add("render.instance_min_coverage", &v.instance_min_coverage,
+          "a blurred bird owns a pixel of the instance map above this exposure coverage");
+
     CalibrationNoiseOptions& n = o.calibration_noise;
     r.Add("calibration_noise.rotation_deg", &n.rotation_deg,
           "noisy calibration: rotation error per camera, standard deviation (degrees)");

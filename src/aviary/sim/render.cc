@@ -135,6 +135,7 @@ void CheckFramePoses(const FramePoses& poses, std::size_t birds, long frame, con
   }
   for (std::size_t k = 0; k < poses.size(); ++k) {
     const BirdPose& p = poses[k];
+    if (!p.present) continue;  // not in the scene at this frame (external trajectories)
     if (!p.head.allFinite() || !p.tail.allFinite()) {
       ThrowInput("frame {}: {} of bird {} is not finite (head {} {} {}, tail {} {} {})", frame,
                  what, k, p.head.x(), p.head.y(), p.head.z(), p.tail.x(), p.tail.y(), p.tail.z());
@@ -219,13 +220,17 @@ void Renderer::Render(camera_t camera, frame_t frame, double time_s, const Frame
   std::vector<double> depth(birds_.size());
   const double interval = 1.0 / options_.fps;
   for (std::size_t k = 0; k < birds_.size(); ++k) {
-    const bool moved = (poses[k].head - previous[k].head).norm() > 1e-5 ||
-                       (poses[k].tail - previous[k].tail).norm() > 1e-5;
+    depth[k] = 0;
+    if (!poses[k].present) continue;  // drawn nowhere; its exposure stays empty
+    // A bird entering the scene has no previous pose to blur from.
+    const BirdPose& before = previous[k].present ? previous[k] : poses[k];
+    const bool moved = (poses[k].head - before.head).norm() > 1e-5 ||
+                       (poses[k].tail - before.tail).norm() > 1e-5;
     const bool flapping = options_.wings && poses[k].state == BirdState::kFlying;
     const int n = options_.motion_blur && (moved || flapping) ? options_.blur_samples : 1;
     for (int s = 0; s < n; ++s) {
       const double back = n == 1 ? 0.0 : options_.shutter_fraction * (n - 1 - s) / (n - 1);
-      exposures[k].push_back(BirdParts(Lerp(previous[k], poses[k], 1 - back), looks_[k], options_,
+      exposures[k].push_back(BirdParts(Lerp(before, poses[k], 1 - back), looks_[k], options_,
                                        time_s - back * interval));
     }
     depth[k] = cam.Depth(0.5 * (poses[k].head + poses[k].tail));
@@ -236,6 +241,7 @@ void Renderer::Render(camera_t camera, frame_t frame, double time_s, const Frame
     if (options_.shadows) {
       std::vector<Ellipsoid> casters;
       for (const auto& exposure : exposures) {
+        if (exposure.empty()) continue;
         casters.insert(casters.end(), exposure.back().begin(), exposure.back().end());
       }
       if (scratch.shadow_mask.rows != view.height || scratch.shadow_mask.cols != view.width) {
@@ -262,6 +268,7 @@ void Renderer::Render(camera_t camera, frame_t frame, double time_s, const Frame
   scratch.birds.zbuffer.assign(static_cast<std::size_t>(view.width) * view.height,
                                std::numeric_limits<float>::infinity());
   for (const std::size_t k : order) {
+    if (exposures[k].empty()) continue;
     DrawBird(cam, view, lighting, exposures[k], options_.instance_min_coverage,
              static_cast<std::uint8_t>(k + 1), scratch.birds, image, instances);
   }

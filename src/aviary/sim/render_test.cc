@@ -122,6 +122,32 @@ TEST_F(RenderTest, InstanceIdAtProjectedBodyCentreIsThatBird) {
   EXPECT_GE(checked, 4);
 }
 
+// A bird absent at this frame (external trajectories cover only part of the time) is drawn
+// nowhere and casts no shadow, whatever its stale coordinates; the others are unchanged.
+TEST_F(RenderTest, AbsentBirdsAreNotDrawn) {
+  const Renderer renderer(rig_, scene_, flock_, QuietOptions(), 1);
+  FramePoses poses = {BirdAt({4.2, 1.3, 1.1}, {1, 0.3, 0}), BirdAt({1.5, 0.9, 0.9}, {0, 1, 0}),
+                      BirdAt({3.0, 1.9, 1.5}, {-1, 0, 0.2})};
+  FramePoses without = poses;
+  without[1].present = false;
+  without[1].head = without[1].tail = Eigen::Vector3d::Constant(NAN);  // not even checked
+  int pixels_with = 0;
+  for (std::size_t c = 0; c < rig_.size(); ++c) {
+    cv::Mat ids, ids_without, image, image_without;
+    renderer.Render(camera_t(static_cast<long>(c)), frame_t(3), 0.1, poses, poses, &image, &ids);
+    renderer.Render(camera_t(static_cast<long>(c)), frame_t(3), 0.1, without, without,
+                    &image_without, &ids_without);
+    pixels_with += Count(ids, 2);
+    EXPECT_EQ(Count(ids_without, 2), 0) << "camera " << c;
+    EXPECT_EQ(Count(ids_without, 1), Count(ids, 1)) << "camera " << c;
+  }
+  EXPECT_GT(pixels_with, 50);
+  // Entering the scene: no previous pose, no blur from garbage.
+  FramePoses entering = poses;
+  cv::Mat ids;
+  EXPECT_NO_THROW(renderer.Render(camera_t(0), frame_t(4), 0.125, entering, without, nullptr, &ids));
+}
+
 TEST_F(RenderTest, PoleHidesBirdInOneViewOnly) {
   // Twice as far as the pole at (2.5, 0.72) from cam0, along the ray through it, pointing
   // away: the 6 cm pole covers the 5 cm wide bird from cam0 only.

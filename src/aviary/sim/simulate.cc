@@ -9,6 +9,7 @@
 #include "aviary/calib/calibration_io.h"
 #include "aviary/sim/annotate.h"
 #include "aviary/sim/random.h"
+#include "aviary/sim/recording_writer.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
 #include "aviary/util/version.h"
@@ -47,9 +48,7 @@ void Validate(const SimulateOptions& o) {
     if (!(v >= 0) || !std::isfinite(v)) ThrowInput("simulate: calibration_noise values must be >= 0");
   }
   ValidateBehaviourOptions(o.behaviour);
-  if (!o.no_render) {
-    ThrowInput("simulate: rendering is not built yet; use --no-render for truth and dataset only");
-  }
+  o.render.Check();
 }
 
 Rig NoisyRig(const Rig& rig, const CalibrationNoiseOptions& n, std::uint64_t seed) {
@@ -199,6 +198,18 @@ SimulateSummary RunSimulation(const SimulateOptions& o, const std::string& effec
     (s.kind == SequenceKind::kStationary ? summary.stationary_sequences : summary.motion_sequences)++;
   }
   summary.songs = static_cast<long>(songs.size());
+  if (!o.no_render) {
+    RecordingWriteOptions write;
+    write.codec = o.codec == "h264" ? VideoCodec::kH264 : VideoCodec::kFfv1;
+    write.fps = o.fps;
+    write.threads = o.threads;
+    write.calibration = "../calibration.toml";
+    spdlog::info("simulate: rendering {} cameras x {} frames at {}x{} ({})", rig.size(),
+                 poses.size(), o.width, o.height, o.codec);
+    RenderRecording(rig, scene, flock, poses, o.render, write, static_cast<std::uint64_t>(o.seed),
+                    root);
+    summary.rendered = true;
+  }
   std::string dataset = fmt::format(
       "# A WILD dataset written by 'aviary simulate' (docs/formats.md).\n"
       "format_version = 1\nfps = {}\nframes = {}\nsegment = 0\ncalibration = \"calibration.toml\"\n"

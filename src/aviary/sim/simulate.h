@@ -14,6 +14,7 @@
 #include "aviary/geometry/synthetic_rig.h"
 #include "aviary/sim/behaviour.h"
 #include "aviary/sim/external.h"
+#include "aviary/sim/render.h"
 #include "aviary/sim/scene.h"
 
 namespace aviary {
@@ -37,12 +38,15 @@ struct SimulateOptions {
   int birds = 15;
   int males = -1;  // -1: 40% of the birds (6 of 15, the paper's flock)
   bool no_render = false;
-  std::string codec = "ffv1";  // ffv1 (lossless) | h264 (lossy)
+  // h264 (lossy, realistic, ~2 kB per frame) by default: FFV1 (lossless) is exact but the
+  // sensor noise leaves it ~0.9 MB per 960x600 frame, 17 GB per simulated minute of 8 views.
+  std::string codec = "h264";
   std::filesystem::path trajectories;  // external trajectories instead of the behaviour model
   ExternalTrajectoryOptions external;
   AviaryGeometryOptions geometry;
   BehaviourOptions behaviour;
   CalibrationNoiseOptions calibration_noise;
+  RenderOptions render;
   int threads = 0;
   std::filesystem::path out;
 };

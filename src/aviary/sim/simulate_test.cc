@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "aviary/calib/calibration_io.h"
+#include "aviary/io/recording.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/csv.h"
 #include "aviary/util/error.h"
@@ -145,6 +146,41 @@ TEST(Simulate, JackdawTrajectoriesDriveTheBirds) {
   EXPECT_NEAR(rows, 8903 * 40.0 / 60.0, 0.05 * 8903 * 40.0 / 60.0);
   const auto birds = ReadBirds(dir / "j" / "birds.csv");
   EXPECT_EQ(birds.size(), 56u);
+}
+
+}  // namespace
+}  // namespace aviary
+
+namespace aviary {
+namespace {
+
+// The whole thing with videos, tiny: a recording the WILD loader opens, with instance maps,
+// and byte-identical lossless videos from two runs.
+TEST(Simulate, RendersARecordingTheLoaderOpensAndIsByteIdenticalTwice) {
+  testing::TempDir dir;
+  SimulateOptions o = Small(dir / "r1");
+  o.no_render = false;
+  o.codec = "ffv1";
+  o.duration_s = 0.5;
+  o.width = 96;
+  o.height = 60;
+  o.threads = 2;
+  const SimulateSummary s = RunSimulation(o, "");
+  EXPECT_TRUE(s.rendered);
+  const Recording recording = Recording::Open(dir / "r1" / "recording");
+  ASSERT_EQ(recording.cameras().size(), 8u);
+  EXPECT_EQ(recording.cameras()[0].width, 96);
+  EXPECT_EQ(recording.common_frame_count(), 20);
+  EXPECT_TRUE(fs::exists(dir / "r1" / "truth" / "instances" / "cam0.inst"));
+  EXPECT_NE(ReadTextFile(dir / "r1" / "dataset.toml").find("recording = \"recording\""),
+            std::string::npos);
+  o.out = dir / "r2";
+  o.threads = 1;
+  RunSimulation(o, "");
+  for (const char* name : {"recording/cam0.mkv", "recording/cam5.mkv", "truth/instances/cam3.inst",
+                           "truth/trajectories.csv"}) {
+    EXPECT_EQ(ReadTextFile(dir / "r1" / name), ReadTextFile(dir / "r2" / name)) << name;
+  }
 }
 
 }  // namespace
