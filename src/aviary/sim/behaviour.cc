@@ -247,7 +247,36 @@ class Simulator {
   }
 
   // A spot within the interaction distance of `target`'s spot (same perch where it has one).
-  std::optional<Spot> SpotNear(const Spot& target, int self) {
+  // Birds other than `self` and `partner` within the interaction distance of `spot`.
+  int Crowd(const Spot& spot, int self, int partner) const {
+    int n = 0;
+    for (std::size_t b = 0; b < birds_.size(); ++b) {
+      const int other = static_cast<int>(b);
+      if (other == self || other == partner) continue;
+      n += (birds_[b].reserved.centre - spot.centre).norm() <= o_.interaction_distance_m;
+    }
+    return n;
+  }
+
+  // A spot beside `target`'s, preferring one with no third bird in reach (a bird joining its
+  // partner sits on the side away from the others).
+  std::optional<Spot> SpotNear(const Spot& target, int self, int target_bird) {
+    std::optional<Spot> best;
+    int best_crowd = 1 << 30;
+    for (int attempt = 0; attempt < 12; ++attempt) {
+      auto s = OneSpotNear(target, self);
+      if (!s) continue;
+      const int crowd = Crowd(*s, self, target_bird);
+      if (crowd < best_crowd) {
+        best = s;
+        best_crowd = crowd;
+      }
+      if (crowd == 0) break;
+    }
+    return best;
+  }
+
+  std::optional<Spot> OneSpotNear(const Spot& target, int self) {
     for (int attempt = 0; attempt < 20; ++attempt) {
       Spot s;
       if (target.perch >= 0) {
@@ -297,7 +326,7 @@ class Simulator {
         if (!below.empty() && rng_.Bernoulli(0.8)) others = below;
         if (!others.empty()) {
           const int target = others[rng_.Index(others.size())];
-          if (auto s = SpotNear(birds_[target].reserved, b)) return *s;
+          if (auto s = SpotNear(birds_[target].reserved, b, target)) return *s;
         }
       }
     }
@@ -333,7 +362,7 @@ class Simulator {
     // A bonded bird also seeks its partner directly now and then.
     for (int partner : partner_[b]) {
       if (birds_[partner].flying || !rng_.Bernoulli(o_.partner_seek_probability)) continue;
-      if (auto s = SpotNear(birds_[partner].reserved, b)) return *s;
+      if (auto s = SpotNear(birds_[partner].reserved, b, partner)) return *s;
     }
     if (candidates.empty()) return RandomFreeSpot(b);
     double u = rng_.Uniform() * total;
@@ -555,14 +584,19 @@ class Simulator {
         BirdPose& pose = truth.poses[f][b];
         if (!IsMale(bird) || pose.state == BirdState::kFlying || t - last_song[b] < 2.0) continue;
         if (birds_[b].segments[cursor[b]].kind != Segment::kStationary) continue;
-        double rate = o_.song_rate_alone;
+        // A male courts his bonded female(s) in private: beside her he sings at the bonded
+        // rate unless a female not bonded to him is in earshot too, then at the other-female
+        // rate.
+        bool bonded_near = false, other_near = false;
         for (std::size_t c = 0; c < birds_.size(); ++c) {
           const int other = static_cast<int>(c);
           if (IsMale(other) || truth.poses[f][c].state == BirdState::kFlying) continue;
           if ((truth.poses[f][c].head - pose.head).norm() > o_.interaction_distance_m) continue;
-          rate = std::max(rate, Bonded(bird, other) ? o_.song_rate_near_bonded
-                                                    : o_.song_rate_near_female);
+          (Bonded(bird, other) ? bonded_near : other_near) = true;
         }
+        const double rate = bonded_near && !other_near ? o_.song_rate_near_bonded
+                            : bonded_near || other_near ? o_.song_rate_near_female
+                                                        : o_.song_rate_alone;
         if (rng_.Bernoulli(rate / fps)) {
           pose.singing = true;
           last_song[b] = t;

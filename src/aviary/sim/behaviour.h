@@ -48,10 +48,10 @@ struct BehaviourOptions {
   double min_spacing_m = 0.12;  // body centres closer than this are not chosen
   // Social structure.
   double bond_attraction = 6.0;     // weight factor for a spot near one's bonded partner
-  double partner_seek_probability = 0.5;   // a trip goes straight to the bonded partner
+  double partner_seek_probability = 0.7;   // a trip goes straight to the bonded partner
   double male_approach_probability = 0.5;  // a male's trip targets another male
   double displacement_probability = 0.9;   // lower-ranked male leaves when approached
-  double female_leave_probability = 0.5;   // a female leaves a non-bonded male's approach
+  double female_leave_probability = 0.8;   // a female leaves a non-bonded male's approach
   double interaction_distance_m = 0.5;     // the paper's interaction distance
   double leave_window_s = 1.0;             // a displaced bird leaves within this time
   // Songs (males, while stationary): Poisson rates per second by context.

@@ -1,10 +1,7 @@
 // The social analysis run on the simulator's annotations recovers the social structure the
-// behaviour model followed. The target (issue 6) is every true pair bond with no false one
-// and a David's-score order of the males with Kendall tau >= 0.8 on three seeds. Measured
-// now (seeds 1/2/3): every true bond found; 0/2/2 false bonds (unbonded females sitting by a
-// bonded pair receive its male's songs); tau 0.87/0.60/1.00. This test guards what holds
-// today, not the target: it fails if any true bond is lost, if more than 2 false bonds
-// appear, or if tau falls below 0.6.
+// behaviour model followed (issue 6): every true pair bond and no false one, and the
+// David's-score order of the males with Kendall tau >= 0.8 with the true order, on 15
+// simulated minutes of each of three seeds.
 #include <algorithm>
 
 #include <gtest/gtest.h>
@@ -59,11 +56,7 @@ TEST(SocialTruth, FifteenMinutesRecoverBondsAndDominance) {
     for (const auto& [f, m] : truth.social.pair_bonds) expected.emplace_back(f.value(), m.value());
     std::sort(found.begin(), found.end());
     std::sort(expected.begin(), expected.end());
-    for (const auto& bond : expected) {
-      EXPECT_NE(std::find(found.begin(), found.end(), bond), found.end())
-          << "seed " << seed << ": true bond " << bond.first << "-" << bond.second << " missed";
-    }
-    EXPECT_LE(found.size(), expected.size() + 2) << "seed " << seed;
+    EXPECT_EQ(found, expected) << "seed " << seed;
 
     const auto rows = Dominance(in, set, options);
     std::vector<std::pair<double, long>> males;
@@ -78,7 +71,7 @@ TEST(SocialTruth, FifteenMinutesRecoverBondsAndDominance) {
     std::printf("seed %d: %zu bonds found (%zu true), %zu displacements, tau %.3f\n",
                 static_cast<int>(seed), found.size(), expected.size(), set.displacements.size(),
                 tau);
-    EXPECT_GE(tau, 0.6) << "seed " << seed;
+    EXPECT_GE(tau, 0.8) << "seed " << seed;
   }
 }
 
