@@ -8,3 +8,5 @@ echo "== geometry: undistortion and triangulation, Aviary vs OpenCV (2000 points
 "$build/bench/geometry_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true
 echo "== render: view-frames per second on one core (8-camera rig, 15 birds), and FFV1 encoding apart"
 "$build/bench/render_bench" --benchmark_min_time=0.5 --benchmark_counters_tabular=true
+echo "== social: the whole analysis of 15 birds' annotations, 15 min vs 1 h vs a 16-hour day"
+"$build/bench/social_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true

@@ -9,6 +9,9 @@
 #include "aviary/sim/annotate.h"
 #include "aviary/sim/behaviour.h"
 #include "aviary/social/from_sequences.h"
+#include "aviary/social/tracks_input.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/testing.h"
 
 namespace aviary {
 namespace {
@@ -73,6 +76,44 @@ TEST(SocialTruth, FifteenMinutesRecoverBondsAndDominance) {
                 tau);
     EXPECT_GE(tau, 0.8) << "seed " << seed;
   }
+}
+
+// Identity-labelled tracks (here: the truth's body centres, as a perfect tracker with
+// identities would give) yield the stationary periods the annotations have.
+TEST(SocialTruth, StationaryPeriodsFromTracksMatchTheAnnotations) {
+  testing::TempDir dir;
+  const AviaryScene scene = MakeReferenceAviary();
+  const auto flock = MakeFlock(15, 6, 4);
+  constexpr double kFps = 40;
+  const BehaviourTruth truth = SimulateBehaviour(scene, flock, BehaviourOptions{}, 300 * 40, kFps, 4);
+  std::string csv = "frame,time,track_id,x,y,z,bird_id\n";
+  for (std::size_t f = 0; f < truth.poses.size(); ++f) {
+    for (std::size_t b = 0; b < flock.size(); ++b) {
+      const Eigen::Vector3d c = (truth.poses[f][b].head + truth.poses[f][b].tail) / 2;
+      csv += fmt::format("{},{},{},{},{},{},{}\n", f, f / kFps, b, c.x(), c.y(), c.z(), b);
+    }
+  }
+  WriteFileAtomically(dir / "tracks.csv", csv);
+  const auto periods = StationaryPeriodsFromTracks(dir / "tracks.csv", kFps, TrackStationaryOptions{});
+  const auto sequences = DeriveWildSequences(truth.poses, truth.periods);
+  int long_ones = 0, matched = 0;
+  for (const auto& s : sequences) {
+    if (s.kind != SequenceKind::kStationary || s.length() < 3 * kFps) continue;
+    ++long_ones;
+    for (const auto& p : periods) {
+      if (p.bird != s.bird) continue;
+      const long overlap = std::min(p.end.value(), s.end_frame.value()) -
+                           std::max(p.start.value(), s.start_frame.value()) + 1;
+      if (overlap >= 0.8 * s.length()) {
+        ++matched;
+        break;
+      }
+    }
+  }
+  std::printf("%d of %d stationary sequences over 3 s matched by a track period\n", matched, long_ones);
+  ASSERT_GT(long_ones, 40);
+  // (59 of 59 at the time of writing; a hop along the perch could split a period.)
+  EXPECT_GE(matched, 0.95 * long_ones) << matched << " of " << long_ones;
 }
 
 }  // namespace
