@@ -28,14 +28,7 @@ void WriteVideo(const fs::path& path, int width, int height, int frames) {
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 TEST(Recording, FindsVideosByNameAndProbesThem) {
   testing::TempDir dir;

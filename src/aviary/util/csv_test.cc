@@ -4,20 +4,14 @@
 #include <gtest/gtest.h>
 
 #include "aviary/util/error.h"
+#include "aviary/util/testing.h"
 
 namespace aviary {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 TEST(Csv, ReadsTypedFieldsSkippingCommentsAndBlankLines) {
   auto csv = CsvReader::FromText("# a comment\nid,x, name\n\n1, 2.5,a\n# more\n2,-1e-3,b\r\n",

@@ -1,5 +1,7 @@
 #include "aviary/util/testing.h"
 
+#include "aviary/util/error.h"
+
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
@@ -29,6 +31,15 @@ std::filesystem::path SharedDataDir() {
                   << " (expected ../shared/data beside the project)";
   }
   return dir;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace aviary::testing

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace aviary::testing {
@@ -19,6 +20,10 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// Runs `f` and returns the message of the InputError it throws, or "(no error)"; other
+// exceptions pass through (a test expecting a clear message must not get a crash).
+std::string ErrorOf(const std::function<void()>& f);
 
 // Path of the shared third-party data (../shared/data); fails the test loudly if absent.
 std::filesystem::path SharedDataDir();

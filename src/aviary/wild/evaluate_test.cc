@@ -17,14 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 // Motion sequences of lengths at and beside the bin edges (two per bin), a stationary one,
 // end heads on a grid of exactly representable coordinates; no recording.

@@ -15,14 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 // Canvas pixel of world point `point` in view `k` of the tiny dataset's 2x2 grid at
 // scale 1 (cells 64x40 below the banner).
