@@ -15,6 +15,7 @@
 #include "aviary/geometry/synthetic_rig.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
+#include "aviary/cli/run_aviary.h"
 #include "aviary/util/testing.h"
 
 namespace aviary {
@@ -24,23 +25,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct RunResult {
-  int status = -1;
-  std::string out, err;
-};
-
-// Runs `aviary <args>` with stdout and stderr captured in files of `dir`.
-RunResult RunAviary(const testing::TempDir& dir, const std::string& args) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command = fmt::format("'{}' {} >'{}' 2>'{}'", AVIARY_CLI_PATH, args,
-                                          out.string(), err.string());
-  const int raw = std::system(command.c_str());
-  RunResult result;
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  result.out = ReadTextFile(out);
-  result.err = ReadTextFile(err);
-  return result;
-}
+using testing::RunAviary;
+using testing::RunResult;
 
 std::vector<Eigen::Vector3d> RandomAviaryPoints(int n) {
   std::mt19937 rng(7);

@@ -8,6 +8,7 @@
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/csv.h"
+#include "aviary/cli/run_aviary.h"
 #include "aviary/util/testing.h"
 #include "aviary/wild/test_dataset.h"
 
@@ -18,22 +19,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct RunResult {
-  int status = -1;
-  std::string out, err;
-};
-
-RunResult RunAviary(const testing::TempDir& dir, const std::string& args) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command =
-      fmt::format("'{}' {} >'{}' 2>'{}'", AVIARY_CLI_PATH, args, out.string(), err.string());
-  const int raw = std::system(command.c_str());
-  RunResult result;
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  result.out = ReadTextFile(out);
-  result.err = ReadTextFile(err);
-  return result;
-}
+using testing::RunAviary;
+using testing::RunResult;
 
 TEST(WildCli, InfoStatsAndEval) {
   testing::TempDir dir;
