@@ -13,6 +13,7 @@
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
 #include "aviary/util/version.h"
+#include "aviary/wild/mot_io.h"
 
 namespace aviary {
 namespace {
@@ -189,6 +190,23 @@ SimulateSummary RunSimulation(const SimulateOptions& o, const std::string& effec
   WriteBirds(root / "birds.csv", birds);
   fs::create_directory(root / "truth");
   WriteTrajectories(root / "truth" / "trajectories.csv", poses);
+  {
+    // The same truth as MOTChallenge-3D ground truth (body centres, id = bird id), for
+    // `aviary eval mot --gt truth/gt_mot3d.txt --format mot3d`.
+    std::vector<MotDetection> gt;
+    for (std::size_t f = 0; f < poses.size(); ++f) {
+      for (std::size_t b = 0; b < poses[f].size(); ++b) {
+        if (!poses[f][b].present) continue;
+        MotDetection d;
+        d.frame = frame_t(static_cast<long>(f));
+        d.id = track_t(static_cast<long>(b));
+        d.position_in_world = (poses[f][b].head + poses[f][b].tail) / 2;
+        d.conf = 1;
+        gt.push_back(d);
+      }
+    }
+    WriteMot3d(root / "truth" / "gt_mot3d.txt", std::move(gt));
+  }
   WriteSocial(root / "truth" / "social.json", social);
 
   SimulateSummary summary;

@@ -32,7 +32,7 @@ TEST(Simulate, WritesADatasetWithTruthAndIsReproducible) {
   EXPECT_EQ(s.birds, 15);
   for (const char* name : {"dataset.toml", "calibration.toml", "sequences.csv", "songs.csv",
                            "birds.csv", "options.toml", "truth/trajectories.csv",
-                           "truth/social.json"}) {
+                           "truth/social.json", "truth/gt_mot3d.txt"}) {
     EXPECT_TRUE(fs::exists(dir / "a" / name)) << name;
   }
   EXPECT_FALSE(fs::exists(dir / "a" / "calibration_noisy.toml"));
