@@ -37,7 +37,13 @@ include(cmake/aviary.cmake)
 
 # Absolute path of the shared third-party data (../shared/data relative to the project root);
 # tests that need it fail loudly when it is missing.
-set(AVIARY_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
+# The environment variable AVIARY_SHARED_DATA_DIR, when set, points elsewhere.
+if(DEFINED ENV{AVIARY_SHARED_DATA_DIR})
+  set(AVIARY_SHARED_DATA_DEFAULT "$ENV{AVIARY_SHARED_DATA_DIR}")
+else()
+  set(AVIARY_SHARED_DATA_DEFAULT "${CMAKE_SOURCE_DIR}/../shared/data")
+endif()
+set(AVIARY_SHARED_DATA_DIR "${AVIARY_SHARED_DATA_DEFAULT}" CACHE PATH "Shared test data")
 
 add_subdirectory(src/aviary/util)
 add_subdirectory(src/aviary/geometry)

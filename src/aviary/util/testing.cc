@@ -28,7 +28,8 @@ std::filesystem::path SharedDataDir() {
 #endif
   if (!std::filesystem::is_directory(dir)) {
     ADD_FAILURE() << "shared test data not found at " << dir
-                  << " (expected ../shared/data beside the project)";
+                  << " (expected ../shared/data beside the project; set the environment "
+                     "variable AVIARY_SHARED_DATA_DIR before configuring to point elsewhere)";
   }
   return dir;
 }
