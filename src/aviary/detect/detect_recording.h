@@ -1,0 +1,37 @@
+// The detection stage over a recording: streams synchronized frames, runs the detector of
+// every view in parallel, and writes detections.rle (docs/formats.md).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+
+#include "aviary/detect/motion_detector.h"
+#include "aviary/io/recording.h"
+
+namespace aviary {
+
+struct DetectRecordingOptions {
+  MotionDetectorOptions motion;
+  long start = 0;    // first frame of interest
+  long frames = -1;  // frames to detect from `start`; negative: to the end of the recording
+};
+
+struct DetectRecordingResult {
+  long frames = 0;           // frames written
+  long preroll = 0;          // frames fed to the background models before `start`
+  long masks = 0;            // masks written, every view together
+  long capped_masks = 0;     // of which subsampled by the pixel cap
+};
+
+// Detects the frames start .. start + frames - 1 of `recording` and writes them to `out`
+// (atomically: nothing is left behind on failure). Pre-roll: the models first learn the
+// `preroll` frames before `start`; when fewer exist (start near 0) they learn the first
+// `preroll` frames of the recording instead and the reader goes back to `start`, so that the
+// first frames written are not the model's start-up (everything foreground). InputError
+// for a start or frame count outside the recording. `progress(done, total)` is called after
+// each frame when given.
+DetectRecordingResult DetectRecording(const Recording& recording, const std::filesystem::path& out,
+                                      const DetectRecordingOptions& options,
+                                      const std::function<void(long, long)>& progress = {});
+
+}  // namespace aviary

@@ -1,0 +1,123 @@
+#include "aviary/detect/detection_metrics.h"
+
+#include <algorithm>
+#include <array>
+#include <tuple>
+
+#include "aviary/util/error.h"
+
+namespace aviary {
+
+void DetectionEvalOptions::Check() const {
+  if (!(iou > 0 && iou <= 1)) ThrowInput("--iou must be in (0, 1] (got {})", iou);
+  if (min_pixels < 1) ThrowInput("--min-pixels must be >= 1 (got {})", min_pixels);
+}
+
+DetectionCounts& DetectionCounts::operator+=(const DetectionCounts& other) {
+  truths += other.truths;
+  found += other.found;
+  masks += other.masks;
+  matched += other.matched;
+  return *this;
+}
+
+MaskOverlap OverlapWithInstances(const InstanceMask& mask, const cv::Mat& ids) {
+  AVIARY_CHECK(ids.type() == CV_8UC1);
+  std::array<long, 256> counts{};
+  MaskOverlap overlap;
+  const int s = mask.step;
+  for (const auto& run : mask.runs) {
+    AVIARY_CHECK(run.row >= 0 && run.row < ids.rows && run.col_end <= ids.cols);
+    const int row_end = std::min(ids.rows, run.row + s);
+    for (int r = run.row; r < row_end; ++r) {
+      const std::uint8_t* row = ids.ptr<std::uint8_t>(r);
+      // Kept pixels of a subsampled mask are single-pixel runs standing for s x s blocks;
+      // a dense mask (s = 1) is its runs.
+      const int col_end = std::min(ids.cols, s == 1 ? run.col_end : run.col_begin + s);
+      for (int c = run.col_begin; c < col_end; ++c) ++counts[row[c]];
+      overlap.area += col_end - run.col_begin;
+    }
+  }
+  for (int id = 1; id < 256; ++id) {
+    if (counts[id] > 0) overlap.by_id.emplace_back(id, counts[id]);
+  }
+  return overlap;
+}
+
+DetectionEvaluator::DetectionEvaluator(const DetectionEvalOptions& options, int views)
+    : options_(options) {
+  options_.Check();
+  result_.per_view.resize(views);
+}
+
+void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<InstanceMask>& masks,
+                             const std::function<BirdState(int bird)>& state) {
+  AVIARY_CHECK(view >= 0 && view < static_cast<int>(result_.per_view.size()));
+  AVIARY_CHECK(ids.type() == CV_8UC1);
+  std::array<long, 256> truth_area{};
+  for (int r = 0; r < ids.rows; ++r) {
+    const std::uint8_t* row = ids.ptr<std::uint8_t>(r);
+    for (int c = 0; c < ids.cols; ++c) ++truth_area[row[c]];
+  }
+  auto counts_of = [&](int id) -> DetectionCounts& {
+    return state(id - 1) == BirdState::kPerched ? result_.perched : result_.flying;
+  };
+  DetectionCounts& per_view = result_.per_view[view];
+  for (int id = 1; id < 256; ++id) {
+    if (truth_area[id] >= options_.min_pixels) {
+      ++counts_of(id).truths;
+      ++per_view.truths;
+      ++result_.overall.truths;
+    }
+  }
+
+  // Candidate pairs (IoU, mask, id), best first.
+  std::vector<std::tuple<double, int, int>> pairs;
+  std::vector<int> most_overlapped(masks.size(), 0);  // id a mask overlaps most, 0 = none
+  for (std::size_t m = 0; m < masks.size(); ++m) {
+    const MaskOverlap overlap = OverlapWithInstances(masks[m], ids);
+    long best = 0;
+    for (const auto& [id, pixels] : overlap.by_id) {
+      if (pixels > best) {
+        best = pixels;
+        most_overlapped[m] = id;
+      }
+      if (truth_area[id] < options_.min_pixels) continue;
+      const double iou = double(pixels) / double(overlap.area + truth_area[id] - pixels);
+      if (iou >= options_.iou) pairs.emplace_back(iou, static_cast<int>(m), id);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) {
+    return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) > std::get<0>(b) : a < b;
+  });
+  std::vector<int> match(masks.size(), 0);
+  std::array<bool, 256> id_taken{};
+  for (const auto& [iou, m, id] : pairs) {
+    if (match[m] != 0 || id_taken[id]) continue;
+    match[m] = id;
+    id_taken[id] = true;
+  }
+
+  ++result_.view_frames;
+  for (std::size_t m = 0; m < masks.size(); ++m) {
+    const int id = match[m] != 0 ? match[m] : most_overlapped[m];
+    if (match[m] == 0 && id != 0 && truth_area[id] < options_.min_pixels) {
+      ++result_.ignored_masks;
+      continue;
+    }
+    const bool matched = match[m] != 0;
+    for (DetectionCounts* counts : {&result_.overall, &per_view}) {
+      ++counts->masks;
+      counts->matched += matched;
+      counts->found += matched;
+    }
+    if (id != 0) {
+      DetectionCounts& by_state = counts_of(id);
+      ++by_state.masks;
+      by_state.matched += matched;
+      by_state.found += matched;
+    }
+  }
+}
+
+}  // namespace aviary

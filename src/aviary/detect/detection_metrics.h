@@ -1,0 +1,68 @@
+// Detection metrics: instance masks scored against per-view truth instance maps (0 = no bird,
+// k + 1 = bird k) by mask IoU, split by the birds' state (perched vs flying) so that the
+// complementary roles of the motion and CNN detectors are visible. Definitions:
+// docs/detect.md, "Metrics".
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "aviary/detect/masks.h"
+
+namespace aviary {
+
+enum class BirdState { kPerched, kFlying };
+
+struct DetectionEvalOptions {
+  double iou = 0.5;     // least mask IoU for a mask and a truth instance to match
+  int min_pixels = 20;  // a bird counts as truth in a view when it has this many visible pixels
+
+  void Check() const;  // InputError naming --iou / --min-pixels
+};
+
+struct DetectionCounts {
+  long truths = 0;   // truth instances (birds with >= min_pixels visible pixels)
+  long found = 0;    // of which matched by a mask
+  long masks = 0;    // masks scored (matched + false)
+  long matched = 0;  // of which matched to a truth instance
+  double precision() const { return masks > 0 ? double(matched) / masks : 0; }
+  double recall() const { return truths > 0 ? double(found) / truths : 0; }
+  DetectionCounts& operator+=(const DetectionCounts& other);
+};
+
+struct DetectionEvaluation {
+  DetectionCounts overall, perched, flying;
+  std::vector<DetectionCounts> per_view;
+  long view_frames = 0;
+  long ignored_masks = 0;  // unmatched masks over a bird below min_pixels: neither right nor wrong
+};
+
+// Mask IoU of `mask` (a step-s subsampled mask counts each kept pixel as its s x s block,
+// clipped to the image) with every instance of `ids`: the overlaps per instance id and the
+// mask's (expanded) area.
+struct MaskOverlap {
+  long area = 0;
+  std::vector<std::pair<int, long>> by_id;  // (id >= 1, overlapping pixels), ids ascending
+};
+MaskOverlap OverlapWithInstances(const InstanceMask& mask, const cv::Mat& ids);
+
+class DetectionEvaluator {
+ public:
+  DetectionEvaluator(const DetectionEvalOptions& options, int views);
+  // Scores one view-frame. `ids`: CV_8UC1 instance map; `state(k)`: bird k's state at this
+  // frame. Truth instances are matched one-to-one to masks greedily by decreasing IoU
+  // (>= options.iou). A mask counts towards the state of the bird it overlaps most; a mask
+  // overlapping no bird counts only overall and per view.
+  void Add(int view, const cv::Mat& ids, const std::vector<InstanceMask>& masks,
+           const std::function<BirdState(int bird)>& state);
+  const DetectionEvaluation& result() const { return result_; }
+
+ private:
+  DetectionEvalOptions options_;
+  DetectionEvaluation result_;
+};
+
+}  // namespace aviary

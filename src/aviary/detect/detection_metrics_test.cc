@@ -1,0 +1,107 @@
+#include "aviary/detect/detection_metrics.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+// A dense mask of the pixels of `region` that are non-zero.
+InstanceMask MaskOf(const cv::Mat& region, int view = 0) {
+  InstanceMask mask;
+  mask.camera = camera_t(view);
+  for (int r = 0; r < region.rows; ++r) {
+    for (int c = 0; c < region.cols;) {
+      if (!region.at<std::uint8_t>(r, c)) {
+        ++c;
+        continue;
+      }
+      int end = c;
+      while (end < region.cols && region.at<std::uint8_t>(r, end)) ++end;
+      mask.runs.push_back({r, c, end});
+      c = end;
+    }
+  }
+  return mask;
+}
+
+InstanceMask RectMask(cv::Rect rect, cv::Size size) {
+  cv::Mat region = cv::Mat::zeros(size, CV_8UC1);
+  region(rect).setTo(1);
+  return MaskOf(region);
+}
+
+TEST(DetectionMetrics, HandMadeFrameGivesHandComputedFigures) {
+  const cv::Size size(40, 30);
+  cv::Mat ids = cv::Mat::zeros(size, CV_8UC1);
+  ids(cv::Rect(0, 0, 10, 10)).setTo(1);    // bird 0, perched, 100 px
+  ids(cv::Rect(20, 0, 10, 10)).setTo(2);   // bird 1, flying, 100 px
+  ids(cv::Rect(0, 20, 10, 10)).setTo(3);   // bird 2, perched, 100 px, missed
+  ids(cv::Rect(30, 20, 4, 4)).setTo(4);    // bird 3, flying, 16 px: below min_pixels
+  auto state = [](int bird) { return bird % 2 == 0 ? BirdState::kPerched : BirdState::kFlying; };
+  const std::vector<InstanceMask> masks = {
+      RectMask({0, 0, 10, 8}, size),    // bird 0: IoU 80 / 100 = 0.8, matched
+      RectMask({0, 0, 10, 2}, size),    // bird 0 again: IoU 0.2, a false positive (perched)
+      RectMask({25, 0, 10, 10}, size),  // bird 1: IoU 50 / 150 = 0.33, false (flying)
+      RectMask({12, 12, 5, 5}, size),   // background: false, overall only
+      RectMask({30, 20, 4, 4}, size),   // the too-small bird: ignored
+  };
+  DetectionEvaluator evaluator({}, 2);
+  evaluator.Add(1, ids, masks, state);
+  const auto& r = evaluator.result();
+  EXPECT_EQ(r.overall.truths, 3);
+  EXPECT_EQ(r.overall.found, 1);
+  EXPECT_EQ(r.overall.masks, 4);
+  EXPECT_EQ(r.overall.matched, 1);
+  EXPECT_EQ(r.ignored_masks, 1);
+  EXPECT_DOUBLE_EQ(r.overall.precision(), 0.25);
+  EXPECT_DOUBLE_EQ(r.overall.recall(), 1.0 / 3);
+  EXPECT_EQ(r.perched.truths, 2);
+  EXPECT_EQ(r.perched.masks, 2);
+  EXPECT_DOUBLE_EQ(r.perched.precision(), 0.5);
+  EXPECT_DOUBLE_EQ(r.perched.recall(), 0.5);
+  EXPECT_EQ(r.flying.truths, 1);
+  EXPECT_DOUBLE_EQ(r.flying.precision(), 0);
+  EXPECT_DOUBLE_EQ(r.flying.recall(), 0);
+  EXPECT_EQ(r.per_view[0].truths, 0);
+  EXPECT_EQ(r.per_view[1].masks, 4);
+
+  // A looser threshold matches bird 1's mask too.
+  DetectionEvaluator loose({.iou = 0.3}, 2);
+  loose.Add(0, ids, masks, state);
+  EXPECT_DOUBLE_EQ(loose.result().flying.recall(), 1);
+  EXPECT_DOUBLE_EQ(loose.result().overall.precision(), 0.5);
+}
+
+TEST(DetectionMetrics, SubsampledMaskCountsItsBlocks) {
+  cv::Mat ids = cv::Mat::zeros(20, 20, CV_8UC1);
+  ids(cv::Rect(0, 0, 8, 8)).setTo(1);
+  InstanceMask mask;  // a step-4 grid over the 8 x 8 square: 4 pixels standing for 64
+  mask.step = 4;
+  mask.runs = {{0, 0, 1}, {0, 4, 5}, {4, 0, 1}, {4, 4, 5}};
+  const MaskOverlap overlap = OverlapWithInstances(mask, ids);
+  EXPECT_EQ(overlap.area, 64);
+  ASSERT_EQ(overlap.by_id.size(), 1u);
+  EXPECT_EQ(overlap.by_id[0], std::make_pair(1, 64L));
+  // Blocks are clipped at the image border.
+  mask.runs = {{16, 16, 17}};
+  mask.step = 8;
+  EXPECT_EQ(OverlapWithInstances(mask, ids).area, 16);
+}
+
+TEST(DetectionMetrics, BadOptionsNameTheFlag) {
+  EXPECT_THROW(DetectionEvalOptions{.iou = 0}.Check(), InputError);
+  try {
+    DetectionEvalOptions{.iou = 0.5, .min_pixels = 0}.Check();
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("--min-pixels"));
+  }
+}
+
+}  // namespace
+}  // namespace aviary

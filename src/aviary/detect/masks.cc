@@ -1,0 +1,267 @@
+#include "aviary/detect/masks.h"
+
+#include <algorithm>
+#include <charconv>
+#include <string_view>
+
+#include <fmt/format.h>
+
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+constexpr std::string_view kMagic = "aviary-detections";
+constexpr int kFormatVersion = 1;
+
+// Splits a line at spaces into fields (views into `line`).
+std::vector<std::string_view> Fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t pos = 0;
+  while (pos < line.size()) {
+    while (pos < line.size() && line[pos] == ' ') ++pos;
+    if (pos >= line.size()) break;
+    const std::size_t end = std::min(line.find(' ', pos), line.size());
+    fields.push_back(line.substr(pos, end - pos));
+    pos = end;
+  }
+  return fields;
+}
+
+template <typename T>
+bool ParseNumber(std::string_view text, T* value) {
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), *value);
+  return ec == std::errc() && ptr == text.data() + text.size();
+}
+
+bool ValidName(const std::string& name) {
+  return !name.empty() && name.find_first_of(" \t\r\n") == std::string::npos;
+}
+
+}  // namespace
+
+int InstanceMask::area() const {
+  int area = 0;
+  for (const auto& run : runs) area += run.col_end - run.col_begin;
+  return area;
+}
+
+cv::Rect InstanceMask::bbox() const {
+  if (runs.empty()) return {};
+  int x0 = runs.front().col_begin, x1 = runs.front().col_end;
+  for (const auto& run : runs) {
+    x0 = std::min(x0, run.col_begin);
+    x1 = std::max(x1, run.col_end);
+  }
+  return {x0, runs.front().row, x1 - x0, runs.back().row - runs.front().row + 1};
+}
+
+const char* ToString(InstanceMask::Source source) {
+  return source == InstanceMask::kMotion ? "motion" : "cnn";
+}
+
+DetectionsWriter::DetectionsWriter(const std::filesystem::path& path,
+                                   std::vector<DetectionCamera> cameras)
+    : cameras_(std::move(cameras)), file_(path) {
+  if (cameras_.empty()) ThrowInput("{}: detections need at least one camera", path.string());
+  auto& out = file_.stream();
+  out << kMagic << ' ' << kFormatVersion << '\n' << "cameras " << cameras_.size() << '\n';
+  for (const auto& camera : cameras_) {
+    if (!ValidName(camera.name)) {
+      ThrowInput("{}: camera name '{}' is empty or holds white space", path.string(),
+                 camera.name);
+    }
+    if (camera.width <= 0 || camera.height <= 0) {
+      ThrowInput("{}: camera {} has size {}x{}", path.string(), camera.name, camera.width,
+                 camera.height);
+    }
+    out << "camera " << camera.name << ' ' << camera.width << ' ' << camera.height << '\n';
+  }
+}
+
+void DetectionsWriter::Write(const DetectionFrame& frame) {
+  AVIARY_CHECK(frame.frame.value() > last_frame_);
+  AVIARY_CHECK(frame.views.size() == cameras_.size());
+  auto& out = file_.stream();
+  out << "frame " << frame.frame.value() << '\n';
+  std::string line;
+  for (std::size_t v = 0; v < frame.views.size(); ++v) {
+    const DetectionCamera& camera = cameras_[v];
+    for (const auto& mask : frame.views[v]) {
+      AVIARY_CHECK(mask.camera.value() == static_cast<long>(v) && mask.frame == frame.frame);
+      AVIARY_CHECK(mask.score >= 0 && mask.score <= 1 && mask.step >= 1 && !mask.runs.empty());
+      line = fmt::format("mask {} {} {} {} {}", v, ToString(mask.source), mask.score, mask.step,
+                         mask.runs.size());
+      const MaskRun* previous = nullptr;
+      for (const auto& run : mask.runs) {
+        AVIARY_CHECK(run.row >= 0 && run.row < camera.height && run.col_begin >= 0 &&
+                     run.col_begin < run.col_end && run.col_end <= camera.width);
+        AVIARY_CHECK(previous == nullptr || run.row > previous->row ||
+                     (run.row == previous->row && run.col_begin >= previous->col_end));
+        fmt::format_to(std::back_inserter(line), " {} {} {}", run.row, run.col_begin,
+                       run.col_end);
+        previous = &run;
+      }
+      out << line << '\n';
+    }
+  }
+  last_frame_ = frame.frame.value();
+  ++frames_;
+}
+
+void DetectionsWriter::Commit() {
+  file_.stream() << "end " << frames_ << '\n';
+  file_.Commit();
+}
+
+DetectionsReader::DetectionsReader(const std::filesystem::path& path)
+    : path_(path), in_(path, std::ios::binary) {
+  if (!in_) ThrowInput("{}: cannot open the detections file", path.string());
+  if (!NextLine()) Fail("empty file, expected the header '" + std::string(kMagic) + " 1'");
+  auto fields = Fields(line_);
+  int version = 0;
+  if (fields.size() != 2 || fields[0] != kMagic || !ParseNumber(fields[1], &version)) {
+    Fail("not a detections file (expected '" + std::string(kMagic) + " 1')");
+  }
+  if (version != kFormatVersion) Fail(fmt::format("format_version {} is not 1", version));
+  long count = 0;
+  if (!NextLine() || (fields = Fields(line_)).size() != 2 || fields[0] != "cameras" ||
+      !ParseNumber(fields[1], &count) || count < 1 || count > 1000) {
+    Fail("expected 'cameras N' with 1 <= N <= 1000");
+  }
+  for (long i = 0; i < count; ++i) {
+    DetectionCamera camera;
+    if (!NextLine() || (fields = Fields(line_)).size() != 4 || fields[0] != "camera" ||
+        !ParseNumber(fields[2], &camera.width) || !ParseNumber(fields[3], &camera.height) ||
+        camera.width <= 0 || camera.height <= 0) {
+      Fail(fmt::format("expected 'camera NAME WIDTH HEIGHT' ({} of {})", i + 1, count));
+    }
+    camera.name = std::string(fields[1]);
+    cameras_.push_back(std::move(camera));
+  }
+}
+
+bool DetectionsReader::NextLine() {
+  if (pending_) {
+    pending_ = false;
+    return true;
+  }
+  while (std::getline(in_, line_)) {
+    ++line_number_;
+    if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+    if (!line_.empty()) return true;
+  }
+  if (in_.bad()) Fail("read error");
+  return false;
+}
+
+void DetectionsReader::Fail(const std::string& what) const {
+  if (current_frame_ >= 0) {
+    ThrowInput("{}:{}: frame {}: {}", path_.string(), line_number_, current_frame_, what);
+  }
+  ThrowInput("{}:{}: {}", path_.string(), line_number_, what);
+}
+
+bool DetectionsReader::Read(DetectionFrame* frame) {
+  if (done_) return false;
+  if (!NextLine()) {
+    Fail(current_frame_ >= 0 ? "truncated: the file ends without its 'end N' trailer"
+                             : "truncated: no frames and no 'end N' trailer");
+  }
+  auto fields = Fields(line_);
+  if (fields.size() == 2 && fields[0] == "end") {
+    long count = -1;
+    if (!ParseNumber(fields[1], &count) || count != frames_) {
+      Fail(fmt::format("the trailer says {} frames, the file holds {}", fields[1], frames_));
+    }
+    if (NextLine()) Fail("text after the 'end' trailer");
+    done_ = true;
+    return false;
+  }
+  long long index = -1;
+  if (fields.size() != 2 || fields[0] != "frame" || !ParseNumber(fields[1], &index)) {
+    Fail("expected 'frame N' or 'end N'");
+  }
+  if (index <= current_frame_) {
+    current_frame_ = index;
+    Fail("frames must be strictly increasing");
+  }
+  current_frame_ = index;
+  frame->frame = frame_t(index);
+  frame->views.assign(cameras_.size(), {});
+  while (NextLine()) {
+    fields = Fields(line_);
+    if (fields.empty() || fields[0] != "mask") {
+      pending_ = true;
+      break;
+    }
+    InstanceMask mask;
+    mask.frame = frame->frame;
+    long view = -1, runs = -1;
+    if (fields.size() < 6 || !ParseNumber(fields[1], &view) || view < 0 ||
+        view >= static_cast<long>(cameras_.size())) {
+      Fail(fmt::format("expected 'mask VIEW SOURCE SCORE STEP RUNS ...' with VIEW in 0..{}",
+                       cameras_.size() - 1));
+    }
+    mask.camera = camera_t(view);
+    if (fields[2] == "motion") {
+      mask.source = InstanceMask::kMotion;
+    } else if (fields[2] == "cnn") {
+      mask.source = InstanceMask::kCnn;
+    } else {
+      Fail(fmt::format("unknown mask source '{}' (motion or cnn)", fields[2]));
+    }
+    const std::string score_text(fields[3]);
+    char* end = nullptr;
+    mask.score = std::strtof(score_text.c_str(), &end);
+    if (end != score_text.c_str() + score_text.size() || !(mask.score >= 0 && mask.score <= 1)) {
+      Fail(fmt::format("score '{}' is not a number in [0, 1]", score_text));
+    }
+    if (!ParseNumber(fields[4], &mask.step) || mask.step < 1) {
+      Fail(fmt::format("step '{}' is not a positive integer", fields[4]));
+    }
+    if (!ParseNumber(fields[5], &runs) || runs < 1 ||
+        static_cast<long>(fields.size()) != 6 + 3 * runs) {
+      Fail(fmt::format("run count '{}' does not match the {} numbers that follow", fields[5],
+                       fields.size() - 6));
+    }
+    const DetectionCamera& camera = cameras_[view];
+    mask.runs.resize(runs);
+    for (long i = 0; i < runs; ++i) {
+      MaskRun& run = mask.runs[i];
+      if (!ParseNumber(fields[6 + 3 * i], &run.row) ||
+          !ParseNumber(fields[7 + 3 * i], &run.col_begin) ||
+          !ParseNumber(fields[8 + 3 * i], &run.col_end)) {
+        Fail(fmt::format("run {} is not three integers", i + 1));
+      }
+      if (run.row < 0 || run.row >= camera.height || run.col_begin < 0 ||
+          run.col_begin >= run.col_end || run.col_end > camera.width) {
+        Fail(fmt::format("run {} (row {}, columns {}..{}) is empty or outside {}'s {}x{} image",
+                         i + 1, run.row, run.col_begin, run.col_end, camera.name, camera.width,
+                         camera.height));
+      }
+      if (i > 0) {
+        const MaskRun& previous = mask.runs[i - 1];
+        if (run.row < previous.row ||
+            (run.row == previous.row && run.col_begin < previous.col_end)) {
+          Fail(fmt::format("run {} is out of order or overlaps the previous one", i + 1));
+        }
+      }
+    }
+    frame->views[view].push_back(std::move(mask));
+  }
+  ++frames_;
+  return true;
+}
+
+std::vector<DetectionFrame> ReadDetections(const std::filesystem::path& path,
+                                           std::vector<DetectionCamera>* cameras) {
+  DetectionsReader reader(path);
+  if (cameras != nullptr) *cameras = reader.cameras();
+  std::vector<DetectionFrame> frames;
+  DetectionFrame frame;
+  while (reader.Read(&frame)) frames.push_back(std::move(frame));
+  return frames;
+}
+
+}  // namespace aviary

@@ -1,0 +1,111 @@
+// Instance masks (one detected bird in one view and frame) and their file, `detections.rle`:
+// a line-oriented text file of run-length masks (layout in docs/formats.md, "Detections").
+// Text was chosen over binary because the masks are small (a bird is a few hundred pixels, a
+// few dozen runs), so the file stays compact enough, and a text file can be inspected, diffed
+// and its errors reported by line. Frames are written and read one at a time: memory does not
+// grow with the recording's length.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/ids.h"
+
+namespace aviary {
+
+// Pixels [col_begin, col_end) of one image row.
+struct MaskRun {
+  int row = 0;
+  int col_begin = 0;
+  int col_end = 0;  // exclusive
+  bool operator==(const MaskRun&) const = default;
+};
+
+struct InstanceMask {
+  enum Source { kMotion, kCnn };
+  camera_t camera;  // index of the view in the file's camera list
+  frame_t frame;
+  Source source = kMotion;
+  float score = 1;  // confidence in [0, 1]; 1 for background subtraction
+  // Grid spacing of a subsampled mask (DESIGN §4 detect: the pixel cap): every kept pixel
+  // stands for the step x step block whose top-left corner it is. 1 = every pixel kept.
+  int step = 1;
+  std::vector<MaskRun> runs;  // sorted by (row, col_begin), not overlapping, not empty
+
+  int area() const;        // pixels kept (runs' lengths summed)
+  cv::Rect bbox() const;   // of the kept pixels; empty for an empty mask
+  bool operator==(const InstanceMask&) const = default;
+};
+
+const char* ToString(InstanceMask::Source source);
+
+struct DetectionCamera {
+  std::string name;  // no white space
+  int width = 0;
+  int height = 0;
+  bool operator==(const DetectionCamera&) const = default;
+};
+
+// The masks of every view at one frame.
+struct DetectionFrame {
+  frame_t frame;
+  std::vector<std::vector<InstanceMask>> views;  // one list per camera, in the file's order
+};
+
+// Writes detections.rle through AtomicFile: the file appears only after Commit().
+class DetectionsWriter {
+ public:
+  // InputError when a camera name is empty or holds white space, or a size is not positive.
+  DetectionsWriter(const std::filesystem::path& path, std::vector<DetectionCamera> cameras);
+  // Appends one frame. Frames must be strictly increasing; every mask must belong to its
+  // view, have sorted non-empty runs inside its camera's image and a score in [0, 1]
+  // (AVIARY_CHECK: a detector producing anything else is a bug).
+  void Write(const DetectionFrame& frame);
+  // Writes the trailer (frame count) and renames the file into place.
+  void Commit();
+  long frames() const { return frames_; }
+
+ private:
+  std::vector<DetectionCamera> cameras_;
+  AtomicFile file_;
+  long frames_ = 0;
+  long long last_frame_ = -1;
+};
+
+// Streams a detections.rle file. Every error (bad header, a malformed or out-of-image mask,
+// frames out of order, a missing trailer = a truncated file) is an InputError naming the file,
+// the line and the frame.
+class DetectionsReader {
+ public:
+  explicit DetectionsReader(const std::filesystem::path& path);
+  const std::vector<DetectionCamera>& cameras() const { return cameras_; }
+  const std::filesystem::path& path() const { return path_; }
+  // The next frame; false after the last (once the trailer was read and checked).
+  bool Read(DetectionFrame* frame);
+
+ private:
+  bool NextLine();  // false at the end of the file
+  [[noreturn]] void Fail(const std::string& what) const;
+
+  std::filesystem::path path_;
+  std::ifstream in_;
+  std::string line_;
+  long line_number_ = 0;
+  bool pending_ = false;  // line_ holds a line not yet consumed
+  bool done_ = false;
+  long frames_ = 0;
+  long long current_frame_ = -1;
+  std::vector<DetectionCamera> cameras_;
+};
+
+// Reads a whole file (tests, small files).
+std::vector<DetectionFrame> ReadDetections(const std::filesystem::path& path,
+                                           std::vector<DetectionCamera>* cameras = nullptr);
+
+}  // namespace aviary

@@ -1,0 +1,137 @@
+#include "aviary/detect/masks.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/error.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+InstanceMask RandomMask(std::mt19937& rng, int view, long frame, int width, int height) {
+  InstanceMask mask;
+  mask.camera = camera_t(view);
+  mask.frame = frame_t(frame);
+  mask.source = rng() % 2 ? InstanceMask::kMotion : InstanceMask::kCnn;
+  mask.score = std::uniform_real_distribution<float>(0, 1)(rng);
+  mask.step = 1 + static_cast<int>(rng() % 3);
+  const int rows = 1 + static_cast<int>(rng() % 5);
+  int row = static_cast<int>(rng() % (height - rows));
+  for (int i = 0; i < rows; ++i, ++row) {
+    int col = static_cast<int>(rng() % 10);
+    while (col < width - 3 && rng() % 3 != 0) {
+      const int end = col + 1 + static_cast<int>(rng() % 3);
+      mask.runs.push_back({row, col, end});
+      col = end + 1 + static_cast<int>(rng() % 4);
+    }
+    if (mask.runs.empty() || mask.runs.back().row != row) mask.runs.push_back({row, 0, width});
+  }
+  return mask;
+}
+
+std::vector<DetectionCamera> Cameras() { return {{"cam0", 64, 40}, {"side", 32, 20}}; }
+
+TEST(Masks, AreaAndBoundingBox) {
+  InstanceMask mask;
+  mask.runs = {{3, 5, 9}, {4, 2, 6}, {6, 7, 8}};
+  EXPECT_EQ(mask.area(), 4 + 4 + 1);
+  EXPECT_EQ(mask.bbox(), cv::Rect(2, 3, 7, 4));  // columns 2..8, rows 3..6
+  EXPECT_EQ(InstanceMask().bbox(), cv::Rect());
+}
+
+TEST(Masks, FileRoundTripIsExact) {
+  testing::TempDir dir;
+  std::mt19937 rng(7);
+  const auto cameras = Cameras();
+  std::vector<DetectionFrame> written;
+  DetectionsWriter writer(dir / "d.rle", cameras);
+  for (long f : {0L, 1L, 5L, 6L}) {
+    DetectionFrame frame{frame_t(f), {{}, {}}};
+    for (int v = 0; v < 2; ++v) {
+      const int n = static_cast<int>(rng() % 4);  // views without masks too
+      for (int i = 0; i < n; ++i) {
+        frame.views[v].push_back(
+            RandomMask(rng, v, f, cameras[v].width, cameras[v].height));
+      }
+    }
+    writer.Write(frame);
+    written.push_back(frame);
+  }
+  EXPECT_FALSE(fs::exists(dir / "d.rle"));  // nothing under the final name before Commit
+  writer.Commit();
+  std::vector<DetectionCamera> read_cameras;
+  const auto read = ReadDetections(dir / "d.rle", &read_cameras);
+  EXPECT_EQ(read_cameras, cameras);
+  ASSERT_EQ(read.size(), written.size());
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(read[i].frame, written[i].frame);
+    EXPECT_EQ(read[i].views, written[i].views) << "frame " << written[i].frame;
+  }
+}
+
+// Writes a valid two-frame file and returns its text.
+std::string ValidFile(const testing::TempDir& dir) {
+  DetectionsWriter writer(dir / "ok.rle", Cameras());
+  InstanceMask mask;
+  mask.camera = camera_t(1);
+  mask.frame = frame_t(3);
+  mask.runs = {{2, 3, 5}};
+  writer.Write({frame_t(2), {{}, {}}});
+  writer.Write({frame_t(3), {{}, {mask}}});
+  writer.Commit();
+  return ReadTextFile(dir / "ok.rle");
+}
+
+std::string ReadError(const testing::TempDir& dir, const std::string& text) {
+  WriteFileAtomically(dir / "bad.rle", text);
+  try {
+    ReadDetections(dir / "bad.rle");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Masks, CorruptOrTruncatedFilesNameTheFileLineAndFrame) {
+  testing::TempDir dir;
+  const std::string valid = ValidFile(dir);
+  ASSERT_THAT(valid, HasSubstr("frame 3\nmask 1 motion 1 1 1 2 3 5\nend 2\n"));
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string text = valid;
+    text.replace(text.find(from), from.size(), to);
+    return text;
+  };
+  EXPECT_THAT(ReadError(dir, valid.substr(0, valid.find("end"))),
+              HasSubstr("frame 3: truncated"));
+  EXPECT_THAT(ReadError(dir, valid.substr(0, valid.find("2 3 5"))),
+              HasSubstr("bad.rle:7: frame 3: run count '1'"));
+  EXPECT_THAT(ReadError(dir, replaced("2 3 5", "2 3 40")),
+              HasSubstr("bad.rle:7: frame 3: run 1 (row 2, columns 3..40) is empty or outside "
+                        "side's 32x20 image"));
+  EXPECT_THAT(ReadError(dir, replaced("motion", "magic")), HasSubstr("unknown mask source"));
+  EXPECT_THAT(ReadError(dir, replaced("frame 3", "frame 1")),
+              HasSubstr("frame 1: frames must be strictly increasing"));
+  EXPECT_THAT(ReadError(dir, replaced("end 2", "end 3")),
+              HasSubstr("the trailer says 3 frames, the file holds 2"));
+  EXPECT_THAT(ReadError(dir, replaced("aviary-detections 1", "aviary-detections 2")),
+              HasSubstr("bad.rle:1: format_version 2 is not 1"));
+  EXPECT_THAT(ReadError(dir, "P6 binary image"), HasSubstr("not a detections file"));
+  EXPECT_THAT(ReadError(dir, replaced("mask 1", "mask 2")), HasSubstr("VIEW in 0..1"));
+  EXPECT_THAT(ReadError(dir, ""), HasSubstr("empty file"));
+  try {
+    ReadDetections(dir / "missing.rle");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing.rle: cannot open"));
+  }
+}
+
+}  // namespace
+}  // namespace aviary

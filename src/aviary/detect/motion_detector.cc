@@ -1,0 +1,135 @@
+#include "aviary/detect/motion_detector.h"
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include "aviary/util/error.h"
+
+namespace aviary {
+
+void MotionDetectorOptions::Check() const {
+  if (history < 1) ThrowInput("--history must be >= 1 (got {})", history);
+  if (!(var_threshold > 0)) ThrowInput("--var-threshold must be > 0 (got {})", var_threshold);
+  if (!(learning_rate <= 1)) ThrowInput("--learning-rate must be <= 1 (got {})", learning_rate);
+  if (open_size < 0 || open_size > 51) ThrowInput("--open-size must be in 0..51 (got {})", open_size);
+  if (close_size < 0 || close_size > 51) {
+    ThrowInput("--close-size must be in 0..51 (got {})", close_size);
+  }
+  if (min_area < 1) ThrowInput("--min-area must be >= 1 (got {})", min_area);
+  if (max_pixels < 1) ThrowInput("--max-pixels must be >= 1 (got {})", max_pixels);
+  if (preroll < 0) ThrowInput("--preroll must be >= 0 (got {})", preroll);
+}
+
+void CapMaskPixels(InstanceMask* mask, int max_pixels) {
+  const int area = mask->area();
+  if (area <= max_pixels) return;
+  // The grid keeps about area / step^2 pixels; start there and grow until under the cap
+  // (alignment with the grid can leave a few more than the estimate).
+  int step = std::max(2, static_cast<int>(std::ceil(std::sqrt(double(area) / max_pixels))));
+  for (;; ++step) {
+    std::vector<MaskRun> kept;
+    for (const auto& run : mask->runs) {
+      if (run.row % step != 0) continue;
+      for (int c = (run.col_begin + step - 1) / step * step; c < run.col_end; c += step) {
+        kept.push_back({run.row, c, c + 1});
+      }
+    }
+    if (static_cast<int>(kept.size()) <= max_pixels) {
+      mask->runs = std::move(kept);
+      mask->step = step;
+      return;
+    }
+  }
+}
+
+std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& stats,
+                                          int min_area, camera_t camera, frame_t frame) {
+  const int count = stats.rows;
+  std::vector<int> index(count, -1);  // label -> position in `masks`
+  std::vector<InstanceMask> masks;
+  for (int label = 1; label < count; ++label) {
+    if (stats.at<int>(label, cv::CC_STAT_AREA) < min_area) continue;
+    index[label] = static_cast<int>(masks.size());
+    InstanceMask mask;
+    mask.camera = camera;
+    mask.frame = frame;
+    masks.push_back(std::move(mask));
+  }
+  if (masks.empty()) return masks;
+  // One pass over the labels, row by row, appending runs: they come out sorted.
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* row = labels.ptr<int>(r);
+    int c = 0;
+    while (c < labels.cols) {
+      const int label = row[c];
+      int end = c + 1;
+      while (end < labels.cols && row[end] == label) ++end;
+      if (label > 0 && index[label] >= 0) masks[index[label]].runs.push_back({r, c, end});
+      c = end;
+    }
+  }
+  return masks;
+}
+
+struct MotionDetector::View {
+  cv::Ptr<cv::BackgroundSubtractorMOG2> model;
+  cv::Mat grey, raw, foreground, labels, stats, centroids;
+};
+
+MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
+    : options_(options) {
+  options_.Check();
+  for (int v = 0; v < views; ++v) {
+    auto view = std::make_unique<View>();
+    view->model = cv::createBackgroundSubtractorMOG2(options_.history, options_.var_threshold,
+                                                     options_.detect_shadows);
+    views_.push_back(std::move(view));
+  }
+}
+
+MotionDetector::~MotionDetector() = default;
+MotionDetector::MotionDetector(MotionDetector&&) noexcept = default;
+MotionDetector& MotionDetector::operator=(MotionDetector&&) noexcept = default;
+
+void MotionDetector::Update(int view_index, const cv::Mat& image) {
+  AVIARY_CHECK(view_index >= 0 && view_index < static_cast<int>(views_.size()));
+  View& view = *views_[view_index];
+  if (image.channels() == 3) {
+    cv::cvtColor(image, view.grey, cv::COLOR_BGR2GRAY);
+  } else {
+    view.grey = image;
+  }
+  view.model->apply(view.grey, view.raw, options_.learning_rate);
+  // MOG2 marks shadows 127 and foreground 255: only 255 is foreground.
+  cv::threshold(view.raw, view.foreground, 200, 255, cv::THRESH_BINARY);
+  if (options_.open_size > 1) {
+    const cv::Mat kernel = cv::getStructuringElement(
+        cv::MORPH_ELLIPSE, cv::Size(options_.open_size, options_.open_size));
+    cv::morphologyEx(view.foreground, view.foreground, cv::MORPH_OPEN, kernel);
+  }
+  if (options_.close_size > 1) {
+    const cv::Mat kernel = cv::getStructuringElement(
+        cv::MORPH_ELLIPSE, cv::Size(options_.close_size, options_.close_size));
+    cv::morphologyEx(view.foreground, view.foreground, cv::MORPH_CLOSE, kernel);
+  }
+}
+
+void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image); }
+
+std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& image,
+                                                 frame_t frame) {
+  Update(view_index, image);
+  View& view = *views_[view_index];
+  cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids, 8,
+                                   CV_32S);
+  std::vector<InstanceMask> masks =
+      MasksFromLabels(view.labels, view.stats, options_.min_area, camera_t(view_index), frame);
+  for (auto& mask : masks) CapMaskPixels(&mask, options_.max_pixels);
+  return masks;
+}
+
+const cv::Mat& MotionDetector::foreground(int view) const { return views_.at(view)->foreground; }
+
+}  // namespace aviary

@@ -1,0 +1,66 @@
+// Background subtraction (the paper's motion detector, after Zivkovic 2004): one OpenCV MOG2
+// model per view, shadow suppression, a morphological clean-up, and one instance per
+// connected component. It finds what moves (flying birds) and, by construction, loses birds
+// that sit still long enough to become background; the CNN half of the detector (not built
+// yet) is what finds those. Every option's default and the reason for it: docs/detect.md.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "aviary/detect/masks.h"
+
+namespace aviary {
+
+struct MotionDetectorOptions {
+  int history = 500;            // frames the MOG2 model remembers
+  double var_threshold = 16;    // squared Mahalanobis distance for "matches the background"
+  bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
+  double learning_rate = -1;    // per-frame update rate; negative: 1 / min(frames seen, history)
+  int open_size = 3;            // square kernel side (pixels) of the opening; 0 or 1: none
+  int close_size = 5;           // square kernel side of the closing that follows; 0 or 1: none
+  int min_area = 12;            // smallest component (pixels) kept as an instance
+  int max_pixels = 2000;        // pixel cap per mask: larger masks are subsampled on a grid
+  long preroll = 100;           // frames fed to the model before the first frame of interest
+
+  // InputError naming the option ("--var-threshold ...") when a value is out of range.
+  void Check() const;
+};
+
+// Subsamples `mask` on a regular grid (every step-th pixel of every step-th row, rows and
+// columns counted from 0 in image coordinates) with the smallest step that leaves at most
+// `max_pixels` pixels; sets mask->step. Masks within the cap are left untouched.
+void CapMaskPixels(InstanceMask* mask, int max_pixels);
+
+// Run-length masks of the components of a CV_8UC1 image `labels` (CV_32S labels from
+// connectedComponents), one per label in 1..count-1 with at least `min_area` pixels.
+std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& stats,
+                                          int min_area, camera_t camera, frame_t frame);
+
+class MotionDetector {
+ public:
+  // One background model per view. Views are independent: different views may be fed from
+  // different threads at once; one view must be fed from one thread at a time, in frame order.
+  MotionDetector(const MotionDetectorOptions& options, int views);
+  ~MotionDetector();
+  MotionDetector(MotionDetector&&) noexcept;
+  MotionDetector& operator=(MotionDetector&&) noexcept;
+
+  // Updates view `view`'s model with a BGR (or grey) frame without producing masks (pre-roll).
+  void Learn(int view, const cv::Mat& image);
+  // Updates the model and returns the instances of the frame's foreground, in OpenCV's
+  // label order (deterministic for a given image), each capped at max_pixels.
+  std::vector<InstanceMask> Detect(int view, const cv::Mat& image, frame_t frame);
+  // The cleaned-up foreground (255) of the last Learn/Detect of `view` (tests, inspection).
+  const cv::Mat& foreground(int view) const;
+
+ private:
+  struct View;
+  void Update(int view, const cv::Mat& image);
+  MotionDetectorOptions options_;
+  std::vector<std::unique_ptr<View>> views_;
+};
+
+}  // namespace aviary

@@ -1,0 +1,143 @@
+#include "aviary/detect/motion_detector.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+// A disc of radius `radius` around (cx, cy) as a dense mask, via connected components.
+InstanceMask DiscMask(int width, int height, cv::Point centre, int radius) {
+  cv::Mat image = cv::Mat::zeros(height, width, CV_8UC1);
+  cv::circle(image, centre, radius, 255, cv::FILLED);
+  cv::Mat labels, stats, centroids;
+  cv::connectedComponentsWithStats(image, labels, stats, centroids, 8, CV_32S);
+  auto masks = MasksFromLabels(labels, stats, 1, camera_t(0), frame_t(0));
+  EXPECT_EQ(masks.size(), 1u);
+  return masks.at(0);
+}
+
+TEST(MotionDetector, PixelCapSubsamplesOnAGridSpreadOverTheBlob) {
+  const InstanceMask full = DiscMask(200, 200, {100, 100}, 56);  // pi 56^2: about 9850 px
+  ASSERT_NEAR(full.area(), 10000, 300);
+  cv::Mat inside = cv::Mat::zeros(200, 200, CV_8UC1);
+  for (const auto& run : full.runs) inside.row(run.row).colRange(run.col_begin, run.col_end) = 1;
+
+  InstanceMask capped = full;
+  CapMaskPixels(&capped, 2000);
+  EXPECT_LE(capped.area(), 2000);
+  EXPECT_EQ(capped.step, 3);  // sqrt(9850 / 2000) rounded up
+  EXPECT_NEAR(capped.area(), full.area() / 9.0, 0.05 * full.area() / 9.0);
+  int quadrant[2][2] = {};
+  for (const auto& run : capped.runs) {
+    ASSERT_EQ(run.col_end, run.col_begin + 1);
+    EXPECT_EQ(run.row % 3, 0);
+    EXPECT_EQ(run.col_begin % 3, 0);
+    EXPECT_EQ(inside.at<std::uint8_t>(run.row, run.col_begin), 1) << "outside the blob";
+    ++quadrant[run.row >= 100][run.col_begin >= 100];
+  }
+  // Spread over the blob: every quadrant has about a quarter of the kept pixels, and the
+  // kept pixels reach within a grid step of the blob's edges.
+  for (auto& row : quadrant) {
+    for (int count : row) EXPECT_NEAR(count, capped.area() / 4.0, 0.05 * capped.area());
+  }
+  const cv::Rect a = full.bbox(), b = capped.bbox();
+  EXPECT_LE(b.x - a.x, 3);
+  EXPECT_LE(b.y - a.y, 3);
+  EXPECT_LE((a.x + a.width) - (b.x + b.width), 3);
+  EXPECT_LE((a.y + a.height) - (b.y + b.height), 3);
+
+  InstanceMask small = DiscMask(200, 200, {50, 50}, 10);
+  const InstanceMask before = small;
+  CapMaskPixels(&small, 2000);
+  EXPECT_EQ(small, before);  // under the cap: untouched
+}
+
+// A static textured background with camera noise, a static disc present from the first frame
+// and a bright disc moving across the image.
+class SyntheticVideo {
+ public:
+  explicit SyntheticVideo(unsigned seed) : rng_(seed), background_(120, 160, CV_8UC3) {
+    cv::randu(background_, 40, 140);
+    cv::GaussianBlur(background_, background_, cv::Size(5, 5), 1.5);
+    cv::circle(background_, static_centre_, 8, cv::Scalar(230, 230, 230), cv::FILLED);
+  }
+  cv::Point moving_centre(int frame) const { return {20 + frame % 120, 40 + (frame / 120) % 40}; }
+  cv::Point static_centre() const { return static_centre_; }
+  cv::Mat Frame(int frame) {
+    cv::Mat image = background_.clone();
+    cv::circle(image, moving_centre(frame), 7, cv::Scalar(250, 250, 250), cv::FILLED);
+    cv::Mat noise(image.size(), CV_16SC3);
+    cv::randn(noise, 0, 3);
+    cv::Mat noisy;
+    image.convertTo(noisy, CV_16SC3);
+    noisy += noise;
+    noisy.convertTo(image, CV_8UC3);
+    return image;
+  }
+
+ private:
+  std::mt19937 rng_;
+  cv::Mat background_;
+  cv::Point static_centre_{120, 90};
+};
+
+TEST(MotionDetector, FindsTheMovingDiscAfterPrerollNotTheStaticOne) {
+  cv::theRNG().state = 12345;  // the noise above draws from OpenCV's generator
+  SyntheticVideo video(1);
+  MotionDetectorOptions options;
+  MotionDetector detector(options, 1);
+  const int preroll = 60;
+  for (int f = 0; f < preroll; ++f) detector.Learn(0, video.Frame(f));
+  int frames_found = 0;
+  for (int f = preroll; f < preroll + 20; ++f) {
+    const auto masks = detector.Detect(0, video.Frame(f), frame_t(f));
+    // Exactly one instance, on the moving disc (radius 7: about 150 px), none on the static.
+    ASSERT_EQ(masks.size(), 1u) << "frame " << f;
+    const cv::Rect box = masks[0].bbox();
+    const cv::Point c = video.moving_centre(f);
+    EXPECT_TRUE(box.contains(c)) << "frame " << f << " box " << box << " centre " << c;
+    EXPECT_NEAR(masks[0].area(), CV_PI * 49, 0.35 * CV_PI * 49) << "frame " << f;
+    EXPECT_FALSE(box.contains(video.static_centre()));
+    EXPECT_EQ(masks[0].frame, frame_t(f));
+    EXPECT_EQ(masks[0].source, InstanceMask::kMotion);
+    ++frames_found;
+  }
+  EXPECT_EQ(frames_found, 20);
+  const cv::Mat& foreground = detector.foreground(0);
+  EXPECT_EQ(foreground.at<std::uint8_t>(video.static_centre()), 0);
+}
+
+TEST(MotionDetector, ShadowPixelsAreNotForeground) {
+  // A background that darkens by 30% in a square: MOG2 calls that a shadow (127), which must
+  // give no instance; a bright square at the same place would.
+  cv::Mat background(60, 80, CV_8UC1, cv::Scalar(160));
+  MotionDetector detector(MotionDetectorOptions{}, 1);
+  for (int f = 0; f < 50; ++f) detector.Learn(0, background);
+  cv::Mat shadowed = background.clone();
+  shadowed(cv::Rect(20, 20, 20, 20)).setTo(112);
+  EXPECT_TRUE(detector.Detect(0, shadowed, frame_t(50)).empty());
+  cv::Mat bright = background.clone();
+  bright(cv::Rect(20, 20, 20, 20)).setTo(250);
+  EXPECT_EQ(detector.Detect(0, bright, frame_t(51)).size(), 1u);
+}
+
+TEST(MotionDetector, BadOptionsNameTheFlag) {
+  MotionDetectorOptions options;
+  options.max_pixels = 0;
+  try {
+    MotionDetector detector(options, 1);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("--max-pixels"));
+  }
+}
+
+}  // namespace
+}  // namespace aviary
