@@ -1,8 +1,8 @@
 aviary_library(sim
   SOURCES scene.cc behaviour.cc annotate.cc external.cc simulate.cc render.cc
           render_background.cc render_birds.cc render_shadows.cc instance_io.cc matroska_uids.cc
-          recording_writer.cc
-  PUBLIC_DEPS aviary_wild aviary_calib aviary_geometry Eigen3::Eigen opencv_core
+          recording_writer.cc detection_eval.cc
+  PUBLIC_DEPS aviary_detect aviary_wild aviary_calib aviary_geometry Eigen3::Eigen opencv_core
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc opencv_videoio TBB::tbb
                spdlog::spdlog)
 aviary_test(sim_test

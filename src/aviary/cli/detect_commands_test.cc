@@ -1,0 +1,121 @@
+// `aviary detect` and `aviary eval detections` run as a user would, on a tiny simulated scene.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "aviary/detect/masks.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct RunResult {
+  int status = -1;
+  std::string out, err;
+};
+
+RunResult RunAviary(const testing::TempDir& dir, const std::string& args) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string command =
+      fmt::format("'{}' {} >'{}' 2>'{}'", AVIARY_CLI_PATH, args, out.string(), err.string());
+  const int raw = std::system(command.c_str());
+  RunResult result;
+  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  result.out = ReadTextFile(out);
+  result.err = ReadTextFile(err);
+  return result;
+}
+
+TEST(DetectCli, SimulateDetectEvaluate) {
+  testing::TempDir dir;
+  const fs::path sim = dir / "sim", rle = dir / "detections.rle", json = dir / "eval.json";
+  RunResult r = RunAviary(dir, fmt::format("simulate --seed 1 --duration 3 --width 160 "
+                                           "--height 100 --codec ffv1 --out '{}'",
+                                           sim.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+
+  // Birds are a few dozen pixels at 160x100: no opening, and smaller components kept than the
+  // defaults (chosen for 960x600) would.
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --preroll 60 --open-size 0 "
+                                 "--min-area 4",
+                                 (sim / "recording").string(), rle.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("wrote"));
+  EXPECT_THAT(r.out, HasSubstr("after 60 frames of pre-roll"));
+  EXPECT_THAT(r.err, HasSubstr("no --model given: CNN detection off, background subtraction only"));
+  EXPECT_THAT(r.err, HasSubstr("detect: 120 of 120 frames (100%)"));
+  EXPECT_THAT(ReadTextFile(fs::path(rle.string() + ".options.toml")),
+              HasSubstr("command = 'detect'"));
+  std::vector<DetectionCamera> cameras;
+  const auto frames = ReadDetections(rle, &cameras);
+  EXPECT_EQ(frames.size(), 120u);  // 3 s at 40 Hz
+  EXPECT_EQ(cameras.size(), 8u);
+  EXPECT_EQ(cameras[0].width, 160);
+
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' --json '{}' "
+                                 "--min-pixels 10",
+                                 sim.string(), rle.string(), json.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("precision  recall"));
+  const auto result = nlohmann::json::parse(ReadTextFile(json));
+  for (const char* part : {"overall", "perched", "flying"}) {
+    for (const char* figure : {"precision", "recall"}) {
+      const double value = result[part][figure].get<double>();
+      EXPECT_GE(value, 0) << part << " " << figure;
+      EXPECT_LE(value, 1) << part << " " << figure;
+    }
+  }
+  ASSERT_EQ(result["per_view"].size(), 8u);
+  EXPECT_EQ(result["per_view"][0]["camera"], cameras[0].name);
+  EXPECT_GT(result["flying"]["truths"].get<long>(), 0);
+  EXPECT_GT(result["perched"]["truths"].get<long>(), 0);
+  // Background subtraction finds what moves and loses birds that sit still: the paper's point.
+  // Measured for this scene: flying 0.91, perched 0.01; the margins leave room for codec and
+  // library versions.
+  EXPECT_GT(result["flying"]["recall"].get<double>(),
+            result["perched"]["recall"].get<double>() + 0.4);
+  EXPECT_GT(result["flying"]["recall"].get<double>(), 0.6);
+  EXPECT_GT(result["flying"]["precision"].get<double>(), 0.6);
+
+  // Bad inputs: one clear message, exit 2, nothing written.
+  const fs::path other = dir / "other.rle";
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}'", (dir / "nope").string(),
+                                 other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("nope"));
+  EXPECT_FALSE(fs::exists(other));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model m.onnx",
+                                 (sim / "recording").string(), other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("CNN backends are not built yet"));
+  EXPECT_FALSE(fs::exists(other));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --start 500",
+                                 (sim / "recording").string(), other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--start 500 is outside the recording's frames 0..119"));
+  EXPECT_FALSE(fs::exists(other));
+
+  fs::remove(json);
+  WriteFileAtomically(dir / "wrong.rle", "frame,bird_id\n1,2\n");
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' --json '{}'",
+                                 sim.string(), (dir / "wrong.rle").string(), json.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("wrong.rle:1: not a detections file"));
+  EXPECT_FALSE(fs::exists(json));
+
+  fs::remove_all(sim / "truth" / "instances");
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' --json '{}'",
+                                 sim.string(), rle.string(), json.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("the dataset has no truth instance maps"));
+  EXPECT_FALSE(fs::exists(json));
+}
+
+}  // namespace
+}  // namespace aviary

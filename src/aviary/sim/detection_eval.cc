@@ -1,0 +1,159 @@
+#include "aviary/sim/detection_eval.h"
+
+#include <unordered_map>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "aviary/sim/instance_io.h"
+#include "aviary/util/csv.h"
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+
+// States of every bird at every frame, keyed by (frame, bird).
+class BirdStates {
+ public:
+  explicit BirdStates(const fs::path& path) : path_(path) {
+    if (!fs::exists(path)) {
+      ThrowInput("{} does not exist: eval detections needs a simulated dataset's truth",
+                 path.string());
+    }
+    CsvReader csv(path, {"frame", "bird_id", "state"});
+    const int frame = csv.Column("frame"), bird = csv.Column("bird_id"),
+              state = csv.Column("state");
+    while (csv.Next()) {
+      const std::string_view text = csv.Text(state);
+      BirdState value;
+      if (text == "flying") {
+        value = BirdState::kFlying;
+      } else if (text == "perched" || text == "hopping" || text == "floor") {
+        value = BirdState::kPerched;
+      } else {
+        ThrowInput("{}unknown state '{}' (perched, hopping, floor or flying)", csv.Where(),
+                   text);
+      }
+      states_[Key(csv.Int(frame), csv.Int(bird))] = value;
+    }
+  }
+  BirdState Get(long frame, int bird, const std::string& camera) const {
+    const auto it = states_.find(Key(frame, bird));
+    if (it == states_.end()) {
+      ThrowInput("{}: no row for bird {} at frame {}, but it is in {}'s instance map",
+                 path_.string(), bird, frame, camera);
+    }
+    return it->second;
+  }
+
+ private:
+  static long long Key(long frame, long bird) { return frame * 4096LL + bird; }
+  fs::path path_;
+  std::unordered_map<long long, BirdState> states_;
+};
+
+nlohmann::json CountsJson(const DetectionCounts& c) {
+  return {{"precision", c.precision()}, {"recall", c.recall()}, {"truths", c.truths},
+          {"found", c.found},           {"masks", c.masks},     {"matched", c.matched}};
+}
+
+}  // namespace
+
+DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
+                                                const fs::path& detections,
+                                                const DetectionEvalOptions& options) {
+  options.Check();
+  if (!fs::is_directory(dataset)) ThrowInput("{}: dataset directory does not exist", dataset.string());
+  const fs::path instances_dir = dataset / "truth" / "instances";
+  if (!fs::is_directory(instances_dir)) {
+    ThrowInput("{} does not exist: the dataset has no truth instance maps (simulated with "
+               "--no-render?)",
+               instances_dir.string());
+  }
+  DetectionsReader reader(detections);
+  const BirdStates states(dataset / "truth" / "trajectories.csv");
+  DetectionEvalReport report;
+  std::vector<InstanceReader> truth;
+  for (const auto& camera : reader.cameras()) {
+    const fs::path file = InstanceFilePath(instances_dir, camera.name);
+    if (!fs::exists(file)) {
+      ThrowInput("{}: camera {} of {} has no truth instance file", file.string(), camera.name,
+                 detections.string());
+    }
+    truth.emplace_back(file);
+    if (truth.back().width() != camera.width || truth.back().height() != camera.height) {
+      ThrowInput("{}: {}x{} instance maps, but {} says camera {} is {}x{}", file.string(),
+                 truth.back().width(), truth.back().height(), detections.string(), camera.name,
+                 camera.width, camera.height);
+    }
+    report.cameras.push_back(camera.name);
+  }
+  const int views = static_cast<int>(truth.size());
+  DetectionEvaluator evaluator(options, views);
+  std::vector<long> next(views, 0);  // next frame each InstanceReader yields
+  cv::Mat ids;
+  DetectionFrame frame;
+  while (reader.Read(&frame)) {
+    const long f = frame.frame.value();
+    for (int v = 0; v < views; ++v) {
+      if (f >= truth[v].frame_count()) {
+        ThrowInput("{}: frame {} is beyond the {} frames of the truth of camera {}",
+                   detections.string(), f, truth[v].frame_count(), report.cameras[v]);
+      }
+      while (next[v] <= f) {
+        AVIARY_CHECK(truth[v].Read(&ids));
+        ++next[v];
+      }
+      evaluator.Add(v, ids, frame.views[v], [&](int bird) {
+        return states.Get(f, bird, report.cameras[v]);
+      });
+    }
+    ++report.frames;
+  }
+  report.evaluation = evaluator.result();
+  return report;
+}
+
+std::string DetectionEvalTable(const DetectionEvalReport& report) {
+  const DetectionEvaluation& e = report.evaluation;
+  std::string out = fmt::format(
+      "{} frames x {} views; masks matched to truth instances at mask IoU >= threshold\n",
+      report.frames, report.cameras.size());
+  out += fmt::format("{:<10} {:>9} {:>7} {:>8} {:>8} {:>8}\n", "", "precision", "recall",
+                     "truths", "found", "masks");
+  auto row = [&](const std::string& name, const DetectionCounts& c) {
+    out += fmt::format("{:<10} {:>9.3f} {:>7.3f} {:>8} {:>8} {:>8}\n", name, c.precision(),
+                       c.recall(), c.truths, c.found, c.masks);
+  };
+  row("overall", e.overall);
+  row("perched", e.perched);
+  row("flying", e.flying);
+  for (std::size_t v = 0; v < report.cameras.size(); ++v) row(report.cameras[v], e.per_view[v]);
+  if (e.ignored_masks > 0) {
+    out += fmt::format("{} masks on birds below --min-pixels were not scored\n", e.ignored_masks);
+  }
+  return out;
+}
+
+std::string DetectionEvalJson(const DetectionEvalReport& report,
+                              const DetectionEvalOptions& options) {
+  const DetectionEvaluation& e = report.evaluation;
+  nlohmann::json json = {{"overall", CountsJson(e.overall)},
+                         {"perched", CountsJson(e.perched)},
+                         {"flying", CountsJson(e.flying)},
+                         {"per_view", nlohmann::json::array()},
+                         {"frames", report.frames},
+                         {"ignored_masks", e.ignored_masks},
+                         {"iou", options.iou},
+                         {"min_pixels", options.min_pixels}};
+  for (std::size_t v = 0; v < report.cameras.size(); ++v) {
+    nlohmann::json view = CountsJson(e.per_view[v]);
+    view["camera"] = report.cameras[v];
+    json["per_view"].push_back(std::move(view));
+  }
+  return json.dump(2) + "\n";
+}
+
+}  // namespace aviary

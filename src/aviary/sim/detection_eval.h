@@ -1,0 +1,36 @@
+// `aviary eval detections`: a detections.rle file scored against a simulated dataset's truth
+// (truth/instances/<camera>.inst and the birds' states in truth/trajectories.csv). It lives
+// in sim, not detect, because the truth formats are the simulator's (DESIGN §6 module order).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "aviary/detect/detection_metrics.h"
+
+namespace aviary {
+
+struct DetectionEvalReport {
+  DetectionEvaluation evaluation;
+  std::vector<std::string> cameras;  // per_view's order (the detections file's)
+  long frames = 0;                   // frames of the detections file scored
+};
+
+// Scores every frame of `detections` against `dataset`'s truth: perched = perched, hopping
+// or floor; flying = flying. InputError naming the file when the dataset has no
+// truth/instances (made with --no-render) or no trajectories, a camera of the detections has
+// no instance file or another image size, a frame is beyond the truth, or a bird of an
+// instance map has no state at that frame.
+DetectionEvalReport EvaluateDetectionsOnDataset(const std::filesystem::path& dataset,
+                                                const std::filesystem::path& detections,
+                                                const DetectionEvalOptions& options);
+
+// The printed table: overall, perched, flying, then one row per view.
+std::string DetectionEvalTable(const DetectionEvalReport& report);
+// {"overall": {"precision", "recall", ...}, "perched": {...}, "flying": {...},
+//  "per_view": [{"camera", "precision", "recall", ...}], ...} (docs/detect.md).
+std::string DetectionEvalJson(const DetectionEvalReport& report,
+                              const DetectionEvalOptions& options);
+
+}  // namespace aviary
