@@ -32,8 +32,8 @@ class Detect : public Command {
     r.Add("start", &options_.start, "first frame to detect");
     r.Add("frames", &options_.frames, "frames to detect from --start (-1: to the end)");
     r.Add("preroll", &m.preroll,
-          "frames the background models learn before --start (the first frames when --start "
-          "is smaller)");
+          "frames before --start that the background models learn first (fewer when --start "
+          "is smaller; none from frame 0)");
     r.Add("motion.history", &m.history, "MOG2 history, frames", "--history");
     r.Add("motion.var_threshold", &m.var_threshold,
           "MOG2 squared Mahalanobis distance to the background model", "--var-threshold");

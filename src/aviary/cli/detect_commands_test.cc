@@ -42,19 +42,22 @@ TEST(DetectCli, SimulateDetectEvaluate) {
 
   // Birds are a few dozen pixels at 160x100: no opening, and smaller components kept than the
   // defaults (chosen for 960x600) would.
-  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --preroll 60 --open-size 0 "
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --start 40 --preroll 40 "
+                                 "--open-size 0 "
                                  "--min-area 4",
                                  (sim / "recording").string(), rle.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("wrote"));
-  EXPECT_THAT(r.out, HasSubstr("after 60 frames of pre-roll"));
+  EXPECT_THAT(r.out, HasSubstr("80 frames x 8 views"));
   EXPECT_THAT(r.err, HasSubstr("no --model given: CNN detection off, background subtraction only"));
-  EXPECT_THAT(r.err, HasSubstr("detect: 120 of 120 frames (100%)"));
+  EXPECT_THAT(r.out, HasSubstr("after 40 frames of pre-roll"));
+  EXPECT_THAT(r.err, HasSubstr("detect: 80 of 80 frames (100%)"));
   EXPECT_THAT(ReadTextFile(fs::path(rle.string() + ".options.toml")),
               HasSubstr("command = 'detect'"));
   std::vector<DetectionCamera> cameras;
   const auto frames = ReadDetections(rle, &cameras);
-  EXPECT_EQ(frames.size(), 120u);  // 3 s at 40 Hz
+  ASSERT_EQ(frames.size(), 80u);  // 3 s at 40 Hz, from frame 40
+  EXPECT_EQ(frames[0].frame, frame_t(40));
   EXPECT_EQ(cameras.size(), 8u);
   EXPECT_EQ(cameras[0].width, 160);
 
@@ -76,7 +79,7 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_GT(result["flying"]["truths"].get<long>(), 0);
   EXPECT_GT(result["perched"]["truths"].get<long>(), 0);
   // Background subtraction finds what moves and loses birds that sit still: the paper's point.
-  // Measured for this scene: flying 0.91, perched 0.01; the margins leave room for codec and
+  // Measured for this scene: flying 0.94, perched 0.015; the margins leave room for codec and
   // library versions.
   EXPECT_GT(result["flying"]["recall"].get<double>(),
             result["perched"]["recall"].get<double>() + 0.4);

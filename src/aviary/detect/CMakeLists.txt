@@ -3,5 +3,5 @@ aviary_library(detect
   PUBLIC_DEPS aviary_io aviary_util opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_video TBB::tbb)
 aviary_test(detect_test
-  SOURCES masks_test.cc motion_detector_test.cc detection_metrics_test.cc
-  DEPS aviary_detect aviary_testing opencv_core opencv_imgproc)
+  SOURCES masks_test.cc motion_detector_test.cc detection_metrics_test.cc detect_recording_test.cc
+  DEPS aviary_detect aviary_testing opencv_core opencv_imgproc opencv_videoio)

@@ -38,15 +38,18 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
   DetectRecordingResult result;
 
   std::vector<cv::Mat> images;
-  const long preroll = std::min(options.motion.preroll, total_frames);
-  const long preroll_first = std::max(0L, options.start - preroll);
+  // Pre-roll from the frames before `start` only: learning frames that are then detected
+  // would teach the models the very birds they are asked to find (a bird that moves less
+  // than its size per frame becomes background within a short warm-up).
+  const long preroll_first = std::max(0L, options.start - options.motion.preroll);
   reader.Seek(frame_t(preroll_first));
-  for (long i = 0; i < preroll; ++i) {
-    if (!reader.Read(images)) break;
+  for (long f = preroll_first; f < options.start; ++f) {
+    if (!reader.Read(images)) {
+      ThrowInput("{}: the videos end at frame {} during the pre-roll", recording.dir().string(), f);
+    }
     tbb::parallel_for(0, views, [&](int v) { detector.Learn(v, images[v]); });
     ++result.preroll;
   }
-  if (reader.next_frame() != frame_t(options.start)) reader.Seek(frame_t(options.start));
 
   DetectionFrame frame;
   for (long i = 0; i < count; ++i) {

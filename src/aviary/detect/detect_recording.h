@@ -25,9 +25,10 @@ struct DetectRecordingResult {
 
 // Detects the frames start .. start + frames - 1 of `recording` and writes them to `out`
 // (atomically: nothing is left behind on failure). Pre-roll: the models first learn the
-// `preroll` frames before `start`; when fewer exist (start near 0) they learn the first
-// `preroll` frames of the recording instead and the reader goes back to `start`, so that the
-// first frames written are not the model's start-up (everything foreground). InputError
+// `preroll` frames before `start`, fewer when `start` is nearer frame 0: then the first
+// frames written show the models' start-up (frame 0 becomes the background, so a bird is
+// missed until it leaves the pixels it covered there). Frames that are detected are never
+// learned beforehand: that teaches the models the birds themselves. InputError
 // for a start or frame count outside the recording. `progress(done, total)` is called after
 // each frame when given.
 DetectRecordingResult DetectRecording(const Recording& recording, const std::filesystem::path& out,

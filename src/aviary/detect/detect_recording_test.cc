@@ -1,0 +1,119 @@
+#include "aviary/detect/detect_recording.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/error.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+
+cv::Point DiscCentre(int view, int frame) { return {20 + 2 * frame + 10 * view, 30 + view * 20}; }
+
+// Two lossless views of a textured background with a static bright disc and a moving one.
+void WriteRecording(const fs::path& dir, int frames) {
+  fs::create_directories(dir);
+  cv::theRNG().state = 99;
+  for (int view = 0; view < 2; ++view) {
+    cv::Mat background(90, 160, CV_8UC3);
+    cv::randu(background, 40, 140);
+    cv::GaussianBlur(background, background, cv::Size(5, 5), 1.5);
+    cv::circle(background, {130, 70}, 8, cv::Scalar(230, 230, 230), cv::FILLED);
+    cv::VideoWriter writer((dir / fmt::format("cam{}.mkv", view)).string(), cv::CAP_FFMPEG,
+                           cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 40.0, background.size());
+    ASSERT_TRUE(writer.isOpened());
+    for (int f = 0; f < frames; ++f) {
+      cv::Mat image = background.clone();
+      cv::circle(image, DiscCentre(view, f), 6, cv::Scalar(250, 250, 250), cv::FILLED);
+      writer.write(image);
+    }
+  }
+}
+
+TEST(DetectRecording, PrerollThenTheAskedFramesInOrder) {
+  testing::TempDir dir;
+  WriteRecording(dir / "rec", 50);
+  const Recording recording = Recording::Open(dir / "rec");
+  DetectRecordingOptions options;
+  options.start = 30;
+  options.frames = 15;
+  options.motion.preroll = 25;
+  std::vector<long> progress;
+  const auto result = DetectRecording(recording, dir / "a.rle", options,
+                                      [&](long done, long total) {
+                                        EXPECT_EQ(total, 15);
+                                        progress.push_back(done);
+                                      });
+  EXPECT_EQ(result.frames, 15);
+  EXPECT_EQ(result.preroll, 25);
+  EXPECT_EQ(progress.size(), 15u);
+  std::vector<DetectionCamera> cameras;
+  const auto frames = ReadDetections(dir / "a.rle", &cameras);
+  ASSERT_EQ(cameras.size(), 2u);
+  EXPECT_EQ(cameras[1], (DetectionCamera{"cam1", 160, 90}));
+  ASSERT_EQ(frames.size(), 15u);
+  for (int i = 0; i < 15; ++i) {
+    EXPECT_EQ(frames[i].frame, frame_t(30 + i));
+    for (int view = 0; view < 2; ++view) {
+      ASSERT_EQ(frames[i].views[view].size(), 1u) << "frame " << 30 + i << " view " << view;
+      EXPECT_TRUE(frames[i].views[view][0].bbox().contains(DiscCentre(view, 30 + i)));
+    }
+  }
+  // Views run in parallel; the file does not depend on it.
+  DetectRecording(recording, dir / "b.rle", options);
+  EXPECT_EQ(ReadTextFile(dir / "a.rle"), ReadTextFile(dir / "b.rle"));
+
+  // From frame 0 there is nothing before: no pre-roll. (Learning frames that are then
+  // detected was tried and taught the models the disc itself: nothing found in frames 0..20.)
+  options.start = 0;
+  options.frames = 25;
+  EXPECT_EQ(DetectRecording(recording, dir / "c.rle", options).preroll, 0);
+  const auto early = ReadDetections(dir / "c.rle");
+  ASSERT_EQ(early.size(), 25u);
+  // Frame 0 initializes the models (no masks), and while they learn fast at the start the
+  // disc's trailing half, which has covered its pixels for several frames, counts as
+  // background: only a crescent at its front is found. That is why the detector wants a
+  // pre-roll (with one, above, whole discs are found).
+  for (int view = 0; view < 2; ++view) {
+    EXPECT_TRUE(early[0].views[view].empty());
+    for (int f = 12; f < 25; ++f) {
+      ASSERT_EQ(early[f].views[view].size(), 1u) << "frame " << f << " view " << view;
+      const InstanceMask& mask = early[f].views[view][0];
+      const cv::Point c = DiscCentre(view, f);
+      EXPECT_FALSE((mask.bbox() & cv::Rect(c.x - 6, c.y - 6, 13, 13)).empty()) << "frame " << f;
+      EXPECT_LT(mask.area(), 0.8 * CV_PI * 36) << "frame " << f;
+    }
+  }
+  for (int view = 0; view < 2; ++view) {
+    EXPECT_GT(frames[0].views[view][0].area(), 0.8 * CV_PI * 36) << "view " << view;
+  }
+}
+
+TEST(DetectRecording, FramesOutsideTheRecordingAreRefusedAndNothingIsWritten) {
+  testing::TempDir dir;
+  WriteRecording(dir / "rec", 10);
+  const Recording recording = Recording::Open(dir / "rec");
+  DetectRecordingOptions options;
+  options.start = 5;
+  options.frames = 6;
+  try {
+    DetectRecording(recording, dir / "x.rle", options);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("--frames 6: the recording has 5 frames from "
+                                               "--start 5"));
+  }
+  options.start = 10;
+  EXPECT_THROW(DetectRecording(recording, dir / "x.rle", options), InputError);
+  EXPECT_FALSE(fs::exists(dir / "x.rle"));
+}
+
+}  // namespace
+}  // namespace aviary
