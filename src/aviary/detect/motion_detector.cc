@@ -13,7 +13,9 @@ void MotionDetectorOptions::Check() const {
   if (history < 1) ThrowInput("--history must be >= 1 (got {})", history);
   if (!(var_threshold > 0)) ThrowInput("--var-threshold must be > 0 (got {})", var_threshold);
   if (!(learning_rate <= 1)) ThrowInput("--learning-rate must be <= 1 (got {})", learning_rate);
-  if (open_size < 0 || open_size > 51) ThrowInput("--open-size must be in 0..51 (got {})", open_size);
+  if (open_size < 0 || open_size > 51) {
+    ThrowInput("--open-size must be in 0..51 (got {})", open_size);
+  }
   if (close_size < 0 || close_size > 51) {
     ThrowInput("--close-size must be in 0..51 (got {})", close_size);
   }

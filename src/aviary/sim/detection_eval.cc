@@ -65,7 +65,9 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
                                                 const fs::path& detections,
                                                 const DetectionEvalOptions& options) {
   options.Check();
-  if (!fs::is_directory(dataset)) ThrowInput("{}: dataset directory does not exist", dataset.string());
+  if (!fs::is_directory(dataset)) {
+    ThrowInput("{}: dataset directory does not exist", dataset.string());
+  }
   const fs::path instances_dir = dataset / "truth" / "instances";
   if (!fs::is_directory(instances_dir)) {
     ThrowInput("{} does not exist: the dataset has no truth instance maps (simulated with "
