@@ -9,5 +9,6 @@ aviary_test(sim_test
   SOURCES behaviour_test.cc simulate_test.cc social_truth_test.cc
   DEPS aviary_sim aviary_social aviary_testing)
 aviary_test(sim_render_test
-  SOURCES render_test.cc instance_io_test.cc recording_writer_test.cc
-  DEPS aviary_sim aviary_io aviary_testing opencv_core opencv_imgproc opencv_videoio)
+  SOURCES render_test.cc instance_io_test.cc recording_writer_test.cc detection_eval_test.cc
+  DEPS aviary_sim aviary_io aviary_testing opencv_core opencv_imgproc opencv_videoio
+       nlohmann_json::nlohmann_json)

@@ -1,0 +1,107 @@
+#include "aviary/sim/detection_eval.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "aviary/sim/instance_io.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/error.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// A dataset of two frames and one 20x10 camera: bird 0 perched at x 0..4, bird 1 flying at
+// x 10..14 (rows 0..4, 25 px each); detections find bird 0 at frame 0 and bird 1 at frame 1,
+// plus one mask on the background at frame 1.
+void WriteDataset(const fs::path& dir) {
+  fs::create_directories(dir / "truth" / "instances");
+  InstanceWriter writer(InstanceFilePath(dir / "truth" / "instances", "cam0"), 20, 10);
+  cv::Mat ids = cv::Mat::zeros(10, 20, CV_8UC1);
+  ids(cv::Rect(0, 0, 5, 5)).setTo(1);
+  ids(cv::Rect(10, 0, 5, 5)).setTo(2);
+  writer.Write(ids);
+  writer.Write(ids);
+  writer.Close();
+  WriteFileAtomically(dir / "truth" / "trajectories.csv",
+                      "frame,bird_id,state\n0,0,perched\n0,1,flying\n1,0,hopping\n1,1,flying\n");
+}
+
+InstanceMask Square(int x, long frame) {
+  InstanceMask mask;
+  mask.frame = frame_t(frame);
+  for (int r = 0; r < 5; ++r) mask.runs.push_back({r, x, x + 5});
+  return mask;
+}
+
+void WriteDetections(const fs::path& path, int width = 20) {
+  DetectionsWriter writer(path, {{"cam0", width, 10}});
+  writer.Write({frame_t(0), {{Square(0, 0)}}});
+  InstanceMask background;
+  background.frame = frame_t(1);
+  background.runs = {{8, 0, 10}};
+  writer.Write({frame_t(1), {{Square(10, 1), background}}});
+  writer.Commit();
+}
+
+TEST(DetectionEval, ScoresADatasetFileByFile) {
+  testing::TempDir dir;
+  WriteDataset(dir / "d");
+  WriteDetections(dir / "det.rle");
+  const auto report = EvaluateDetectionsOnDataset(dir / "d", dir / "det.rle", {});
+  EXPECT_EQ(report.frames, 2);
+  ASSERT_EQ(report.cameras, std::vector<std::string>{"cam0"});
+  const auto& e = report.evaluation;
+  EXPECT_EQ(e.overall.truths, 4);
+  EXPECT_DOUBLE_EQ(e.overall.recall(), 0.5);
+  EXPECT_DOUBLE_EQ(e.overall.precision(), 2.0 / 3);
+  EXPECT_DOUBLE_EQ(e.perched.recall(), 0.5);  // hopping counts as perched
+  EXPECT_DOUBLE_EQ(e.flying.recall(), 0.5);
+  EXPECT_DOUBLE_EQ(e.flying.precision(), 1);
+  const auto json = nlohmann::json::parse(DetectionEvalJson(report, {}));
+  EXPECT_DOUBLE_EQ(json["overall"]["recall"].get<double>(), 0.5);
+  EXPECT_EQ(json["per_view"][0]["camera"], "cam0");
+  EXPECT_THAT(DetectionEvalTable(report), HasSubstr("flying"));
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(DetectionEval, MismatchedInputsNameTheFile) {
+  testing::TempDir dir;
+  WriteDataset(dir / "d");
+  WriteDetections(dir / "wide.rle", 30);
+  EXPECT_THAT(ErrorOf([&] { EvaluateDetectionsOnDataset(dir / "d", dir / "wide.rle", {}); }),
+              HasSubstr("20x10 instance maps, but"));
+  DetectionsWriter other(dir / "other.rle", {{"cam9", 20, 10}});
+  other.Commit();
+  EXPECT_THAT(ErrorOf([&] { EvaluateDetectionsOnDataset(dir / "d", dir / "other.rle", {}); }),
+              HasSubstr("camera cam9 of"));
+  DetectionsWriter late(dir / "late.rle", {{"cam0", 20, 10}});
+  late.Write({frame_t(5), {{}}});
+  late.Commit();
+  EXPECT_THAT(ErrorOf([&] { EvaluateDetectionsOnDataset(dir / "d", dir / "late.rle", {}); }),
+              HasSubstr("frame 5 is beyond the 2 frames"));
+  const fs::path trajectories = dir / "d" / "truth" / "trajectories.csv";
+  WriteFileAtomically(trajectories, "frame,bird_id,state\n0,0,sleeping\n");
+  WriteDetections(dir / "det.rle");
+  EXPECT_THAT(ErrorOf([&] { EvaluateDetectionsOnDataset(dir / "d", dir / "det.rle", {}); }),
+              HasSubstr("trajectories.csv:2: unknown state 'sleeping'"));
+  WriteFileAtomically(trajectories, "frame,bird_id,state\n0,0,perched\n");
+  EXPECT_THAT(ErrorOf([&] { EvaluateDetectionsOnDataset(dir / "d", dir / "det.rle", {}); }),
+              HasSubstr("no row for bird 1 at frame 0"));
+}
+
+}  // namespace
+}  // namespace aviary
