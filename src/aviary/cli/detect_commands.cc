@@ -37,8 +37,10 @@ class Detect : public Command {
     r.Add("motion.history", &m.history, "MOG2 history, frames", "--history");
     r.Add("motion.var_threshold", &m.var_threshold,
           "MOG2 squared Mahalanobis distance to the background model", "--var-threshold");
-    r.Add("motion.detect_shadows", &m.detect_shadows,
-          "MOG2 shadow detection (shadow pixels are never foreground)", "--detect-shadows");
+    // A flag that turns the default off: boolean options are flags that can only be set.
+    r.Add("motion.no_shadow_detection", &no_shadow_detection_,
+          "turn MOG2's shadow detection off (shadows then count as foreground)",
+          "--no-shadow-detection");
     r.Add("motion.learning_rate", &m.learning_rate,
           "MOG2 learning rate per frame (negative: automatic, 1 / min(frames, history))",
           "--learning-rate");
@@ -58,6 +60,7 @@ class Detect : public Command {
                  "background subtraction only",
                  model_.string());
     }
+    options_.motion.detect_shadows = !no_shadow_detection_;
     options_.motion.Check();
     const Recording recording = Recording::Open(recording_);
     if (fs::is_directory(out_)) ThrowInput("--out {} is a directory", out_.string());
@@ -79,6 +82,7 @@ class Detect : public Command {
 
  private:
   fs::path recording_, out_, model_;
+  bool no_shadow_detection_ = false;
   DetectRecordingOptions options_;
 };
 

@@ -52,8 +52,10 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_THAT(r.err, HasSubstr("no --model given: CNN detection off, background subtraction only"));
   EXPECT_THAT(r.out, HasSubstr("after 40 frames of pre-roll"));
   EXPECT_THAT(r.err, HasSubstr("detect: 80 of 80 frames (100%)"));
-  EXPECT_THAT(ReadTextFile(fs::path(rle.string() + ".options.toml")),
-              HasSubstr("command = 'detect'"));
+  const std::string effective = ReadTextFile(fs::path(rle.string() + ".options.toml"));
+  EXPECT_THAT(effective, HasSubstr("command = 'detect'"));
+  EXPECT_THAT(effective, HasSubstr("no_shadow_detection = false"));
+  EXPECT_THAT(effective, HasSubstr("open_size = 0"));
   std::vector<DetectionCamera> cameras;
   const auto frames = ReadDetections(rle, &cameras);
   ASSERT_EQ(frames.size(), 80u);  // 3 s at 40 Hz, from frame 40
@@ -79,7 +81,7 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_GT(result["flying"]["truths"].get<long>(), 0);
   EXPECT_GT(result["perched"]["truths"].get<long>(), 0);
   // Background subtraction finds what moves and loses birds that sit still: the paper's point.
-  // Measured for this scene: flying 0.94, perched 0.015; the margins leave room for codec and
+  // Measured for this scene: flying 0.94, perched 0.013; the margins leave room for codec and
   // library versions.
   EXPECT_GT(result["flying"]["recall"].get<double>(),
             result["perched"]["recall"].get<double>() + 0.4);

@@ -16,7 +16,7 @@ namespace aviary {
 
 struct MotionDetectorOptions {
   int history = 500;            // frames the MOG2 model remembers
-  double var_threshold = 16;    // squared Mahalanobis distance for "matches the background"
+  double var_threshold = 64;    // squared Mahalanobis distance for "matches the background"
   bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
   double learning_rate = -1;    // per-frame update rate; negative: 1 / min(frames seen, history)
   int open_size = 3;            // square kernel side (pixels) of the opening; 0 or 1: none
