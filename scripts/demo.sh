@@ -23,17 +23,23 @@ step "2. Simulate 20 s of the aviary with videos (15 birds, 8 cameras at 480x300
 step "3. A WILD motion sequence as a video: start (green) and end (red) in every view"
 "$aviary" -q wild show "$out/scene" --seq 0 --out "$out/scene-seq0.mp4"
 
-step "4. 15 simulated minutes without videos: the behaviour statistics beside the paper's"
+step "4. Background subtraction (MOG2) on that scene, scored against the truth instance maps"
+"$aviary" -q detect --recording "$out/scene/recording" --out "$out/scene-detections.rle"
+"$aviary" -q eval detections --dataset "$out/scene" --detections "$out/scene-detections.rle" \
+  --json "$out/scene-detections.json" | head -5
+echo "(motion alone finds flying birds and misses perched ones: the CNN half is not built yet)"
+
+step "5. 15 simulated minutes without videos: the behaviour statistics beside the paper's"
 "$aviary" -q simulate --seed 1 --duration 900 --no-render --out "$out/session"
 "$aviary" -q wild stats "$out/session"
 
-step "5. The WILD table of a baseline that does not track (it predicts the start point)"
+step "6. The WILD table of a baseline that does not track (it predicts the start point)"
 awk -F, 'NR == 1 { print "seq_id,x,y,z"; next } $1 == "motion" { print $2 "," $7 "," $8 "," $9 }' \
   "$out/session/sequences.csv" > "$out/no-tracking.csv"
 "$aviary" -q wild eval --dataset "$out/session" --pred "$out/no-tracking.csv" \
   --json "$out/no-tracking-wild.json"
 
-step "6. Social analysis of the 15 minutes: interactions, pair bonds, dominance, networks"
+step "7. Social analysis of the 15 minutes: interactions, pair bonds, dominance, networks"
 "$aviary" -q social analyze --dataset "$out/session" --out "$out/social"
 echo "pair bonds found (female,male,share,songs):"; cat "$out/social/pair_bonds.csv"
 echo "true pair bonds and dominance (truth/social.json):"
@@ -45,10 +51,12 @@ cat <<MSG
    rig.toml (+ camchain and back)         calibration of the simulated rig
    scene/recording/                       8 videos + timestamps + manifest; scene/truth/ the truth
    scene-seq0.mp4                         a WILD motion sequence with its end points
+   scene-detections.rle / .json           MOG2 masks of the scene and their precision/recall
    session/                               a 15-minute WILD dataset (sequences, songs, birds, truth)
    no-tracking-wild.json                  the WILD table of the no-tracking baseline
    social/                                matrices, pair_bonds.csv, dominance.csv, *.graphml
    Built so far: geometry, calibration files, recordings, the simulator, the WILD toolkit, the
-   tracking metrics (aviary eval mot) and the social analysis. Not built yet: detection, 3D
-   reconstruction, tracking and identities, so there is no tracker row in the WILD table yet.
+   tracking metrics (aviary eval mot), background-subtraction detection and its metrics, and
+   the social analysis. Not built yet: CNN detection, 3D reconstruction, tracking and
+   identities, so there is no tracker row in the WILD table yet.
 MSG
