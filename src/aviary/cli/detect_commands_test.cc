@@ -7,6 +7,7 @@
 
 #include "aviary/detect/masks.h"
 #include "aviary/util/atomic_file.h"
+#include "aviary/cli/run_aviary.h"
 #include "aviary/util/testing.h"
 
 namespace aviary {
@@ -15,22 +16,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct RunResult {
-  int status = -1;
-  std::string out, err;
-};
-
-RunResult RunAviary(const testing::TempDir& dir, const std::string& args) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command =
-      fmt::format("'{}' {} >'{}' 2>'{}'", AVIARY_CLI_PATH, args, out.string(), err.string());
-  const int raw = std::system(command.c_str());
-  RunResult result;
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  result.out = ReadTextFile(out);
-  result.err = ReadTextFile(err);
-  return result;
-}
+using testing::RunAviary;
+using testing::RunResult;
 
 TEST(DetectCli, SimulateDetectEvaluate) {
   testing::TempDir dir;
