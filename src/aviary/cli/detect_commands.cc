@@ -8,7 +8,7 @@
 #include "aviary/cli/command.h"
 #include "aviary/detect/detect_recording.h"
 #include "aviary/io/recording.h"
-#include "aviary/sim/detection_eval.h"
+#include "aviary/detect/detection_eval.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
 

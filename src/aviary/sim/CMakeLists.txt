@@ -1,14 +1,14 @@
 aviary_library(sim
   SOURCES scene.cc behaviour.cc annotate.cc external.cc simulate.cc render.cc
-          render_background.cc render_birds.cc render_shadows.cc instance_io.cc matroska_uids.cc
-          recording_writer.cc detection_eval.cc
-  PUBLIC_DEPS aviary_detect aviary_wild aviary_calib aviary_geometry Eigen3::Eigen opencv_core
+          render_background.cc render_birds.cc render_shadows.cc matroska_uids.cc
+          recording_writer.cc
+  PUBLIC_DEPS aviary_wild aviary_calib aviary_geometry Eigen3::Eigen opencv_core
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc opencv_videoio TBB::tbb
                spdlog::spdlog)
 aviary_test(sim_test
   SOURCES behaviour_test.cc simulate_test.cc social_truth_test.cc
   DEPS aviary_sim aviary_social aviary_testing)
 aviary_test(sim_render_test
-  SOURCES render_test.cc instance_io_test.cc recording_writer_test.cc detection_eval_test.cc
+  SOURCES render_test.cc recording_writer_test.cc
   DEPS aviary_sim aviary_io aviary_testing opencv_core opencv_imgproc opencv_videoio
        nlohmann_json::nlohmann_json)

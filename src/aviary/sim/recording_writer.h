@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "aviary/geometry/rig.h"
-#include "aviary/sim/instance_io.h"
+#include "aviary/io/instance_io.h"
 #include "aviary/sim/render.h"
 #include "aviary/sim/scene.h"
 

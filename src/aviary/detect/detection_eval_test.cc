@@ -1,11 +1,11 @@
-#include "aviary/sim/detection_eval.h"
+#include "aviary/detect/detection_eval.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "aviary/sim/instance_io.h"
+#include "aviary/io/instance_io.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
 #include "aviary/util/testing.h"

@@ -1,4 +1,4 @@
-#include "aviary/sim/instance_io.h"
+#include "aviary/io/instance_io.h"
 
 #include <fstream>
 #include <random>

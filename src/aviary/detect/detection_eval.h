@@ -1,6 +1,6 @@
 // `aviary eval detections`: a detections.rle file scored against a simulated dataset's truth
-// (truth/instances/<camera>.inst and the birds' states in truth/trajectories.csv). It lives
-// in sim, not detect, because the truth formats are the simulator's (DESIGN §6 module order).
+// (truth/instances/<camera>.inst, read with io/instance_io, and the birds' states in
+// truth/trajectories.csv).
 #pragma once
 
 #include <filesystem>

@@ -1,11 +1,11 @@
-#include "aviary/sim/detection_eval.h"
+#include "aviary/detect/detection_eval.h"
 
 #include <unordered_map>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "aviary/sim/instance_io.h"
+#include "aviary/io/instance_io.h"
 #include "aviary/util/csv.h"
 #include "aviary/util/error.h"
 
