@@ -76,13 +76,10 @@ class SocialAnalyze : public Command {
     for (const auto& b : dataset.birds()) in.birds.push_back({b.id, b.name, b.sex});
     if (tracks_.empty()) {
       const std::string source = (dataset_ / "sequences.csv").string();
-      for (const auto& s : dataset.sequences()) {
-        if (s.kind != SequenceKind::kStationary) continue;
-        auto p = PeriodsFromSequences(std::vector<WildSequence>{s},
-                                      [](const WildSequence&) { return true; }, source);
-        p[0].source = fmt::format("{}:{}", source, s.source_line);
-        in.periods.push_back(p[0]);
-      }
+      in.periods = PeriodsFromSequences(
+          dataset.sequences(),
+          [](const WildSequence& s) { return s.kind == SequenceKind::kStationary; },
+          [&](const WildSequence& s) { return fmt::format("{}:{}", source, s.source_line); });
     } else {
       in.periods = StationaryPeriodsFromTracks(tracks_, in.fps, TrackStationaryOptions{});
     }
@@ -90,9 +87,9 @@ class SocialAnalyze : public Command {
       in.songs.push_back({s.bird, s.frame,
                           fmt::format("{}:{}", (dataset_ / "songs.csv").string(), s.source_line)});
     }
-    ValidateSocialInput(in);
+    const InteractionSet set = DetectInteractions(in, o_);  // validates `in`
     AtomicDirectory dir(out_);
-    WriteSocialAnalysis(in, o_, dir.path());
+    WriteSocialAnalysis(in, set, o_, dir.path());
     const double span = dataset.frames() / in.fps;
     int windows = 0;
     if (window > 0) {
@@ -101,14 +98,13 @@ class SocialAnalyze : public Command {
       for (double t0 = 0; t0 < span; t0 += window, ++windows) {
         const std::string name = fmt::format("w{:04d}", windows);
         fs::create_directory(dir.path() / "windows" / name);
-        WriteSocialAnalysis(in, o_, dir.path() / "windows" / name, t0, t0 + window);
+        WriteSocialAnalysis(in, set, o_, dir.path() / "windows" / name, t0, t0 + window);
         index += fmt::format("{},{},{},windows/{}\n", windows, t0, std::min(span, t0 + window), name);
       }
       WriteFileAtomically(dir.path() / "windows.csv", index);
     }
     r.WriteEffective(dir.path() / "options.toml");
     dir.Commit();
-    const InteractionSet set = DetectInteractions(in, o_);
     const auto bonds = FindPairBonds(in, set, o_);
     long counts[4] = {0, 0, 0, 0};
     for (const auto& e : set.events) ++counts[static_cast<int>(e.type)];

@@ -45,7 +45,7 @@ TEST(SocialTruth, FifteenMinutesRecoverBondsAndDominance) {
     for (const auto& b : flock) in.birds.push_back({b.id, b.name(), b.sex});
     in.periods = PeriodsFromSequences(
         sequences, [](const WildSequence& s) { return s.kind == SequenceKind::kStationary; },
-        "sim");
+        [](const WildSequence& s) { return "sim seq_id " + std::to_string(s.seq_id); });
     for (const auto& s : DeriveSongs(truth.poses)) in.songs.push_back({s.bird, s.frame, "sim"});
     const SocialOptions options;
     const InteractionSet set = DetectInteractions(in, options);

@@ -10,12 +10,12 @@
 
 namespace aviary {
 
-// `Sequence` is any type with the fields of WildSequence (kind compared through
-// `is_stationary`), `Bird` of WildBird, `SongT` of WildSong.
-template <typename Sequence, typename IsStationary>
+// `Sequence` is any type with the fields of WildSequence; `is_stationary(s)` picks the
+// stationary ones, `source_of(s)` names each for messages.
+template <typename Sequence, typename IsStationary, typename SourceOf>
 std::vector<StationaryPeriod> PeriodsFromSequences(const std::vector<Sequence>& sequences,
                                                    IsStationary is_stationary,
-                                                   const std::string& source) {
+                                                   SourceOf source_of) {
   std::vector<StationaryPeriod> periods;
   for (const auto& s : sequences) {
     if (!is_stationary(s)) continue;
@@ -26,7 +26,7 @@ std::vector<StationaryPeriod> PeriodsFromSequences(const std::vector<Sequence>& 
     // The body centre: midway between head and tail.
     p.start_position = (s.start_head + s.start_tail) / 2;
     p.end_position = (s.end_head + s.end_tail) / 2;
-    p.source = source + " seq_id " + std::to_string(s.seq_id);
+    p.source = source_of(s);
     periods.push_back(p);
   }
   return periods;

@@ -94,9 +94,8 @@ void WriteEthogram(const fs::path& path, const Ethogram& e) {
 
 }  // namespace
 
-void WriteSocialAnalysis(const SocialInput& input, const SocialOptions& o, const fs::path& dir,
-                         double t0, double t1) {
-  const InteractionSet set = DetectInteractions(input, o);
+void WriteSocialAnalysis(const SocialInput& input, const InteractionSet& set,
+                         const SocialOptions& o, const fs::path& dir, double t0, double t1) {
   const BirdOrder order = MalesFirst(input.birds);
   std::map<long, std::string> name;
   for (const auto& b : input.birds) name[b.id.value()] = b.name;

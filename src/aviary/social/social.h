@@ -146,9 +146,11 @@ struct Association {
 Association AssociationNetwork(const SocialInput& input, const SocialOptions& options,
                                double t0 = -1e300, double t1 = 1e300);
 
-// Writes every output of `aviary social analyze` into `dir` (docs/formats.md).
-void WriteSocialAnalysis(const SocialInput& input, const SocialOptions& options,
-                         const std::filesystem::path& dir, double t0 = -1e300,
+// Writes every output of `aviary social analyze` into `dir` (docs/social.md), counting the
+// interactions of `set` (DetectInteractions of `input`) that fall in [t0, t1).
+void WriteSocialAnalysis(const SocialInput& input, const InteractionSet& set,
+                         const SocialOptions& options, const std::filesystem::path& dir,
+                         double t0 = -1e300,
                          double t1 = 1e300);
 
 }  // namespace aviary
