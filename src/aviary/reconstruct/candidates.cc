@@ -1,0 +1,176 @@
+#include "aviary/reconstruct/candidates.h"
+
+#include <charconv>
+#include <cmath>
+#include <string_view>
+
+#include <fmt/format.h>
+
+#include "aviary/util/csv.h"
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+constexpr std::string_view kMagic = "# aviary-candidates 1";
+constexpr std::string_view kHeader = "frame,x,y,z,n_points,extent_x,extent_y,extent_z";
+constexpr std::string_view kTrailer = "# end";
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) s.remove_suffix(1);
+  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+  return s;
+}
+
+}  // namespace
+
+CandidatesWriter::CandidatesWriter(const std::filesystem::path& path, frame_t first, frame_t last)
+    : file_(path), first_(first), last_(last) {
+  if (last < first || first.value() < 0) {
+    ThrowInput("{}: frame range {}..{} is empty or negative", path.string(), first.value(),
+               last.value());
+  }
+  file_.stream() << kMagic << " frames " << first.value() << ' ' << last.value() << '\n'
+                 << kHeader << '\n';
+}
+
+void CandidatesWriter::Write(const CandidateFrame& frame) {
+  AVIARY_CHECK(frame.frame >= first_ && frame.frame <= last_);
+  AVIARY_CHECK(frame.frame.value() > last_written_);
+  last_written_ = frame.frame.value();
+  auto& out = file_.stream();
+  for (const Candidate& c : frame.candidates) {
+    AVIARY_CHECK(c.position_in_world.allFinite() && c.extent.allFinite());
+    AVIARY_CHECK(c.n_points >= 1 && (c.extent.array() >= 0).all());
+    out << frame.frame.value() << ',' << CsvNumber(c.position_in_world.x()) << ','
+        << CsvNumber(c.position_in_world.y()) << ',' << CsvNumber(c.position_in_world.z()) << ','
+        << c.n_points << ',' << CsvNumber(c.extent.x()) << ',' << CsvNumber(c.extent.y()) << ','
+        << CsvNumber(c.extent.z()) << '\n';
+  }
+}
+
+void CandidatesWriter::Commit() {
+  file_.stream() << kTrailer << '\n';
+  file_.Commit();
+}
+
+CandidatesReader::CandidatesReader(const std::filesystem::path& path) : path_(path), in_(path) {
+  if (!in_) ThrowInput("{}: cannot open the candidates file", path.string());
+  std::string line;
+  if (!std::getline(in_, line)) Fail("empty file; expected a candidates file");
+  ++line_number_;
+  std::string_view first = Trim(line);
+  if (!first.starts_with(kMagic.substr(0, kMagic.size() - 1))) {
+    Fail(fmt::format("not a candidates file: expected a first line '{} frames FIRST LAST'", kMagic));
+  }
+  if (!first.starts_with(kMagic)) {
+    Fail("unsupported candidates format version (this Aviary reads version 1)");
+  }
+  long long a = -1, b = -1;
+  if (std::sscanf(std::string(first.substr(kMagic.size())).c_str(), " frames %lld %lld", &a, &b) !=
+          2 ||
+      a < 0 || b < a) {
+    Fail("bad frame range on the first line; expected 'frames FIRST LAST' with 0 <= FIRST <= LAST");
+  }
+  first_ = frame_t(a);
+  last_ = frame_t(b);
+  next_frame_ = a;
+  if (!std::getline(in_, line) || Trim(line) != kHeader) {
+    ++line_number_;
+    Fail(fmt::format("expected the header '{}'", kHeader));
+  }
+  ++line_number_;
+  have_row_ = NextRow();
+}
+
+void CandidatesReader::Fail(const std::string& what) const {
+  ThrowInput("{}:{}: {}", path_.string(), line_number_, what);
+}
+
+bool CandidatesReader::NextRow() {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_number_;
+    std::string_view s = Trim(line);
+    if (s.empty()) continue;
+    if (s == kTrailer) {
+      done_ = true;
+      return false;
+    }
+    if (s.front() == '#') continue;
+    std::vector<std::string_view> fields;
+    std::size_t start = 0;
+    while (true) {
+      std::size_t comma = s.find(',', start);
+      fields.push_back(Trim(s.substr(start, comma - start)));
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    if (fields.size() != 8) {
+      Fail(fmt::format("expected 8 fields ({}), found {}", kHeader, fields.size()));
+    }
+    static const char* kNames[] = {"frame", "x", "y", "z", "n_points", "extent_x", "extent_y",
+                                   "extent_z"};
+    double v[8];
+    for (int i = 0; i < 8; ++i) {
+      const char* b = fields[i].data();
+      const char* e = b + fields[i].size();
+      auto r = std::from_chars(b, e, v[i]);
+      if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v[i])) {
+        Fail(fmt::format("field '{}' is '{}'; expected a finite number", kNames[i], fields[i]));
+      }
+    }
+    if (v[0] != std::floor(v[0]) || v[4] != std::floor(v[4])) {
+      Fail("'frame' and 'n_points' must be integers");
+    }
+    long long frame = static_cast<long long>(v[0]);
+    if (frame < first_.value() || frame > last_.value()) {
+      Fail(fmt::format("frame {} is outside the declared range {}..{}", frame, first_.value(),
+                       last_.value()));
+    }
+    if (frame < row_frame_) {
+      Fail(fmt::format("frame {} comes after frame {}: frames must be in order", frame, row_frame_));
+    }
+    if (v[4] < 1) Fail("'n_points' must be >= 1");
+    if (v[5] < 0 || v[6] < 0 || v[7] < 0) Fail("extents must be >= 0");
+    row_frame_ = frame;
+    row_.position_in_world = {v[1], v[2], v[3]};
+    row_.n_points = static_cast<int>(v[4]);
+    row_.extent = {v[5], v[6], v[7]};
+    return true;
+  }
+  Fail("missing trailer '# end': the file is truncated");
+}
+
+bool CandidatesReader::Read(CandidateFrame* frame) {
+  if (next_frame_ > last_.value()) {
+    if (have_row_) Fail("rows after the last frame");  // unreachable: NextRow checks the range
+    return false;
+  }
+  frame->frame = frame_t(next_frame_);
+  frame->candidates.clear();
+  while (have_row_ && row_frame_ == next_frame_) {
+    frame->candidates.push_back(row_);
+    have_row_ = NextRow();
+  }
+  ++next_frame_;
+  return true;
+}
+
+std::vector<CandidateFrame> ReadCandidates(const std::filesystem::path& path) {
+  CandidatesReader reader(path);
+  std::vector<CandidateFrame> frames;
+  frames.reserve(reader.frames());
+  CandidateFrame f;
+  while (reader.Read(&f)) frames.push_back(f);
+  return frames;
+}
+
+void WriteCandidates(const std::filesystem::path& path, const std::vector<CandidateFrame>& frames) {
+  if (frames.empty()) ThrowInput("{}: no frames to write", path.string());
+  CandidatesWriter writer(path, frames.front().frame, frames.back().frame);
+  for (const auto& f : frames) writer.Write(f);
+  writer.Commit();
+}
+
+}  // namespace aviary

@@ -1,0 +1,47 @@
+#include "aviary/reconstruct/candidates.h"
+
+#include <gtest/gtest.h>
+
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+using testing::ErrorOf;
+using testing::TempDir;
+namespace {
+
+TEST(Candidates, RoundTripKeepsEmptyFramesAndExactNumbers) {
+  TempDir dir;
+  std::vector<CandidateFrame> frames(4);
+  for (int i = 0; i < 4; ++i) frames[i].frame = frame_t(10 + i);
+  frames[0].candidates.push_back({{1.0 / 3, 2.5, 0.1}, 120, {0.1, 0.05, 0.07}});
+  frames[0].candidates.push_back({{5.9, 0.2, 2.3}, 1, {0, 0, 0}});
+  frames[3].candidates.push_back({{3, 1.2, 1.1}, 7, {0.2, 0.2, 0.1}});
+  WriteCandidates(dir.path() / "c.csv", frames);
+  EXPECT_EQ(ReadCandidates(dir.path() / "c.csv"), frames);
+}
+
+TEST(Candidates, BadFilesNameTheLine) {
+  TempDir dir;
+  auto write = [&](const std::string& text) {
+    WriteFileAtomically(dir.path() / "c.csv", text);
+    return ErrorOf([&] { ReadCandidates(dir.path() / "c.csv"); });
+  };
+  const std::string head =
+      "# aviary-candidates 1 frames 0 5\nframe,x,y,z,n_points,extent_x,extent_y,extent_z\n";
+  EXPECT_EQ(write(head + "# end\n"), "(no error)");  // a valid file with no candidates
+  EXPECT_NE(write(head + "0,1,2,nan,3,0,0,0\n# end\n").find("c.csv:3: field 'z' is 'nan'"),
+            std::string::npos);
+  EXPECT_NE(write(head + "3,1,2,1,3,0,0,0\n2,1,2,1,3,0,0,0\n# end\n").find(":4: frame 2 comes after"),
+            std::string::npos);
+  EXPECT_NE(write(head + "9,1,2,1,3,0,0,0\n# end\n").find("outside the declared range"),
+            std::string::npos);
+  EXPECT_NE(write(head + "1,1,2,1,3,0,0,0\n").find("truncated"), std::string::npos);
+  EXPECT_NE(write(head + "1,1,2,1\n# end\n").find("expected 8 fields"), std::string::npos);
+  EXPECT_NE(write("# aviary-candidates 2 frames 0 5\n").find("version"), std::string::npos);
+  EXPECT_NE(write("frame,x\n").find("not a candidates file"), std::string::npos);
+  EXPECT_NE(write("").find("empty file"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace aviary
