@@ -1,0 +1,392 @@
+// The pointcloud method (docs/reconstruct.md): epipolar pixel pairs, trifocal check, linear
+// triangulation, temporal ghost filter, DBSCAN.
+//
+// Pairs are searched per pair of masks, never all pixels against all pixels. Every epipolar
+// plane of cameras (i, j) contains their baseline; a pixel's plane is given by its ray's
+// azimuth around the baseline axis, the same in both views for corresponding pixels. A mask
+// is a cone of rays (mean direction + largest angle), whose azimuths fill an interval: two
+// masks can only hold corresponding pixels when their intervals overlap (widened by eps_epi).
+// Within such a mask pair, the pixels of the view-j mask are sorted by azimuth, and each
+// sampled pixel p of the view-i mask looks only at the slice of azimuths that can lie
+// within eps_epi pixels of its epipolar line, then checks that distance exactly.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Cholesky>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "aviary/geometry/epipolar.h"
+#include "aviary/reconstruct/methods.h"
+#include "aviary/reconstruct/view_pixels.h"
+#include "aviary/util/error.h"
+
+namespace aviary::reconstruct_internal {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double Wrap(double a) {  // to (-pi, pi]
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  return a;
+}
+
+struct PairGeometry {
+  int i = 0, j = 0;
+  Eigen::Matrix3d f;       // x_j^T F x_i = 0 on ideal pixels
+  Eigen::Vector3d axis;    // unit baseline, C_i - C_j
+  Eigen::Vector3d u, w;    // completing a right-handed frame with axis
+  double Azimuth(const Eigen::Vector3d& ray) const { return std::atan2(ray.dot(w), ray.dot(u)); }
+  // Sine of the angle between a ray and the axis.
+  double SinFromAxis(const Eigen::Vector3d& ray) const {
+    return std::hypot(ray.dot(u), ray.dot(w));
+  }
+};
+
+// Azimuth interval of a mask's cone: centre and half-width; half-width >= pi when the cone
+// holds the axis (any azimuth).
+struct Interval {
+  double centre = 0, half = kPi;
+  double min_sin = 0;  // smallest sine of a ray's angle from the axis in the cone
+};
+
+Interval ConeInterval(const PairGeometry& g, const MaskPixels& m) {
+  Interval out;
+  const double psi = std::acos(std::clamp(m.centre_ray.dot(g.axis), -1.0, 1.0));
+  out.centre = g.Azimuth(m.centre_ray);
+  if (psi <= m.cone_angle || psi >= kPi - m.cone_angle) return out;
+  out.half = std::asin(std::min(1.0, std::sin(m.cone_angle) / std::sin(psi)));
+  out.min_sin = std::min(std::sin(psi - m.cone_angle), std::sin(psi + m.cone_angle));
+  return out;
+}
+
+class Pointcloud : public Reconstructor {
+ public:
+  Pointcloud(std::vector<Camera> cameras, const ReconstructOptions& options)
+      : options_(options), cameras_(std::move(cameras)) {
+    for (const Camera& c : cameras_) views_.emplace_back(c);
+    const int n = static_cast<int>(views_.size());
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j) {
+        PairGeometry g;
+        g.i = i;
+        g.j = j;
+        g.f = FundamentalMatrix(views_[i].camera(), views_[j].camera());
+        g.axis = (views_[i].centre() - views_[j].centre());
+        if (g.axis.norm() < 1e-9) continue;  // coincident centres: no parallax, no pair
+        g.axis.normalize();
+        const Eigen::Vector3d any =
+            std::abs(g.axis.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+        g.u = g.axis.cross(any).normalized();
+        g.w = g.axis.cross(g.u);
+        pairs_.push_back(g);
+      }
+    }
+    pixels_.resize(views_.size());
+    lo_ = Eigen::Vector3d(options.volume[0], options.volume[1], options.volume[2]).array() -
+          options.volume_margin;
+    hi_ = Eigen::Vector3d(options.volume[3], options.volume[4], options.volume[5]).array() +
+          options.volume_margin;
+  }
+
+  std::optional<CandidateFrame> Push(const DetectionFrame& frame) override {
+    AVIARY_CHECK(frame.views.size() == views_.size());
+    AVIARY_CHECK(!have_current_ || frame.frame > current_.frame);
+    Held next{frame.frame, Cloud(frame), nullptr};
+    next.grid = std::make_unique<PointGrid>(next.points, options_.ghost_radius);
+    std::optional<CandidateFrame> out;
+    if (have_current_) {
+      const bool consecutive = next.frame.value() == current_.frame.value() + 1;
+      out = Finish(consecutive ? next.grid.get() : nullptr);
+      previous_ = std::move(current_);
+    }
+    current_ = std::move(next);
+    have_current_ = true;
+    return out;
+  }
+
+  std::vector<CandidateFrame> Flush() override {
+    std::vector<CandidateFrame> out;
+    if (have_current_) out.push_back(Finish(nullptr));
+    have_current_ = false;
+    previous_ = Held{};
+    current_ = Held{};
+    return out;
+  }
+
+ private:
+  struct Held {
+    frame_t frame{-1};
+    std::vector<Eigen::Vector3f> points;
+    std::unique_ptr<PointGrid> grid;
+  };
+
+  // Filters, clusters and outputs current_, with previous_ if it is the frame before.
+  CandidateFrame Finish(const PointGrid* next_grid) {
+    const bool previous_ok =
+        previous_.grid && previous_.frame.value() == current_.frame.value() - 1;
+    const std::vector<char> keep =
+        GhostFilter(current_.points, previous_ok ? previous_.grid.get() : nullptr, next_grid);
+    FramePoints kept;
+    kept.frame = current_.frame;
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      if (keep[k]) kept.points.push_back(current_.points[k]);
+    }
+    kept.labels = Dbscan(kept.points, options_.dbscan);
+    CandidateFrame out;
+    out.frame = current_.frame;
+    for (Candidate& c : CandidatesFromClusters(kept.points, kept.labels)) {
+      if (c.n_points >= options_.min_cluster_points) out.candidates.push_back(c);
+    }
+    if (points_callback_) points_callback_(kept);
+    return out;
+  }
+
+  bool Inside(const Eigen::Vector3d& x) const {
+    return (x.array() >= lo_.array()).all() && (x.array() <= hi_.array()).all();
+  }
+
+  // The raw cloud of one frame: every kept pixel pair's point, pair by pair in (i, j) order.
+  std::vector<Eigen::Vector3f> Cloud(const DetectionFrame& frame) {
+    const int n = static_cast<int>(views_.size());
+    const auto fill = [&](int v) { pixels_[v].Fill(views_[v], frame.views[v]); };
+    const auto pair = [&](int k) { per_pair_[k].clear(); MatchPair(pairs_[k], &per_pair_[k]); };
+    per_pair_.resize(pairs_.size());
+    if (options_.threads == 1) {
+      for (int v = 0; v < n; ++v) fill(v);
+      for (std::size_t k = 0; k < pairs_.size(); ++k) pair(static_cast<int>(k));
+    } else {
+      tbb::task_arena arena(options_.threads > 0 ? options_.threads
+                                                 : tbb::task_arena::automatic);
+      arena.execute([&] {
+        tbb::parallel_for(0, n, fill);
+        tbb::parallel_for(0, static_cast<int>(pairs_.size()), pair);
+      });
+    }
+    std::vector<Eigen::Vector3f> cloud;
+    for (const auto& p : per_pair_) cloud.insert(cloud.end(), p.begin(), p.end());
+    return cloud;
+  }
+
+  void MatchPair(const PairGeometry& g, std::vector<Eigen::Vector3f>* out) const {
+    const ViewPixels& a = pixels_[g.i];
+    const ViewPixels& b = pixels_[g.j];
+    if (a.masks.empty() || b.masks.empty()) return;
+    const Camera& cam_a = views_[g.i].camera();
+    const Camera& cam_b = views_[g.j].camera();
+    // Largest azimuth change a pixel at sine s from the axis makes when it moves eps_epi
+    // pixels off the plane: ~eps / (f s); 1.5x for the pixel scale's variation in the image.
+    const double tol_scale = 1.5 * options_.eps_epi / views_[g.j].min_focal();
+    std::vector<Interval> ia(a.masks.size()), ib(b.masks.size());
+    for (std::size_t m = 0; m < a.masks.size(); ++m) ia[m] = ConeInterval(g, a.masks[m]);
+    for (std::size_t m = 0; m < b.masks.size(); ++m) ib[m] = ConeInterval(g, b.masks[m]);
+    std::vector<std::pair<double, int>> sorted;  // (relative azimuth, pixel) of a b mask
+    std::vector<int> matched;
+    for (std::size_t mb = 0; mb < b.masks.size(); ++mb) {
+      const MaskPixels& mask_b = b.masks[mb];
+      if (mask_b.end == mask_b.begin) continue;
+      const Interval& jb = ib[mb];
+      const bool full_b = jb.half >= kPi || jb.min_sin <= tol_scale;
+      const double tol_b = full_b ? kPi : tol_scale / jb.min_sin;
+      bool sorted_ready = false;
+      for (std::size_t ma = 0; ma < a.masks.size(); ++ma) {
+        const MaskPixels& mask_a = a.masks[ma];
+        const int count = mask_a.end - mask_a.begin;
+        if (count == 0) continue;
+        const Interval& ja = ia[ma];
+        if (!full_b && ja.half < kPi &&
+            std::abs(Wrap(ja.centre - jb.centre)) > ja.half + jb.half + tol_b) {
+          continue;  // the epipolar bands do not meet
+        }
+        if (!sorted_ready) {
+          sorted.clear();
+          for (int q = mask_b.begin; q < mask_b.end; ++q) {
+            sorted.emplace_back(Wrap(g.Azimuth(b.pixels[q].ray) - jb.centre), q);
+          }
+          std::sort(sorted.begin(), sorted.end());
+          sorted_ready = true;
+        }
+        const int stride = (count + options_.max_samples_per_mask - 1) / options_.max_samples_per_mask;
+        for (int p = mask_a.begin; p < mask_a.end; p += stride) {
+          const ActivePixel& pa = a.pixels[p];
+          Eigen::Vector3d line = g.f * Eigen::Vector3d(pa.ideal.x(), pa.ideal.y(), 1);
+          const double norm = std::hypot(line.x(), line.y());
+          if (!(norm > 0)) continue;
+          line /= norm;
+          // The q within eps_epi of p's line, then at most max_matches_per_pixel of them,
+          // evenly spaced along the line (azimuth order): a bird's pixel pairs are many
+          // times redundant and the cloud only needs to fill its shape.
+          matched.clear();
+          const auto near_line = [&](int q) {
+            const ActivePixel& pb = b.pixels[q];
+            if (std::abs(line.x() * pb.ideal.x() + line.y() * pb.ideal.y() + line.z()) <=
+                options_.eps_epi) {
+              matched.push_back(q);
+            }
+          };
+          if (full_b) {
+            for (int q = mask_b.begin; q < mask_b.end; ++q) near_line(q);
+          } else {
+            const double rel = Wrap(g.Azimuth(pa.ray) - jb.centre);
+            auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(rel - tol_b, -1));
+            for (; it != sorted.end() && it->first <= rel + tol_b; ++it) near_line(it->second);
+          }
+          const int m = static_cast<int>(matched.size());
+          const int keep = std::min(m, options_.max_matches_per_pixel);
+          for (int k = 0; k < keep; ++k) {
+            const ActivePixel& pb = b.pixels[matched[(2 * k + 1) * m / (2 * keep)]];
+            Eigen::Vector3d x;
+            if (!TriangulateRays(cam_a, pa.ray, cam_b, pb.ray, &x) || !Inside(x)) continue;
+            if (!(cam_a.Depth(x) > 0) || !(cam_b.Depth(x) > 0)) continue;
+            // Trifocal check: views that see X vote, active (confirm) or not (veto); a view
+            // that does not see X does not vote.
+            int confirming = 0, vetoes = 0;
+            for (int v = 0; v < static_cast<int>(views_.size()) && vetoes <= options_.max_vetoes; ++v) {
+              if (v == g.i || v == g.j) continue;
+              const Camera& cv = views_[v].camera();
+              if (!cv.Sees(x)) continue;
+              const auto pixel = cv.Project(x);
+              if (pixel && pixels_[v].IsActive(views_[v], *pixel)) {
+                ++confirming;
+              } else {
+                ++vetoes;
+              }
+            }
+            if (confirming >= options_.min_confirming_views && vetoes <= options_.max_vetoes) {
+              out->push_back(x.cast<float>());
+            }
+          }
+        }
+      }
+    }
+  }
+
+  ReconstructOptions options_;
+  std::vector<Camera> cameras_;  // views_ point into it
+  std::vector<ViewGeometry> views_;
+  std::vector<PairGeometry> pairs_;
+  std::vector<ViewPixels> pixels_;
+  std::vector<std::vector<Eigen::Vector3f>> per_pair_;
+  Eigen::Vector3d lo_, hi_;
+  Held previous_, current_;
+  bool have_current_ = false;
+};
+
+}  // namespace
+
+bool TriangulateRays(const Camera& a, const Eigen::Vector3d& ray_a, const Camera& b,
+                     const Eigen::Vector3d& ray_b, Eigen::Vector3d* point) {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  for (const auto& [cam, ray] : {std::pair{&a, &ray_a}, std::pair{&b, &ray_b}}) {
+    const Eigen::Matrix3d& r = cam->cam_from_world().rotation;
+    const Eigen::Vector3d& t = cam->cam_from_world().translation;
+    const Eigen::Vector3d d = r * *ray;
+    if (!(d.z() > 0)) return false;
+    const double x = d.x() / d.z(), y = d.y() / d.z();
+    // x (r3 . X + t3) - (r1 . X + t1) = 0, and the same for y.
+    const Eigen::Vector3d row1 = x * r.row(2).transpose() - r.row(0).transpose();
+    const Eigen::Vector3d row2 = y * r.row(2).transpose() - r.row(1).transpose();
+    const double rhs1 = t.x() - x * t.z(), rhs2 = t.y() - y * t.z();
+    ata += row1 * row1.transpose() + row2 * row2.transpose();
+    atb += row1 * rhs1 + row2 * rhs2;
+  }
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return false;
+  *point = ldlt.solve(atb);
+  return point->allFinite();
+}
+
+std::uint64_t PointGrid::Key(long x, long y, long z) {
+  const auto part = [](long v) { return static_cast<std::uint64_t>(v + (1L << 20)) & 0x1FFFFF; };
+  return (part(x) << 42) | (part(y) << 21) | part(z);
+}
+
+PointGrid::PointGrid(const std::vector<Eigen::Vector3f>& points, double radius)
+    : radius_(static_cast<float>(radius)), radius2_(static_cast<float>(radius * radius)) {
+  std::vector<std::pair<std::uint64_t, int>> keyed(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector3f& p = points[k];
+    keyed[k] = {Key(std::lround(std::floor(p.x() / radius_)), std::lround(std::floor(p.y() / radius_)),
+                    std::lround(std::floor(p.z() / radius_))),
+                static_cast<int>(k)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  points_.reserve(points.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k) {
+    if (k == 0 || keyed[k].first != keyed[k - 1].first) {
+      cells_.push_back({keyed[k].first, {static_cast<int>(k), static_cast<int>(k)}});
+    }
+    cells_.back().second.second = static_cast<int>(k) + 1;
+    points_.push_back(points[keyed[k].second]);
+  }
+}
+
+bool PointGrid::AnyWithin(const Eigen::Vector3f& p) const {
+  const long cx = std::lround(std::floor(p.x() / radius_)),
+             cy = std::lround(std::floor(p.y() / radius_)),
+             cz = std::lround(std::floor(p.z() / radius_));
+  for (long dx = -1; dx <= 1; ++dx) {
+    for (long dy = -1; dy <= 1; ++dy) {
+      for (long dz = -1; dz <= 1; ++dz) {
+        const std::uint64_t key = Key(cx + dx, cy + dy, cz + dz);
+        auto it = std::lower_bound(cells_.begin(), cells_.end(), key,
+                                   [](const auto& cell, std::uint64_t k) { return cell.first < k; });
+        if (it == cells_.end() || it->first != key) continue;
+        for (int k = it->second.first; k < it->second.second; ++k) {
+          if ((points_[k] - p).squaredNorm() <= radius2_) return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+std::vector<char> GhostFilter(const std::vector<Eigen::Vector3f>& points, const PointGrid* previous,
+                              const PointGrid* next) {
+  std::vector<char> keep(points.size(), 0);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    keep[k] = (previous && previous->AnyWithin(points[k])) || (next && next->AnyWithin(points[k]));
+  }
+  return keep;
+}
+
+std::vector<Candidate> CandidatesFromClusters(const std::vector<Eigen::Vector3f>& points,
+                                              const std::vector<int>& labels) {
+  AVIARY_CHECK(points.size() == labels.size());
+  int clusters = 0;
+  for (int l : labels) clusters = std::max(clusters, l + 1);
+  std::vector<std::vector<int>> members(clusters);
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    if (labels[k] >= 0) members[labels[k]].push_back(static_cast<int>(k));
+  }
+  std::vector<Candidate> out;
+  std::vector<double> values;
+  for (const auto& m : members) {
+    if (m.empty()) continue;
+    Candidate c;
+    c.n_points = static_cast<int>(m.size());
+    for (int axis = 0; axis < 3; ++axis) {
+      values.clear();
+      for (int k : m) values.push_back(points[k][axis]);
+      std::sort(values.begin(), values.end());
+      const std::size_t n = values.size();
+      c.position_in_world[axis] = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+      // The central 90% of the points: a few stray pairs at a cloud's edge would otherwise
+      // set the size.
+      c.extent[axis] = values[(n - 1) * 95 / 100] - values[(n - 1) * 5 / 100];
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::unique_ptr<Reconstructor> MakePointcloud(std::vector<Camera> cameras,
+                                              const ReconstructOptions& options) {
+  return std::make_unique<Pointcloud>(std::move(cameras), options);
+}
+
+}  // namespace aviary::reconstruct_internal

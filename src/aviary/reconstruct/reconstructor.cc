@@ -1,0 +1,138 @@
+#include "aviary/reconstruct/reconstructor.h"
+
+#include <cmath>
+#include <fstream>
+
+#include <spdlog/spdlog.h>
+
+#include "aviary/reconstruct/methods.h"
+#include "aviary/util/error.h"
+
+namespace aviary {
+
+const char* ToString(ReconstructMethod method) {
+  return method == ReconstructMethod::kPointcloud ? "pointcloud" : "stereo";
+}
+
+ReconstructMethod ParseReconstructMethod(const std::string& name) {
+  if (name == "pointcloud") return ReconstructMethod::kPointcloud;
+  if (name == "stereo") return ReconstructMethod::kStereo;
+  ThrowInput("--method {}: expected pointcloud or stereo", name);
+}
+
+void ReconstructOptions::Check() const {
+  if (volume.size() != 6) {
+    ThrowInput("--volume has {} numbers; expected 6: xmin,ymin,zmin,xmax,ymax,zmax", volume.size());
+  }
+  for (double v : volume) {
+    if (!std::isfinite(v)) ThrowInput("--volume holds {}; expected finite numbers", v);
+  }
+  for (int a = 0; a < 3; ++a) {
+    if (!(volume[a] < volume[a + 3])) {
+      ThrowInput("--volume: min {} is not below max {} on axis {}", volume[a], volume[a + 3],
+                 "xyz"[a]);
+    }
+  }
+  const auto positive = [](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) ThrowInput("{} is {}; expected a finite number > 0", name, v);
+  };
+  if (!(volume_margin >= 0) || !std::isfinite(volume_margin)) {
+    ThrowInput("--volume-margin is {}; expected >= 0", volume_margin);
+  }
+  positive(eps_epi, "--eps-epi");
+  positive(ghost_radius, "--ghost-radius");
+  positive(stereo_eps_epi, "--stereo-eps-epi");
+  positive(stereo_max_reprojection, "--stereo-max-reprojection");
+  if (min_confirming_views < 0) ThrowInput("--min-confirming-views is {}; expected >= 0", min_confirming_views);
+  if (min_cluster_points < 1) ThrowInput("--min-cluster-points is {}; expected >= 1", min_cluster_points);
+  if (max_vetoes < 0) ThrowInput("--max-vetoes is {}; expected >= 0", max_vetoes);
+  if (max_matches_per_pixel < 1) ThrowInput("--max-matches-per-pixel is {}; expected >= 1", max_matches_per_pixel);
+  if (max_samples_per_mask < 1) ThrowInput("--max-samples-per-mask is {}; expected >= 1", max_samples_per_mask);
+  if (threads < 0) ThrowInput("--threads is {}; expected >= 0", threads);
+  try {
+    dbscan.Check();
+  } catch (const InputError& e) {
+    ThrowInput("--dbscan-eps / --dbscan-min-samples: {}", e.what());
+  }
+}
+
+std::unique_ptr<Reconstructor> MakeReconstructor(ReconstructMethod method, const Rig& rig,
+                                                 const std::vector<DetectionCamera>& cameras,
+                                                 const ReconstructOptions& options) {
+  options.Check();
+  std::vector<Camera> chosen;
+  for (const DetectionCamera& d : cameras) {
+    const auto id = rig.Find(d.name);
+    if (!id) {
+      std::string names;
+      for (const Camera& c : rig.cameras()) names += (names.empty() ? "" : ", ") + c.name();
+      ThrowInput("camera '{}' of the detections is not in the calibration (which has: {})",
+                 d.name, names);
+    }
+    const Camera& c = rig.camera(*id);
+    if (c.width() != d.width || c.height() != d.height) {
+      ThrowInput("camera '{}': the detections are {}x{}, the calibration says {}x{}", d.name,
+                 d.width, d.height, c.width(), c.height());
+    }
+    chosen.push_back(c);
+  }
+  return method == ReconstructMethod::kPointcloud
+             ? reconstruct_internal::MakePointcloud(std::move(chosen), options)
+             : reconstruct_internal::MakeStereo(std::move(chosen), options);
+}
+
+namespace {
+
+// First and last frame of a detections file, from its "frame N" lines only (the masks are
+// parsed by the DetectionsReader pass that follows): candidates.csv declares its range first.
+std::pair<long long, long long> FrameRange(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) ThrowInput("{}: cannot open the detections file", path.string());
+  std::string line;
+  long long first = -1, last = -1;
+  while (std::getline(in, line)) {
+    if (line.rfind("frame ", 0) != 0) continue;
+    const long long f = std::atoll(line.c_str() + 6);
+    if (first < 0) first = f;
+    last = f;
+  }
+  return {first, last};
+}
+
+}  // namespace
+
+ReconstructSummary ReconstructDetections(const std::filesystem::path& detections, const Rig& rig,
+                                         ReconstructMethod method,
+                                         const ReconstructOptions& options,
+                                         const std::filesystem::path& out,
+                                         const std::function<void(long)>& progress,
+                                         std::function<void(const FramePoints&)> points) {
+  DetectionsReader reader(detections);  // checks the header first
+  auto reconstructor = MakeReconstructor(method, rig, reader.cameras(), options);
+  if (points) reconstructor->SetPointsCallback(std::move(points));
+  const auto [first, last] = FrameRange(detections);
+  ReconstructSummary summary;
+  if (first < 0) {
+    // No frames: read the (empty) file to check its trailer, write nothing usable.
+    DetectionFrame f;
+    while (reader.Read(&f)) {
+    }
+    ThrowInput("{}: no frames to reconstruct", detections.string());
+  }
+  CandidatesWriter writer(out, frame_t(first), frame_t(last));
+  const auto write = [&](const CandidateFrame& c) {
+    summary.candidates += static_cast<long>(c.candidates.size());
+    writer.Write(c);
+  };
+  DetectionFrame frame;
+  while (reader.Read(&frame)) {
+    if (auto c = reconstructor->Push(frame)) write(*c);
+    ++summary.frames;
+    if (progress) progress(summary.frames);
+  }
+  for (const auto& c : reconstructor->Flush()) write(c);
+  writer.Commit();
+  return summary;
+}
+
+}  // namespace aviary

@@ -1,0 +1,108 @@
+// The reconstruction stage (DESIGN §4 reconstruct; docs/reconstruct.md): per frame, the
+// instance masks of every view -> 3D candidates (candidates.h). Two methods share one
+// streaming interface, so that a recording is never held in memory and a pipeline
+// (detect -> reconstruct -> track) can push frames as they come:
+//
+//   auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, detections.cameras(), opt);
+//   while (reader.Read(&frame))
+//     if (auto out = r->Push(frame)) tracker.Add(*out);
+//   for (auto& out : r->Flush()) tracker.Add(out);
+//
+// Push() returns at most one CandidateFrame: the pointcloud method answers one frame late
+// (its ghost filter needs the next frame), the stereo method at once. Flush() returns what
+// is still held, in frame order. Every frame pushed comes out exactly once, in order, with
+// its own frame index (an empty candidate list when nothing was found). The output depends
+// only on the inputs and options, never on the number of threads.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "aviary/detect/masks.h"
+#include "aviary/geometry/rig.h"
+#include "aviary/reconstruct/candidates.h"
+#include "aviary/reconstruct/dbscan.h"
+
+namespace aviary {
+
+enum class ReconstructMethod { kPointcloud, kStereo };
+const char* ToString(ReconstructMethod method);
+ReconstructMethod ParseReconstructMethod(const std::string& name);  // InputError otherwise
+
+// Every default with its reason is in docs/reconstruct.md.
+struct ReconstructOptions {
+  // The aviary box, world metres (xmin, ymin, zmin, xmax, ymax, zmax): the reference
+  // aviary is 6 x 2.4 x 2.4 m with the origin at a floor corner (DESIGN §2).
+  std::vector<double> volume{0, 0, 0, 6, 2.4, 2.4};
+  double volume_margin = 0.1;  // metres added on every side of `volume`
+  // The trifocal check: a third view that sees a point confirms it when the point projects
+  // onto an active pixel, and vetoes it otherwise. A point needs this many confirmations and
+  // at most `max_vetoes` vetoes (occluders and missed detections make a few vetoes normal).
+  int min_confirming_views = 1;
+  int max_vetoes = 1;
+  // Pointcloud method.
+  double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
+  int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)
+  int max_matches_per_pixel = 4;  // pixels q kept per p, evenly spaced along its epipolar line
+  double ghost_radius = 0.05;   // rho: metres to the nearest point of the previous/next frame
+  DbscanOptions dbscan{0.03, 10};  // eps (m), min_samples
+  int min_cluster_points = 20;  // smaller clusters are dropped (fragments at a cloud's edge)
+  // Stereo method.
+  double stereo_eps_epi = 4.0;       // pixels between a centroid and the other's epipolar line
+  double stereo_max_reprojection = 6.0;  // pixels: a third view's centroid confirms within this
+  int threads = 0;  // camera pairs in parallel within a frame (0: TBB's default; 1: serial)
+  void Check() const;  // InputError naming the option
+};
+
+// The raw cloud of one frame (after the ghost filter) with the DBSCAN label of every point
+// (-1: noise); for `aviary reconstruct --dump-points`.
+struct FramePoints {
+  frame_t frame;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> labels;
+};
+
+class Reconstructor {
+ public:
+  virtual ~Reconstructor() = default;
+  // `frame.views` must hold one list per camera given to MakeReconstructor, in that order,
+  // and frames must come in strictly increasing order (AVIARY_CHECK: a caller bug).
+  virtual std::optional<CandidateFrame> Push(const DetectionFrame& frame) = 0;
+  // The frames still held (none for stereo); the reconstructor may then be reused.
+  virtual std::vector<CandidateFrame> Flush() = 0;
+  // Called with the filtered, labelled cloud of every frame it outputs (pointcloud only).
+  void SetPointsCallback(std::function<void(const FramePoints&)> callback) {
+    points_callback_ = std::move(callback);
+  }
+
+ protected:
+  std::function<void(const FramePoints&)> points_callback_;
+};
+
+// `cameras` are those of the detections, in their order; each is found in `rig` by name
+// (InputError naming the first one the calibration lacks, or one whose image size differs).
+std::unique_ptr<Reconstructor> MakeReconstructor(ReconstructMethod method, const Rig& rig,
+                                                 const std::vector<DetectionCamera>& cameras,
+                                                 const ReconstructOptions& options);
+
+struct ReconstructSummary {
+  long frames = 0;
+  long candidates = 0;
+};
+
+// Streams `detections` through a reconstructor into `out` (candidates.csv, written
+// atomically). `progress(done)` after each frame read, when given.
+ReconstructSummary ReconstructDetections(const std::filesystem::path& detections, const Rig& rig,
+                                         ReconstructMethod method,
+                                         const ReconstructOptions& options,
+                                         const std::filesystem::path& out,
+                                         const std::function<void(long)>& progress = {},
+                                         std::function<void(const FramePoints&)> points = {});
+
+}  // namespace aviary

@@ -1,0 +1,232 @@
+#include "aviary/reconstruct/reconstructor.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "aviary/geometry/synthetic_rig.h"
+#include "aviary/geometry/triangulation.h"
+#include "aviary/reconstruct/methods.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+using reconstruct_internal::GhostFilter;
+using reconstruct_internal::PointGrid;
+
+Rig TestRig() {
+  BoxRigOptions o;
+  o.width = 480;
+  o.height = 300;
+  o.distortion = {-0.08, 0.02, 0.0005, -0.0003, 0};
+  return MakeBoxRig(o);
+}
+
+std::vector<DetectionCamera> CamerasOf(const Rig& rig) {
+  std::vector<DetectionCamera> out;
+  for (const Camera& c : rig.cameras()) out.push_back({c.name(), c.width(), c.height()});
+  return out;
+}
+
+// Exact masks of spheres: the pixels whose ray passes within `radius` of a centre (no
+// occlusion: one mask per sphere and view where any pixel is hit).
+DetectionFrame SphereFrame(const Rig& rig, long frame, const std::vector<Eigen::Vector3d>& centres,
+                           double radius) {
+  DetectionFrame out;
+  out.frame = frame_t(frame);
+  out.views.resize(rig.size());
+  for (std::size_t v = 0; v < rig.size(); ++v) {
+    const Camera& cam = rig.cameras()[v];
+    for (const Eigen::Vector3d& c : centres) {
+      InstanceMask mask;
+      mask.camera = camera_t(static_cast<long>(v));
+      mask.frame = out.frame;
+      for (int r = 0; r < cam.height(); ++r) {
+        int begin = -1;
+        for (int col = 0; col <= cam.width(); ++col) {
+          bool hit = false;
+          if (col < cam.width()) {
+            const auto ray = cam.Unproject(Eigen::Vector2d(col, r));
+            if (ray) {
+              const Eigen::Vector3d d = c - ray->origin;
+              const double along = d.dot(ray->direction);
+              hit = along > 0 && (d - along * ray->direction).norm() <= radius;
+            }
+          }
+          if (hit && begin < 0) begin = col;
+          if (!hit && begin >= 0) {
+            mask.runs.push_back({r, begin, col});
+            begin = -1;
+          }
+        }
+      }
+      if (!mask.runs.empty()) out.views[v].push_back(std::move(mask));
+    }
+  }
+  return out;
+}
+
+std::vector<CandidateFrame> RunAll(Reconstructor& r, const std::vector<DetectionFrame>& frames) {
+  std::vector<CandidateFrame> out;
+  for (const auto& f : frames) {
+    if (auto c = r.Push(f)) out.push_back(*c);
+  }
+  for (auto& c : r.Flush()) out.push_back(c);
+  return out;
+}
+
+double NearestDistance(const CandidateFrame& f, const Eigen::Vector3d& x) {
+  double best = 1e9;
+  for (const auto& c : f.candidates) best = std::min(best, (c.position_in_world - x).norm());
+  return best;
+}
+
+const std::vector<Eigen::Vector3d> kBirds = {{2.0, 1.0, 1.2}, {3.5, 1.6, 0.8}, {4.4, 0.7, 1.7}};
+
+TEST(Pointcloud, ExactSpheresGiveCandidatesWithinOneCentimetre) {
+  const Rig rig = TestRig();
+  std::vector<DetectionFrame> frames;
+  for (long f = 0; f < 3; ++f) frames.push_back(SphereFrame(rig, f, kBirds, 0.06));
+  ReconstructOptions options;
+  options.threads = 1;
+  auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+  const auto out = RunAll(*r, frames);
+  ASSERT_EQ(out.size(), 3u);
+  for (long f = 0; f < 3; ++f) {
+    EXPECT_EQ(out[f].frame, frame_t(f));
+    ASSERT_EQ(out[f].candidates.size(), kBirds.size()) << "frame " << f;
+    for (const auto& b : kBirds) EXPECT_LT(NearestDistance(out[f], b), 0.01) << b.transpose();
+    for (const auto& c : out[f].candidates) {
+      EXPECT_GE(c.n_points, 10);
+      EXPECT_GT(c.extent.minCoeff(), 0.05);  // a 12 cm sphere: its cloud is about as wide
+      EXPECT_LT(c.extent.maxCoeff(), 0.3);  // and longer along the rays, but not 30 cm
+    }
+  }
+  // Same output whatever the number of threads.
+  options.threads = 2;
+  auto parallel = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+  EXPECT_EQ(RunAll(*parallel, frames), out);
+}
+
+TEST(Stereo, ExactSpheresGiveCandidatesWithinOneCentimetre) {
+  const Rig rig = TestRig();
+  std::vector<DetectionFrame> frames = {SphereFrame(rig, 5, kBirds, 0.06)};
+  auto r = MakeReconstructor(ReconstructMethod::kStereo, rig, CamerasOf(rig), {});
+  auto first = r->Push(frames[0]);  // no delay
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->frame, frame_t(5));
+  ASSERT_EQ(first->candidates.size(), kBirds.size());
+  for (const auto& b : kBirds) EXPECT_LT(NearestDistance(*first, b), 0.01);
+  for (const auto& c : first->candidates) {
+    EXPECT_GE(c.n_points, 3);  // views triangulated
+    EXPECT_EQ(c.extent, Eigen::Vector3d::Zero());
+  }
+  EXPECT_TRUE(r->Flush().empty());
+}
+
+TEST(Reconstruct, EmptyFramesGiveEmptyCandidateFramesInOrder) {
+  const Rig rig = TestRig();
+  for (auto method : {ReconstructMethod::kPointcloud, ReconstructMethod::kStereo}) {
+    auto r = MakeReconstructor(method, rig, CamerasOf(rig), {});
+    std::vector<DetectionFrame> frames;
+    for (long f : {3, 4, 9}) frames.push_back({frame_t(f), std::vector<std::vector<InstanceMask>>(rig.size())});
+    const auto out = RunAll(*r, frames);
+    ASSERT_EQ(out.size(), 3u) << ToString(method);
+    EXPECT_EQ(out[0].frame, frame_t(3));
+    EXPECT_EQ(out[2].frame, frame_t(9));
+    for (const auto& f : out) EXPECT_TRUE(f.candidates.empty());
+  }
+}
+
+TEST(Pointcloud, AnswersOneFrameLate) {
+  const Rig rig = TestRig();
+  auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), {});
+  EXPECT_FALSE(r->Push(SphereFrame(rig, 0, kBirds, 0.06)).has_value());
+  const auto out = r->Push(SphereFrame(rig, 1, kBirds, 0.06));
+  ASSERT_TRUE(out.has_value());
+  EXPECT_EQ(out->frame, frame_t(0));
+  EXPECT_EQ(out->candidates.size(), kBirds.size());
+}
+
+TEST(Pointcloud, AFrameAloneIsAllGhosts) {
+  // No previous or next frame within reach: the ghost filter removes everything; a bird that
+  // jumps farther than rho between frames is filtered too.
+  const Rig rig = TestRig();
+  auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), {});
+  const auto out = RunAll(*r, {SphereFrame(rig, 0, kBirds, 0.06),
+                               SphereFrame(rig, 1, {{2.0, 1.5, 1.2}}, 0.06)});
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[0].candidates.empty());
+  EXPECT_TRUE(out[1].candidates.empty());
+}
+
+TEST(GhostFilter, KeepsPointsWithANeighbourInAnAdjacentFrame) {
+  const std::vector<Eigen::Vector3f> previous = {{0, 0, 0}}, next = {{1, 1, 1}};
+  const std::vector<Eigen::Vector3f> points = {{0.04f, 0, 0}, {1, 1, 1.049f}, {0.5f, 0.5f, 0.5f},
+                                               {0.051f, 0, 0}, {-0.03f, -0.03f, -0.02f}};
+  const PointGrid gp(previous, 0.05), gn(next, 0.05);
+  EXPECT_EQ(GhostFilter(points, &gp, &gn), (std::vector<char>{1, 1, 0, 0, 1}));
+  EXPECT_EQ(GhostFilter(points, nullptr, &gn), (std::vector<char>{0, 1, 0, 0, 0}));
+  EXPECT_EQ(GhostFilter(points, nullptr, nullptr), (std::vector<char>(5, 0)));
+  // Against brute force on a grid of points straddling cell borders.
+  std::vector<Eigen::Vector3f> cloud, queries;
+  for (int k = 0; k < 400; ++k) cloud.emplace_back(0.013f * (k % 20), 0.017f * (k / 20), 0.5f);
+  for (int k = 0; k < 400; ++k) queries.emplace_back(0.011f * (k % 23), 0.019f * (k / 23), 0.52f + 0.0003f * k);
+  const PointGrid g(cloud, 0.03);
+  const auto keep = GhostFilter(queries, &g, nullptr);
+  for (std::size_t k = 0; k < queries.size(); ++k) {
+    bool near = false;
+    for (const auto& c : cloud) near |= (c - queries[k]).squaredNorm() <= 0.03f * 0.03f;
+    EXPECT_EQ(keep[k] != 0, near) << k;
+  }
+}
+
+TEST(TriangulateRays, MatchesTheDlt) {
+  const Rig rig = TestRig();
+  const Camera& a = rig.cameras()[0];
+  const Camera& b = rig.cameras()[2];
+  for (const auto& x : kBirds) {
+    const auto pa = a.Project(x), pb = b.Project(x);
+    ASSERT_TRUE(pa && pb);
+    Eigen::Vector3d y;
+    ASSERT_TRUE(reconstruct_internal::TriangulateRays(a, a.Unproject(*pa)->direction, b,
+                                                      b.Unproject(*pb)->direction, &y));
+    EXPECT_LT((y - x).norm(), 1e-9);
+    const auto dlt = TriangulateDlt(a, *pa + Eigen::Vector2d(0.3, -0.2), b, *pb);
+    ASSERT_TRUE(reconstruct_internal::TriangulateRays(
+        a, a.Unproject(*pa + Eigen::Vector2d(0.3, -0.2))->direction, b,
+        b.Unproject(*pb)->direction, &y));
+    EXPECT_LT((y - dlt.point_in_world).norm(), 1e-4);  // same equations, other weighting
+  }
+}
+
+TEST(Reconstruct, BadInputNamesTheProblem) {
+  const Rig rig = TestRig();
+  auto cams = CamerasOf(rig);
+  cams.push_back({"cam9", 480, 300});
+  EXPECT_NE(testing::ErrorOf([&] { MakeReconstructor(ReconstructMethod::kStereo, rig, cams, {}); })
+                .find("camera 'cam9' of the detections is not in the calibration"),
+            std::string::npos);
+  cams.pop_back();
+  cams[1].width = 960;
+  EXPECT_NE(testing::ErrorOf([&] { MakeReconstructor(ReconstructMethod::kStereo, rig, cams, {}); })
+                .find("camera 'cam1': the detections are 960x300"),
+            std::string::npos);
+  ReconstructOptions bad;
+  bad.eps_epi = std::nan("");
+  EXPECT_NE(testing::ErrorOf([&] {
+              MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), bad);
+            }).find("--eps-epi is nan"),
+            std::string::npos);
+  bad = {};
+  bad.volume = {0, 0, 0, 6, 2.4};
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--volume has 5 numbers"), std::string::npos);
+  bad.volume = {0, 0, 3, 6, 2.4, 2.4};
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("axis z"), std::string::npos);
+  EXPECT_NE(testing::ErrorOf([] { ParseReconstructMethod("voxels"); }).find("pointcloud or stereo"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace aviary

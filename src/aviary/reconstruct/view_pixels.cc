@@ -1,0 +1,98 @@
+#include "aviary/reconstruct/view_pixels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <Eigen/LU>
+#include <tbb/parallel_for.h>
+
+#include "aviary/util/error.h"
+
+namespace aviary::reconstruct_internal {
+
+ViewGeometry::ViewGeometry(const Camera& camera)
+    : camera_(&camera),
+      world_from_ideal_(camera.cam_from_world().rotation.transpose() *
+                        camera.intrinsics().K().inverse()),
+      centre_(camera.CentreInWorld()),
+      min_focal_(std::min(camera.intrinsics().fx, camera.intrinsics().fy)),
+      distorted_(camera.intrinsics().HasDistortion()) {
+  if (!distorted_) return;
+  const int w = camera.width(), h = camera.height();
+  lut_.resize(static_cast<std::size_t>(w) * h * 2);
+  tbb::parallel_for(0, h, [&](int row) {
+    for (int col = 0; col < w; ++col) {
+      const auto ideal = camera.UndistortPixel(Eigen::Vector2d(col, row));
+      float* out = &lut_[(static_cast<std::size_t>(row) * w + col) * 2];
+      out[0] = ideal ? static_cast<float>(ideal->x()) : std::numeric_limits<float>::quiet_NaN();
+      out[1] = ideal ? static_cast<float>(ideal->y()) : std::numeric_limits<float>::quiet_NaN();
+    }
+  });
+}
+
+bool ViewGeometry::Ideal(int col, int row, Eigen::Vector2d* ideal) const {
+  if (!distorted_) {
+    *ideal = {col, row};
+    return true;
+  }
+  const float* v = &lut_[(static_cast<std::size_t>(row) * width() + col) * 2];
+  if (std::isnan(v[0])) return false;
+  *ideal = {v[0], v[1]};
+  return true;
+}
+
+Eigen::Vector3d ViewGeometry::RayOfIdeal(const Eigen::Vector2d& ideal) const {
+  return (world_from_ideal_ * Eigen::Vector3d(ideal.x(), ideal.y(), 1)).normalized();
+}
+
+void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>& in) {
+  const int w = view.width(), h = view.height();
+  active.assign(static_cast<std::size_t>(w) * h, 0);
+  pixels.clear();
+  masks.clear();
+  for (const InstanceMask& mask : in) {
+    MaskPixels m;
+    m.begin = static_cast<int>(pixels.size());
+    const int step = std::max(1, mask.step);
+    for (const MaskRun& run : mask.runs) {
+      for (int col = run.col_begin; col < run.col_end; ++col) {
+        // The block's pixels are active; the pixel itself stands at the block's centre.
+        for (int r = run.row; r < std::min(h, run.row + step); ++r) {
+          std::memset(&active[static_cast<std::size_t>(r) * w + col], 1,
+                      std::min(w, col + step) - col);
+        }
+        ActivePixel p;
+        if (step == 1) {
+          if (!view.Ideal(col, run.row, &p.ideal)) continue;
+        } else {
+          const auto ideal = view.camera().UndistortPixel(
+              Eigen::Vector2d(col + 0.5 * (step - 1), run.row + 0.5 * (step - 1)));
+          if (!ideal) continue;
+          p.ideal = *ideal;
+        }
+        p.ray = view.RayOfIdeal(p.ideal);
+        pixels.push_back(p);
+      }
+    }
+    m.end = static_cast<int>(pixels.size());
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i = m.begin; i < m.end; ++i) sum += pixels[i].ray;
+    if (m.end > m.begin) {
+      m.centre_ray = sum.normalized();
+      double min_cos = 1;
+      for (int i = m.begin; i < m.end; ++i) min_cos = std::min(min_cos, m.centre_ray.dot(pixels[i].ray));
+      m.cone_angle = std::acos(std::clamp(min_cos, -1.0, 1.0)) + 1e-9;
+    }
+    masks.push_back(m);
+  }
+}
+
+bool ViewPixels::IsActive(const ViewGeometry& view, const Eigen::Vector2d& raw) const {
+  const int col = static_cast<int>(std::lround(raw.x())), row = static_cast<int>(std::lround(raw.y()));
+  if (col < 0 || row < 0 || col >= view.width() || row >= view.height()) return false;
+  return active[static_cast<std::size_t>(row) * view.width() + col] != 0;
+}
+
+}  // namespace aviary::reconstruct_internal

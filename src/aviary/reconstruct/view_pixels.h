@@ -1,0 +1,62 @@
+// Internal to the reconstruct module: per-camera geometry prepared once (undistortion table,
+// world rays) and the active pixels of one view at one frame.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "aviary/detect/masks.h"
+#include "aviary/geometry/camera.h"
+
+namespace aviary::reconstruct_internal {
+
+// One camera of the reconstruction, with an undistortion lookup table: every raw pixel's
+// undistorted ("ideal") pixel, computed once (Newton per pixel, ~50 ms per 960x600 camera)
+// so that the per-frame work is a table read; floats, 8 bytes per pixel (4.6 MB at 960x600,
+// 18 MB at 1920x1200). NaN where the pixel cannot be undistorted.
+class ViewGeometry {
+ public:
+  explicit ViewGeometry(const Camera& camera);
+  const Camera& camera() const { return *camera_; }
+  int width() const { return camera_->width(); }
+  int height() const { return camera_->height(); }
+  // Ideal pixel of the raw pixel centre (col, row); false where undistortion fails.
+  bool Ideal(int col, int row, Eigen::Vector2d* ideal) const;
+  // World direction (unit) of the ray through an ideal pixel.
+  Eigen::Vector3d RayOfIdeal(const Eigen::Vector2d& ideal) const;
+  const Eigen::Vector3d& centre() const { return centre_; }
+  double min_focal() const { return min_focal_; }
+
+ private:
+  const Camera* camera_;
+  Eigen::Matrix3d world_from_ideal_;  // R^T K^-1
+  Eigen::Vector3d centre_;
+  double min_focal_;
+  bool distorted_;
+  std::vector<float> lut_;  // 2 per pixel, row-major
+};
+
+struct ActivePixel {
+  Eigen::Vector2d ideal;  // undistorted pixel
+  Eigen::Vector3d ray;    // unit world direction
+};
+
+struct MaskPixels {
+  int begin = 0, end = 0;            // range in ViewPixels::pixels
+  Eigen::Vector3d centre_ray;        // unit mean direction of its rays
+  double cone_angle = 0;             // largest angle between centre_ray and a pixel's ray
+};
+
+// The active pixels of one view at one frame, mask by mask, and the bitmap of raw pixels
+// covered by any mask (a subsampled mask's pixel covers its STEP x STEP block).
+struct ViewPixels {
+  std::vector<ActivePixel> pixels;
+  std::vector<MaskPixels> masks;
+  std::vector<std::uint8_t> active;  // width * height
+  void Fill(const ViewGeometry& view, const std::vector<InstanceMask>& masks);
+  bool IsActive(const ViewGeometry& view, const Eigen::Vector2d& raw_pixel) const;
+};
+
+}  // namespace aviary::reconstruct_internal
