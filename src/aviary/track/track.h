@@ -1,0 +1,145 @@
+// The tracking stage (DESIGN §4 track, docs/track.md): 3D candidates per frame (reconstruct)
+// -> LPT tracklets (prediction + conservative linking) -> re-tracking (tracklets joined across
+// short gaps by a global assignment, gaps filled, short tracks dropped) -> 3D tracks.
+// Two entry points give identical output: the streaming Tracker (bounded memory, for long
+// recordings) and TrackCandidates (a frame range in memory, e.g. one WILD sequence).
+//
+//   TrackerOptions options;          // options.fps = recording's frame rate
+//   Tracker tracker(options);
+//   while (reader.Read(&frame)) {
+//     tracker.Push(frame);
+//     for (Track& t : tracker.TakeFinished()) writer.Write(t);
+//   }
+//   for (Track& t : tracker.Finish()) writer.Write(t);
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "aviary/reconstruct/candidates.h"
+#include "aviary/util/ids.h"
+
+namespace aviary {
+
+// Every threshold of the stage; defaults and the reasons for them in docs/track.md.
+struct TrackerOptions {
+  double fps = 40.0;  // frame rate of the candidates, Hz (velocities are in m/s)
+  // LPT: a candidate links to a tracklet when it lies within link_distance metres of the
+  // tracklet's predicted position p = x + v dt (tracklets of two points or more).
+  double link_distance = 0.08;
+  // LPT: a one-point tracklet (no velocity yet) links by a Hungarian assignment on distance
+  // to the candidates no other tracklet took, if within first_link_distance metres.
+  double first_link_distance = 0.15;
+  // Gaussian smoothing of each tracklet's positions and velocities (a local linear fit with
+  // Gaussian weights over +-3 sigma), sigma in frames; also gives the prediction's velocity.
+  double smoothing_sigma = 2.0;
+  // Tracklets with fewer points are noise (ghosts, ambiguous flickers) and are not re-tracked.
+  int min_tracklet_points = 2;
+  // Re-tracking: a tracklet end and a later start may join across up to max_gap missing
+  // frames when their projections (end forward, start backward, to the gap's middle) lie
+  // within join_distance + join_distance_per_frame * gap metres of each other, and their
+  // velocities differ by at most join_max_speed_change m/s.
+  int max_gap = 10;
+  double join_distance = 0.10;
+  double join_distance_per_frame = 0.02;
+  double join_max_speed_change = 2.0;
+  // Tracks spanning fewer frames are dropped (ghost trajectories).
+  int min_track_frames = 10;
+
+  // InputError naming the option (in its --flag form) for a non-finite, negative or absurd
+  // value.
+  void Check() const;
+};
+
+struct TrackPoint {
+  frame_t frame;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // smoothed, world metres
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // smoothed, m/s
+  int n_points = 0;     // of the candidate behind it; 0 for a filled point
+  double extent = 0;    // largest side of the candidate's extent box, metres; 0 when filled
+  bool filled = false;  // interpolated across a gap, no candidate behind it
+  bool operator==(const TrackPoint&) const = default;
+};
+
+struct Track {
+  track_t id;
+  std::vector<TrackPoint> points;  // consecutive frames, at least min_track_frames of them
+  frame_t first_frame() const { return points.front().frame; }
+  frame_t last_frame() const { return points.back().frame; }
+  // The point at `frame`, or nullptr outside the track.
+  const TrackPoint* At(frame_t frame) const;
+  bool operator==(const Track&) const = default;
+};
+
+namespace track_internal {
+class TrackletLinker;
+struct ActiveTracklet;
+struct TrackletRecord;
+}  // namespace track_internal
+
+// The streaming tracker. Memory: the active tracklets, the tracklets ended within the last
+// max_gap + 3 * smoothing_sigma + 2 frames (whose joins are undecided), and the points of the
+// tracks still alive or finished but waiting for an earlier-starting track's id; never the
+// whole input. Output: Push() the frames in increasing order (skipped frames count as frames
+// without candidates); the tracks of TakeFinished() calls and Finish(), put together and
+// sorted by id, equal TrackCandidates() on the same frames, however the calls interleave.
+// Ids: 0, 1, 2, ... in order of (first frame, first position x, y, z) of the kept tracks.
+class Tracker {
+ public:
+  explicit Tracker(const TrackerOptions& options);  // options.Check() first
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  // InputError when frame.frame is not after the previous one, or a position is not finite.
+  void Push(const CandidateFrame& frame);
+  // Tracks completed since the last call, in order of completion (not of id).
+  std::vector<Track> TakeFinished();
+  // Ends every tracklet and returns the remaining tracks; the tracker is then spent.
+  std::vector<Track> Finish();
+
+  // Tracklets held now (active + awaiting re-tracking or emission), for the memory bound.
+  std::size_t held_tracklets() const;
+
+ private:
+  using Record = track_internal::TrackletRecord;
+  void AddEnded(std::vector<track_internal::ActiveTracklet> ended, bool finishing);
+  void AddStartNode(long serial);
+  void Decide(bool finishing);
+  void SolveComponent(const std::vector<long>& ends, const std::vector<long>& starts);
+  void AdvanceChains(bool finishing);
+  void AssignIds(bool finishing);
+  long long NewStartBound(bool finishing) const;
+  Track BuildTrack(long head) const;
+
+  TrackerOptions options_;
+  std::unique_ptr<track_internal::TrackletLinker> linker_;
+  std::map<long, std::unique_ptr<Record>> records_;  // by tracklet serial
+  std::set<long> pending_ends_, pending_starts_;      // known, undecided
+  // Chain heads waiting for an id, in id order: (first frame, x, y, z, serial).
+  std::set<std::tuple<long long, double, double, double, long>> heads_;
+  std::vector<Track> finished_;
+  long long now_ = -1;  // last frame pushed
+  long next_id_ = 0;
+  bool spent_ = false;
+};
+
+// The batch call: every track of `frames` (a frame range in increasing order), sorted by id.
+std::vector<Track> TrackCandidates(const std::vector<CandidateFrame>& frames,
+                                   const TrackerOptions& options);
+
+// The WILD protocol on tracks: the track with a point at start_frame nearest `start_point`,
+// and its position at end_frame (its last position if it ends before). nullopt when no track
+// has a point at start_frame.
+std::optional<Eigen::Vector3d> WildEndPoint(const std::vector<Track>& tracks, frame_t start_frame,
+                                            const Eigen::Vector3d& start_point, frame_t end_frame);
+
+}  // namespace aviary
