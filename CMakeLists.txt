@@ -21,7 +21,7 @@ if(AVIARY_WERROR)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d videoio video imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d videoio video imgcodecs dnn)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(yaml-cpp REQUIRED)

@@ -1,9 +1,11 @@
 #include "aviary/detect/detect_recording.h"
 
 #include <algorithm>
+#include <limits>
 
 #include <tbb/parallel_for.h>
 
+#include "aviary/detect/fusion.h"
 #include "aviary/io/frame_reader.h"
 #include "aviary/util/error.h"
 
@@ -13,6 +15,12 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
                                       const DetectRecordingOptions& options,
                                       const std::function<void(long, long)>& progress) {
   options.motion.Check();
+  if (!options.use_motion && !options.segmenter) {
+    ThrowInput("--no-motion needs --model: without either detector nothing would be found");
+  }
+  if (!(options.fusion_overlap > 0 && options.fusion_overlap <= 1)) {
+    ThrowInput("--fusion-overlap must be in (0, 1] (got {})", options.fusion_overlap);
+  }
   MultiViewReader reader(recording);
   const long total_frames = reader.frame_count();
   if (options.start < 0 || options.start >= total_frames) {
@@ -34,14 +42,28 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     cameras.push_back({name, camera->width, camera->height});
   }
   DetectionsWriter writer(out, cameras);
-  MotionDetector detector(options.motion, views);
+  // Motion masks are capped after fusion, so that fusion compares full masks.
+  MotionDetectorOptions uncapped = options.motion;
+  uncapped.max_pixels = std::numeric_limits<int>::max();
+  MotionDetector detector(options.segmenter ? uncapped : options.motion,
+                          options.use_motion ? views : 0);
+  // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
+  // (they are not thread-safe). Made here, in view order, before the parallel loops.
+  std::vector<std::unique_ptr<InstanceSegmenter>> segmenters;
+  if (options.segmenter) {
+    for (int v = 0; v < views; ++v) {
+      segmenters.push_back(options.segmenter());
+      AVIARY_CHECK(segmenters.back() != nullptr);
+    }
+  }
   DetectRecordingResult result;
 
   std::vector<cv::Mat> images;
   // Pre-roll from the frames before `start` only: learning frames that are then detected
   // would teach the models the very birds they are asked to find (a bird that moves less
   // than its size per frame becomes background within a short warm-up).
-  const long preroll_first = std::max(0L, options.start - options.motion.preroll);
+  const long preroll_first =
+      options.use_motion ? std::max(0L, options.start - options.motion.preroll) : options.start;
   reader.Seek(frame_t(preroll_first));
   for (long f = preroll_first; f < options.start; ++f) {
     if (!reader.Read(images)) {
@@ -60,11 +82,27 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     frame.views.assign(views, {});
     // Each view's model is touched by one task only; results land in their view's slot, so
     // the output does not depend on scheduling.
-    tbb::parallel_for(0, views,
-                      [&](int v) { frame.views[v] = detector.Detect(v, images[v], frame.frame); });
-    for (const auto& masks : frame.views) {
-      result.masks += static_cast<long>(masks.size());
-      for (const auto& mask : masks) result.capped_masks += mask.step > 1;
+    std::vector<long> duplicates(views, 0);
+    tbb::parallel_for(0, views, [&](int v) {
+      std::vector<InstanceMask> motion;
+      if (options.use_motion) motion = detector.Detect(v, images[v], frame.frame);
+      if (segmenters.empty()) {
+        frame.views[v] = std::move(motion);
+        return;
+      }
+      FusionResult fused =
+          FuseMasks(segmenters[v]->Segment(images[v], camera_t(v), frame.frame),
+                    std::move(motion), options.motion.max_pixels, options.fusion_overlap);
+      frame.views[v] = std::move(fused.masks);
+      duplicates[v] = fused.duplicates;
+    });
+    for (int v = 0; v < views; ++v) {
+      result.duplicates += duplicates[v];
+      result.masks += static_cast<long>(frame.views[v].size());
+      for (const auto& mask : frame.views[v]) {
+        result.capped_masks += mask.step > 1;
+        result.cnn_masks += mask.source == InstanceMask::kCnn;
+      }
     }
     writer.Write(frame);
     ++result.frames;

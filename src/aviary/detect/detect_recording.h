@@ -1,17 +1,24 @@
-// The detection stage over a recording: streams synchronized frames, runs the detector of
-// every view in parallel, and writes detections.rle (docs/formats.md).
+// The detection stage over a recording: streams synchronized frames, runs the detectors of
+// every view in parallel (background subtraction and/or a CNN segmenter, fused), and writes
+// detections.rle (docs/formats.md).
 #pragma once
 
 #include <filesystem>
 #include <functional>
 
 #include "aviary/detect/motion_detector.h"
+#include "aviary/detect/segmenter.h"
 #include "aviary/io/recording.h"
 
 namespace aviary {
 
 struct DetectRecordingOptions {
-  MotionDetectorOptions motion;
+  MotionDetectorOptions motion;  // its max_pixels caps every mask, after fusion
+  // Makes the CNN segmenter of one view (called once per view, in view order, before any
+  // frame); empty: no CNN, background subtraction only.
+  SegmenterFactory segmenter;
+  bool use_motion = true;  // false: the CNN alone (needs `segmenter`), no background models
+  double fusion_overlap = 0.5;  // FuseMasks' min_overlap
   long start = 0;    // first frame of interest
   long frames = -1;  // frames to detect from `start`; negative: to the end of the recording
 };
@@ -21,6 +28,8 @@ struct DetectRecordingResult {
   long preroll = 0;          // frames fed to the background models before `start`
   long masks = 0;            // masks written, every view together
   long capped_masks = 0;     // of which subsampled by the pixel cap
+  long cnn_masks = 0;        // of which from the CNN
+  long duplicates = 0;       // motion masks dropped as duplicates of a CNN mask
 };
 
 // Detects the frames start .. start + frames - 1 of `recording` and writes them to `out`
@@ -28,7 +37,9 @@ struct DetectRecordingResult {
 // `preroll` frames before `start`, fewer when `start` is nearer frame 0: then the first
 // frames written show the models' start-up (frame 0 becomes the background, so a bird is
 // missed until it leaves the pixels it covered there). Frames that are detected are never
-// learned beforehand: that teaches the models the birds themselves. InputError
+// learned beforehand: that teaches the models the birds themselves. Without background
+// subtraction there is no pre-roll. With a segmenter, each view's CNN and motion masks are
+// fused (FuseMasks) before the cap. InputError
 // for a start or frame count outside the recording. `progress(done, total)` is called after
 // each frame when given.
 DetectRecordingResult DetectRecording(const Recording& recording, const std::filesystem::path& out,

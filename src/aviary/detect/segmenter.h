@@ -1,9 +1,11 @@
 // The CNN half of the detector (DESIGN §4 detect): instance segmentation behind one interface,
 // with backends chosen at run time by the model file. Background subtraction finds what moves;
 // a segmenter finds birds that sit still. Backends: OpenCV DNN (ONNX, TensorFlow Mask R-CNN)
-// here, and the project's own learned segmenter (libtorch) in its own library.
+// here, and the project's own learned segmenter (libtorch) in its own library. Layouts, options
+// and what is tested: docs/detect.md ("CNN instance segmentation").
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -15,6 +17,25 @@
 #include "aviary/util/ids.h"
 
 namespace aviary {
+
+struct SegmenterOptions {
+  double score_threshold = 0.5;  // instances scored below are dropped
+  double mask_threshold = 0.5;   // a pixel belongs to an instance when its probability is above
+  // Threads for inference. OpenCV DNN: cv::setNumThreads, which is process-wide (it also
+  // bounds OpenCV's own loops, e.g. MOG2); views still run in parallel through TBB. 0: leave
+  // the library's default.
+  int threads = 1;
+  // Size the frame is resized to before inference (both or neither); 0: the frame's own size.
+  int input_width = 0;
+  int input_height = 0;
+  // TensorFlow Mask R-CNN: the graph text; empty: the model's path with extension .pbtxt.
+  std::filesystem::path pbtxt;
+  // TensorFlow Mask R-CNN: keep only this class (detection_out_final's class field); -1: all.
+  int class_id = -1;
+
+  // InputError naming the option ("--score-threshold ...") when a value is out of range.
+  void Check() const;
+};
 
 class InstanceSegmenter {
  public:
@@ -30,5 +51,39 @@ class InstanceSegmenter {
 
 // Makes one segmenter (one per view or per thread: backends are not thread-safe).
 using SegmenterFactory = std::function<std::unique_ptr<InstanceSegmenter>()>;
+
+// Picks the OpenCV DNN backend by the file's extension: `.onnx`: the Aviary ONNX layout;
+// `.pb`: TensorFlow Object Detection API Mask R-CNN (with its `.pbtxt`). InputError naming
+// the file and what is wrong for any other extension, a missing, unreadable or corrupt file,
+// a missing .pbtxt, or a model whose outputs do not have the documented layout (an ONNX model
+// is run once on a small blank frame to check that). Never a crash.
+std::unique_ptr<InstanceSegmenter> LoadSegmenter(const std::filesystem::path& model,
+                                                 const SegmenterOptions& options);
+
+// The Aviary ONNX layout's outputs -> instances. `scores`: [1, K] (or [K]) probabilities;
+// `masks`: [1, K, h, w] per-slot pixel probabilities at any h, w, resized (bilinear) to
+// `frame_size`. One instance per slot scored >= score_threshold whose resized mask has a
+// pixel > mask_threshold, in slot order. InputError prefixed by `model` when the tensors do
+// not have this layout or a score is not in [0, 1].
+std::vector<InstanceMask> DecodeAviaryOnnx(const cv::Mat& scores, const cv::Mat& masks,
+                                           cv::Size frame_size, const SegmenterOptions& options,
+                                           camera_t camera, frame_t frame,
+                                           const std::string& model);
+
+// OpenCV's TensorFlow Mask R-CNN outputs -> instances. `detections` (detection_out_final):
+// [1, 1, N, 7], rows (image, class, score, left, top, right, bottom) with box corners as
+// fractions of the frame; `masks` (detection_masks): [N', C, h, w] with N' >= N, the mask of
+// detection i in masks[i, class_i], a box-relative probability map resized to the box. Rows
+// scored below score_threshold, or of another class than class_id (when >= 0), are dropped,
+// as are masks left empty. InputError prefixed by `model` for any other layout or a class
+// outside 0..C-1.
+std::vector<InstanceMask> DecodeMaskRcnn(const cv::Mat& detections, const cv::Mat& masks,
+                                         cv::Size frame_size, const SegmenterOptions& options,
+                                         camera_t camera, frame_t frame,
+                                         const std::string& model);
+
+// Appends the runs of the non-zero pixels of CV_8UC1 `binary`, shifted by `offset`, to
+// `runs` (row-major, so sorted when `runs` ends above offset.y).
+void AppendRuns(const cv::Mat& binary, cv::Point offset, std::vector<MaskRun>* runs);
 
 }  // namespace aviary

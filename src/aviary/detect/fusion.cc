@@ -1,0 +1,75 @@
+#include "aviary/detect/fusion.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include <opencv2/core.hpp>
+
+#include "aviary/detect/motion_detector.h"
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+// The mask's pixels, blocks expanded, as a rectangle: [x0, x1) x [y0, y1).
+cv::Rect ExpandedBox(const InstanceMask& mask) {
+  const cv::Rect box = mask.bbox();
+  return {box.x, box.y, box.width + mask.step - 1, box.height + mask.step - 1};
+}
+
+long ExpandedArea(const InstanceMask& mask) {
+  return static_cast<long>(mask.area()) * mask.step * mask.step;
+}
+
+// Paints the mask (blocks expanded) into `canvas`, whose top-left pixel is `origin`.
+void Paint(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas) {
+  const int s = mask.step;
+  for (const auto& run : mask.runs) {
+    const int x0 = std::max(0, run.col_begin - origin.x);
+    const int x1 = std::min(canvas->cols, run.col_end - 1 + s - origin.x);
+    if (x1 <= x0) continue;
+    const int y0 = std::max(0, run.row - origin.y);
+    const int y1 = std::min(canvas->rows, run.row + s - origin.y);
+    for (int y = y0; y < y1; ++y) std::memset(canvas->ptr<std::uint8_t>(y) + x0, 1, x1 - x0);
+  }
+}
+
+}  // namespace
+
+double OverlapOverSmaller(const InstanceMask& a, const InstanceMask& b) {
+  const long smaller = std::min(ExpandedArea(a), ExpandedArea(b));
+  if (smaller == 0) return 0;
+  const cv::Rect common = ExpandedBox(a) & ExpandedBox(b);
+  if (common.empty()) return 0;
+  // Rasterizing both over the boxes' intersection only: masks are at most a few thousand
+  // pixels, and the intersection is no larger than the smaller mask's box.
+  cv::Mat pa = cv::Mat::zeros(common.size(), CV_8UC1), pb = pa.clone();
+  Paint(a, common.tl(), &pa);
+  Paint(b, common.tl(), &pb);
+  cv::Mat both;
+  cv::bitwise_and(pa, pb, both);
+  return std::min(1.0, double(cv::countNonZero(both)) / double(smaller));
+}
+
+FusionResult FuseMasks(std::vector<InstanceMask> cnn, std::vector<InstanceMask> motion,
+                       int max_pixels, double min_overlap) {
+  AVIARY_CHECK(min_overlap > 0 && min_overlap <= 1 && max_pixels >= 1);
+  FusionResult result;
+  result.masks = std::move(cnn);
+  const std::size_t cnn_count = result.masks.size();
+  for (auto& mask : motion) {
+    bool duplicate = false;
+    for (std::size_t c = 0; c < cnn_count && !duplicate; ++c) {
+      duplicate = OverlapOverSmaller(mask, result.masks[c]) >= min_overlap;
+    }
+    if (duplicate) {
+      ++result.duplicates;
+    } else {
+      result.masks.push_back(std::move(mask));
+    }
+  }
+  for (auto& mask : result.masks) CapMaskPixels(&mask, max_pixels);
+  return result;
+}
+
+}  // namespace aviary
