@@ -7,6 +7,7 @@
 
 #include "aviary/cli/command.h"
 #include "aviary/detect/detect_recording.h"
+#include "aviary/detect/segmenter.h"
 #include "aviary/io/recording.h"
 #include "aviary/detect/detection_eval.h"
 #include "aviary/util/atomic_file.h"
@@ -22,13 +23,48 @@ bool SameFile(const fs::path& a, const fs::path& b) {
   return fs::weakly_canonical(a, error) == fs::weakly_canonical(b, error);
 }
 
+// The segmenter backend by the model file's extension: `.pt` is the learned libtorch
+// segmenter's (a library of its own, not linked into this build yet); everything else goes
+// to OpenCV DNN, which refuses what it cannot load.
+SegmenterFactory SegmenterFactoryFor(const fs::path& model, const SegmenterOptions& options) {
+  if (model.extension() == ".pt") {
+    ThrowInput("--model {}: the learned (libtorch) segmenter is not built into this aviary yet; "
+               "use an .onnx or a TensorFlow .pb model (docs/detect.md)",
+               model.string());
+  }
+  return [model, options] { return LoadSegmenter(model, options); };
+}
+
 class Detect : public Command {
  public:
   void Register(OptionRegistry& r) override {
     MotionDetectorOptions& m = options_.motion;
     r.Required(r.Add("recording", &recording_, "recording directory (docs/formats.md)"));
     r.Required(r.Add("out", &out_, "detections file to write (detections.rle, docs/formats.md)"));
-    r.Add("model", &model_, "CNN instance-segmentation model (not built yet: an error if given)");
+    SegmenterOptions& c = segmenter_;
+    r.Add("model", &model_,
+          "CNN instance-segmentation model: .onnx (Aviary ONNX layout) or .pb with its .pbtxt "
+          "(TensorFlow Mask R-CNN); docs/detect.md. Without it: background subtraction only");
+    r.Add("cnn.pbtxt", &c.pbtxt, "graph text of a .pb model (default: beside it, .pbtxt)",
+          "--pbtxt");
+    r.Add("cnn.score_threshold", &c.score_threshold, "CNN instances scored below are dropped",
+          "--score-threshold");
+    r.Add("cnn.mask_threshold", &c.mask_threshold,
+          "a pixel is in a CNN instance when its probability is above this", "--mask-threshold");
+    r.Add("cnn.threads", &c.threads,
+          "OpenCV threads for inference (process-wide; 0: OpenCV's default)", "--cnn-threads");
+    r.Add("cnn.width", &c.input_width, "width frames are resized to for the CNN (0: as they are)",
+          "--cnn-width");
+    r.Add("cnn.height", &c.input_height,
+          "height frames are resized to for the CNN (0: as they are)", "--cnn-height");
+    r.Add("cnn.class_id", &c.class_id, "Mask R-CNN: keep only this class id (-1: every class)",
+          "--cnn-class");
+    r.Add("no_motion", &no_motion_,
+          "CNN only: no background subtraction (needs --model; to score the two apart)",
+          "--no-motion");
+    r.Add("fusion_overlap", &options_.fusion_overlap,
+          "a motion mask whose overlap with a CNN mask, over the smaller area, reaches this is "
+          "the same bird (the CNN mask is kept)");
     r.Add("start", &options_.start, "first frame to detect");
     r.Add("frames", &options_.frames, "frames to detect from --start (-1: to the end)");
     r.Add("preroll", &m.preroll,
@@ -55,16 +91,27 @@ class Detect : public Command {
   }
 
   void Run(const OptionRegistry& r) override {
-    if (!model_.empty()) {
-      ThrowInput("--model {}: CNN backends are not built yet; run without --model for "
-                 "background subtraction only",
-                 model_.string());
-    }
     options_.motion.detect_shadows = !no_shadow_detection_;
+    options_.use_motion = !no_motion_;
     options_.motion.Check();
+    segmenter_.Check();
+    if (no_motion_ && model_.empty()) {
+      ThrowInput("--no-motion needs --model: without either detector nothing would be found");
+    }
     const Recording recording = Recording::Open(recording_);
     if (fs::is_directory(out_)) ThrowInput("--out {} is a directory", out_.string());
-    spdlog::info("no --model given: CNN detection off, background subtraction only");
+    if (model_.empty()) {
+      spdlog::info("no --model given: CNN detection off, background subtraction only");
+    } else {
+      options_.segmenter = SegmenterFactoryFor(model_, segmenter_);
+      // Loaded once here so that a bad model fails before any frame is read, and logged once.
+      const std::string backend = options_.segmenter()->Describe();
+      spdlog::info("CNN detection: {} (score >= {}, mask > {}), {}", backend,
+                   segmenter_.score_threshold, segmenter_.mask_threshold,
+                   no_motion_ ? "alone (--no-motion)"
+                              : fmt::format("fused with background subtraction (overlap >= {})",
+                                            options_.fusion_overlap));
+    }
     long next_report = 0;
     const auto progress = [&](long done, long total) {
       if (done * 10 >= next_report * total || done == total) {
@@ -78,11 +125,16 @@ class Detect : public Command {
                "{} frames of pre-roll\n",
                out_.string(), result.frames, recording.cameras().size(), result.masks,
                result.capped_masks, result.preroll);
+    if (options_.segmenter) {
+      fmt::print("CNN: {} masks; {} motion masks dropped as duplicates of a CNN mask\n",
+                 result.cnn_masks, result.duplicates);
+    }
   }
 
  private:
   fs::path recording_, out_, model_;
-  bool no_shadow_detection_ = false;
+  bool no_shadow_detection_ = false, no_motion_ = false;
+  SegmenterOptions segmenter_;
   DetectRecordingOptions options_;
 };
 

@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "aviary/detect/masks.h"
 #include "aviary/util/atomic_file.h"
@@ -85,7 +87,23 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model m.onnx",
                                  (sim / "recording").string(), other.string()));
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("CNN backends are not built yet"));
+  EXPECT_THAT(r.err, HasSubstr("m.onnx: model file not found"));
+  EXPECT_FALSE(fs::exists(other));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model m.pt",
+                                 (sim / "recording").string(), other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("the learned (libtorch) segmenter is not built into this aviary"));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --no-motion",
+                                 (sim / "recording").string(), other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--no-motion needs --model"));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
+                                 "--score-threshold 2",
+                                 (sim / "recording").string(), other.string(),
+                                 (fs::path(AVIARY_SOURCE_DIR) /
+                                  "src/aviary/detect/testdata/colour_blobs.onnx").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--score-threshold must be in [0, 1] (got 2)"));
   EXPECT_FALSE(fs::exists(other));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --start 500",
                                  (sim / "recording").string(), other.string()));
@@ -107,6 +125,52 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("the dataset has no truth instance maps"));
   EXPECT_FALSE(fs::exists(json));
+}
+
+// The test ONNX model (src/aviary/detect/testdata) on a recording with a static red disc and
+// a moving white one: the CNN finds the first, background subtraction the second.
+TEST(DetectCli, ModelFusedAndAlone) {
+  testing::TempDir dir;
+  const fs::path rec = dir / "rec";
+  fs::create_directories(rec);
+  cv::theRNG().state = 3;
+  cv::Mat background(90, 160, CV_8UC3);
+  cv::randu(background, 70, 150);
+  cv::GaussianBlur(background, background, cv::Size(5, 5), 1.5);
+  cv::circle(background, {130, 60}, 8, cv::Scalar(30, 30, 220), cv::FILLED);
+  cv::VideoWriter writer((rec / "cam0.mkv").string(), cv::CAP_FFMPEG,
+                         cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 40.0, background.size());
+  ASSERT_TRUE(writer.isOpened());
+  for (int f = 0; f < 40; ++f) {
+    cv::Mat image = background.clone();
+    cv::circle(image, {20 + 2 * f, 25}, 6, cv::Scalar(250, 250, 250), cv::FILLED);
+    writer.write(image);
+  }
+  writer.release();
+  const std::string model =
+      (fs::path(AVIARY_SOURCE_DIR) / "src/aviary/detect/testdata/colour_blobs.onnx").string();
+  RunResult r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
+                                           "--start 20 --preroll 20 --score-threshold 0.9",
+                                           rec.string(), (dir / "fused.rle").string(), model));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("CNN detection: onnx " + model + " (score >= 0.9, mask > 0.5), "
+                               "fused with background subtraction (overlap >= 0.5)"));
+  EXPECT_THAT(r.out, HasSubstr("20 frames x 1 views, 40 masks"));
+  EXPECT_THAT(r.out, HasSubstr("CNN: 20 masks; 0 motion masks dropped"));
+  EXPECT_THAT(ReadTextFile(fs::path((dir / "fused.rle").string() + ".options.toml")),
+              HasSubstr("score_threshold = 0.9"));
+  for (const auto& frame : ReadDetections(dir / "fused.rle")) {
+    ASSERT_EQ(frame.views[0].size(), 2u);
+    EXPECT_EQ(frame.views[0][0].source, InstanceMask::kCnn);
+    EXPECT_TRUE(frame.views[0][0].bbox().contains({130, 60}));
+    EXPECT_EQ(frame.views[0][1].source, InstanceMask::kMotion);
+  }
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' --no-motion",
+                                 rec.string(), (dir / "cnn.rle").string(), model));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("alone (--no-motion)"));
+  EXPECT_THAT(r.out, HasSubstr("40 frames x 1 views, 40 masks"));
+  EXPECT_THAT(r.out, HasSubstr("after 0 frames of pre-roll"));
 }
 
 }  // namespace

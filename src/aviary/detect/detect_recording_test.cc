@@ -96,6 +96,79 @@ TEST(DetectRecording, PrerollThenTheAskedFramesInOrder) {
   }
 }
 
+// Two views, like WriteRecording's, with three discs: a static red one (a perched bird: the
+// CNN's), a moving white one (background subtraction's) and a moving green one (both find it).
+cv::Point MovingCentre(int view, int frame, int dy) { return {20 + 2 * frame + 6 * view, dy}; }
+
+void WriteColourRecording(const fs::path& dir, int frames) {
+  fs::create_directories(dir);
+  cv::theRNG().state = 5;
+  for (int view = 0; view < 2; ++view) {
+    cv::Mat background(90, 160, CV_8UC3);
+    cv::randu(background, 70, 150);
+    cv::GaussianBlur(background, background, cv::Size(5, 5), 1.5);
+    cv::circle(background, {135, 45}, 8, cv::Scalar(30, 30, 220), cv::FILLED);
+    cv::VideoWriter writer((dir / fmt::format("cam{}.mkv", view)).string(), cv::CAP_FFMPEG,
+                           cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 40.0, background.size());
+    ASSERT_TRUE(writer.isOpened());
+    for (int f = 0; f < frames; ++f) {
+      cv::Mat image = background.clone();
+      cv::circle(image, MovingCentre(view, f, 20), 6, cv::Scalar(250, 250, 250), cv::FILLED);
+      cv::circle(image, MovingCentre(view, f, 70), 6, cv::Scalar(40, 220, 40), cv::FILLED);
+      writer.write(image);
+    }
+  }
+}
+
+TEST(DetectRecording, CnnAndMotionFused) {
+  testing::TempDir dir;
+  WriteColourRecording(dir / "rec", 45);
+  const Recording recording = Recording::Open(dir / "rec");
+  DetectRecordingOptions options;
+  options.start = 30;
+  options.frames = 10;
+  options.motion.preroll = 30;
+  options.segmenter = [] {
+    return LoadSegmenter(fs::path(AVIARY_DETECT_TESTDATA) / "colour_blobs.onnx", {});
+  };
+  const auto result = DetectRecording(recording, dir / "fused.rle", options);
+  EXPECT_EQ(result.frames, 10);
+  EXPECT_EQ(result.masks, 10 * 2 * 3);
+  EXPECT_EQ(result.cnn_masks, 10 * 2 * 2);
+  EXPECT_EQ(result.duplicates, 10 * 2);  // the green disc, found by both
+  const auto frames = ReadDetections(dir / "fused.rle");
+  ASSERT_EQ(frames.size(), 10u);
+  for (const auto& frame : frames) {
+    const int f = static_cast<int>(frame.frame.value());
+    for (int view = 0; view < 2; ++view) {
+      const auto& masks = frame.views[view];
+      ASSERT_EQ(masks.size(), 3u) << "frame " << f << " view " << view;
+      // The CNN's first, in slot order (red, green), then the motion mask kept.
+      EXPECT_EQ(masks[0].source, InstanceMask::kCnn);
+      EXPECT_TRUE(masks[0].bbox().contains({135, 45}));
+      EXPECT_EQ(masks[1].source, InstanceMask::kCnn);
+      EXPECT_TRUE(masks[1].bbox().contains(MovingCentre(view, f, 70)));
+      EXPECT_EQ(masks[2].source, InstanceMask::kMotion);
+      EXPECT_TRUE(masks[2].bbox().contains(MovingCentre(view, f, 20)));
+    }
+  }
+  // Deterministic whatever the scheduling of the views.
+  DetectRecording(recording, dir / "again.rle", options);
+  EXPECT_EQ(ReadTextFile(dir / "fused.rle"), ReadTextFile(dir / "again.rle"));
+
+  // CNN alone: no pre-roll, only the two coloured discs.
+  options.use_motion = false;
+  const auto alone = DetectRecording(recording, dir / "cnn.rle", options);
+  EXPECT_EQ(alone.preroll, 0);
+  EXPECT_EQ(alone.masks, 10 * 2 * 2);
+  EXPECT_EQ(alone.cnn_masks, alone.masks);
+  // Neither detector: refused.
+  options.segmenter = nullptr;
+  EXPECT_THAT(testing::ErrorOf([&] { DetectRecording(recording, dir / "none.rle", options); }),
+              ::testing::HasSubstr("--no-motion needs --model"));
+  EXPECT_FALSE(fs::exists(dir / "none.rle"));
+}
+
 TEST(DetectRecording, FramesOutsideTheRecordingAreRefusedAndNothingIsWritten) {
   testing::TempDir dir;
   WriteRecording(dir / "rec", 10);
