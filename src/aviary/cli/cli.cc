@@ -167,7 +167,7 @@ const std::vector<CommandSpec>& Commands() {
     std::vector<CommandSpec> all;
     // One line per command group; each group lives in its own <group>_commands.cc.
     for (auto group : {CoreCommands, SimCommands, DetectCommands, WildCommands, EvalCommands,
-                       SocialCommands}) {
+                       SocialCommands, PipelineCommands}) {
       for (auto& spec : group()) all.push_back(std::move(spec));
     }
     return all;

@@ -45,6 +45,7 @@ std::vector<CommandSpec> DetectCommands();  // detect, eval detections (detect_c
 std::vector<CommandSpec> EvalCommands();  // eval mot (eval_commands.cc)
 std::vector<CommandSpec> SocialCommands();  // social analyze (social_commands.cc)
 std::vector<CommandSpec> WildCommands();  // wild info, eval, show, stats (wild_commands.cc)
+std::vector<CommandSpec> PipelineCommands();  // run, wild benchmark (pipeline_commands.cc)
 
 // The whole CLI: returns the process exit status (0 success, 1 internal error, 2 bad input
 // or usage).

@@ -1,0 +1,52 @@
+// The options of the pipeline's stages, declared once and shared by every command that runs
+// them (`detect`, `reconstruct`, `track`, `run`, `wild benchmark`), so that a flag means the
+// same everywhere and a --config file written by one command is read by another.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "aviary/detect/motion_detector.h"
+#include "aviary/detect/segmenter.h"
+#include "aviary/pipeline/run.h"
+#include "aviary/reconstruct/reconstructor.h"
+#include "aviary/track/track.h"
+#include "aviary/util/options.h"
+
+namespace aviary::cli {
+
+// Background subtraction: --history, --var-threshold, ... (keys motion.*).
+void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no_shadow_detection);
+// The CNN: --model, --score-threshold, --mask-threshold (keys model, cnn.*).
+void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
+                              SegmenterOptions* options);
+// Reconstruction: --method and the method's thresholds (keys method, reconstruct.*).
+void RegisterReconstructOptions(OptionRegistry& r, std::string* method, ReconstructOptions* o);
+// Tracking: LPT and re-tracking thresholds (keys track.*).
+void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o);
+
+// The segmenter for a model file, by extension: `.pt` the learned segmenter (libtorch),
+// `.onnx` / `.pb` OpenCV DNN. Loads one at once to check the file (InputError naming it) and
+// returns a factory making one per view. Logs the backend once.
+SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
+                                      const SegmenterOptions& options);
+
+// Every stage's options for a command that runs the whole pipeline.
+class StageOptions {
+ public:
+  void Register(OptionRegistry& r, RunOptions* run);
+  // After the registry is finalized: checks and fills `run` (method, segmenter factory...).
+  void Apply(RunOptions* run);
+  // The same for a run from precomputed detections: detector options are ignored (a warning
+  // when --model is given).
+  void ApplyWithoutDetectors(RunOptions* run);
+
+ private:
+  std::filesystem::path model_;
+  SegmenterOptions segmenter_;
+  std::string method_ = "pointcloud";
+  bool no_shadow_detection_ = false;
+  bool no_motion_ = false;
+};
+
+}  // namespace aviary::cli
