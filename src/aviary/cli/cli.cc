@@ -166,7 +166,7 @@ const std::vector<CommandSpec>& Commands() {
   static const std::vector<CommandSpec> commands = [] {
     std::vector<CommandSpec> all;
     // One line per command group; each group lives in its own <group>_commands.cc.
-    for (auto group : {CoreCommands, SimCommands, DetectCommands, WildCommands, EvalCommands,
+    for (auto group : {CoreCommands, SimCommands, DetectCommands, ReconstructCommands, WildCommands, EvalCommands,
                        SocialCommands}) {
       for (auto& spec : group()) all.push_back(std::move(spec));
     }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "aviary/cli/command.h"
+#include "aviary/reconstruct/candidate_eval.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
 #include "aviary/wild/mot_io.h"
@@ -85,12 +86,46 @@ class EvalMot : public Command {
   MotMatchOptions options_;
 };
 
+class EvalCandidates : public Command {
+ public:
+  void Register(OptionRegistry& r) override {
+    r.Required(r.Add("dataset", &dataset_,
+                     "simulated dataset directory (truth/instances, truth/trajectories.csv)"));
+    r.Required(r.Add("candidates", &candidates_, "candidates file (aviary reconstruct --out)"));
+    r.Add("min_pixels", &options_.min_pixels,
+          "visible pixels a bird needs in a view for that view to see it");
+    r.Add("min_views", &options_.min_views, "views that must see a bird for it to be scored");
+    r.Add("match_radius", &options_.match_radius,
+          "ghost: no bird this near; merge: nearest candidate of two birds both this near (m)");
+    r.Add("json", &json_, "write every figure to this JSON file (and its .options.toml)");
+  }
+
+  void Run(const OptionRegistry& r) override {
+    options_.Check();
+    if (!json_.empty() && SameFile(json_, candidates_)) {
+      ThrowInput("--json {} would overwrite the candidates", json_.string());
+    }
+    const CandidateEvalReport report = EvaluateCandidates(dataset_, candidates_, options_);
+    if (!json_.empty()) {
+      WriteFileAtomically(json_, CandidateEvalJson(report, options_));
+      r.WriteEffective(EffectiveOptionsPathFor(json_, false));
+    }
+    fmt::print("{}", CandidateEvalTable(report));
+  }
+
+ private:
+  fs::path dataset_, candidates_, json_;
+  CandidateEvalOptions options_;
+};
+
 }  // namespace
 
 std::vector<CommandSpec> EvalCommands() {
   return {
       Spec<EvalMot>("eval mot",
                     "CLEAR MOT, IDF1 and HOTA of a tracker's output against ground truth"),
+      Spec<EvalCandidates>("eval candidates",
+                           "recall, ghosts and merges of 3D candidates against a simulated dataset"),
   };
 }
 

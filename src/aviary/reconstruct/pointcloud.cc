@@ -136,6 +136,7 @@ class Pointcloud : public Reconstructor {
       if (keep[k]) kept.points.push_back(current_.points[k]);
     }
     kept.labels = Dbscan(kept.points, options_.dbscan);
+    SplitLargeClusters(kept.points, &kept.labels);
     CandidateFrame out;
     out.frame = current_.frame;
     for (Candidate& c : CandidatesFromClusters(kept.points, kept.labels)) {
@@ -143,6 +144,58 @@ class Pointcloud : public Reconstructor {
     }
     if (points_callback_) points_callback_(kept);
     return out;
+  }
+
+  // Birds perched side by side (12 cm apart) chain into one DBSCAN cluster. A cluster wider
+  // than `split_extent` on some axis is clustered again with half the eps (twice the
+  // min_samples), up to `split_depth` times; its parts replace it when there are several.
+  void SplitLargeClusters(const std::vector<Eigen::Vector3f>& points, std::vector<int>* labels) const {
+    DbscanOptions d = options_.dbscan;
+    for (int depth = 0; depth < options_.split_depth; ++depth) {
+      d.eps *= 0.5;
+      d.min_samples *= 2;
+      int clusters = 0;
+      for (int l : *labels) clusters = std::max(clusters, l + 1);
+      std::vector<std::vector<int>> members(clusters);
+      for (std::size_t k = 0; k < labels->size(); ++k) {
+        if ((*labels)[k] >= 0) members[(*labels)[k]].push_back(static_cast<int>(k));
+      }
+      int next = clusters;
+      bool changed = false;
+      for (const auto& m : members) {
+        if (m.empty()) continue;
+        Eigen::Vector3f lo = points[m[0]], hi = points[m[0]];
+        for (int k : m) {
+          lo = lo.cwiseMin(points[k]);
+          hi = hi.cwiseMax(points[k]);
+        }
+        if ((hi - lo).maxCoeff() <= options_.split_extent) continue;
+        std::vector<Eigen::Vector3f> sub;
+        for (int k : m) sub.push_back(points[k]);
+        const std::vector<int> parts = Dbscan(sub, d);
+        int n_parts = 0;
+        std::vector<int> sizes;
+        for (int l : parts) {
+          if (l >= static_cast<int>(sizes.size())) sizes.resize(l + 1, 0);
+          if (l >= 0) ++sizes[l];
+        }
+        for (int s : sizes) n_parts += s >= options_.min_cluster_points;
+        if (n_parts < 2) continue;
+        // Parts keep their points; the points the finer clustering calls noise stay noise.
+        for (std::size_t k = 0; k < m.size(); ++k) (*labels)[m[k]] = parts[k] < 0 ? -1 : next + parts[k];
+        next += static_cast<int>(sizes.size());
+        changed = true;
+      }
+      if (!changed) break;
+      // Renumber by first appearance, so labels stay 0..n-1 in a deterministic order.
+      std::vector<int> map(next, -1);
+      int count = 0;
+      for (int& l : *labels) {
+        if (l < 0) continue;
+        if (map[l] < 0) map[l] = count++;
+        l = map[l];
+      }
+    }
   }
 
   bool Inside(const Eigen::Vector3d& x) const {

@@ -41,6 +41,8 @@ void ReconstructOptions::Check() const {
   }
   positive(eps_epi, "--eps-epi");
   positive(ghost_radius, "--ghost-radius");
+  positive(split_extent, "--split-extent");
+  if (split_depth < 0) ThrowInput("--split-depth is {}; expected >= 0", split_depth);
   positive(stereo_eps_epi, "--stereo-eps-epi");
   positive(stereo_max_reprojection, "--stereo-max-reprojection");
   if (min_confirming_views < 0) ThrowInput("--min-confirming-views is {}; expected >= 0", min_confirming_views);
@@ -105,7 +107,7 @@ ReconstructSummary ReconstructDetections(const std::filesystem::path& detections
                                          ReconstructMethod method,
                                          const ReconstructOptions& options,
                                          const std::filesystem::path& out,
-                                         const std::function<void(long)>& progress,
+                                         const std::function<void(long, long)>& progress,
                                          std::function<void(const FramePoints&)> points) {
   DetectionsReader reader(detections);  // checks the header first
   auto reconstructor = MakeReconstructor(method, rig, reader.cameras(), options);
@@ -128,7 +130,7 @@ ReconstructSummary ReconstructDetections(const std::filesystem::path& detections
   while (reader.Read(&frame)) {
     if (auto c = reconstructor->Push(frame)) write(*c);
     ++summary.frames;
-    if (progress) progress(summary.frames);
+    if (progress) progress(summary.frames, last - first + 1);
   }
   for (const auto& c : reconstructor->Flush()) write(c);
   writer.Commit();

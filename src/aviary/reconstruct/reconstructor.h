@@ -53,6 +53,8 @@ struct ReconstructOptions {
   double ghost_radius = 0.05;   // rho: metres to the nearest point of the previous/next frame
   DbscanOptions dbscan{0.03, 10};  // eps (m), min_samples
   int min_cluster_points = 20;  // smaller clusters are dropped (fragments at a cloud's edge)
+  double split_extent = 0.3;    // metres: a wider cluster is clustered again, finer
+  int split_depth = 2;          // how many times (0: never)
   // Stereo method.
   double stereo_eps_epi = 4.0;       // pixels between a centroid and the other's epipolar line
   double stereo_max_reprojection = 6.0;  // pixels: a third view's centroid confirms within this
@@ -97,12 +99,13 @@ struct ReconstructSummary {
 };
 
 // Streams `detections` through a reconstructor into `out` (candidates.csv, written
-// atomically). `progress(done)` after each frame read, when given.
+// atomically). `progress(done, total)` after each frame read, when given (total: the
+// frames of the file's range).
 ReconstructSummary ReconstructDetections(const std::filesystem::path& detections, const Rig& rig,
                                          ReconstructMethod method,
                                          const ReconstructOptions& options,
                                          const std::filesystem::path& out,
-                                         const std::function<void(long)>& progress = {},
+                                         const std::function<void(long, long)>& progress = {},
                                          std::function<void(const FramePoints&)> points = {});
 
 }  // namespace aviary
