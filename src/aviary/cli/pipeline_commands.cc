@@ -137,6 +137,9 @@ class WildBenchmark : public Command {
           "this new directory; default: a temporary one, removed");
     r.Add("oracle", &bench_.oracle, "score the oracle: every join kept, the best leaf counts");
     r.Add("json", &json_, "also write the results as JSON here (effective options beside it)");
+    r.Add("tracks_dir", &bench_.tracks_dir,
+          "write every sequence's tracks to DIR/seq_<seq_id>_tracks.csv (DIR is created)");
+    r.Add("merge_distance", &bench_.merge_distance, "merge candidates closer than this, metres");
     r.Add("failure_distance", &bench_.failure_distance,
           "failure analysis: a sequence fails beyond this distance, metres");
     r.Add("match_distance", &bench_.match_distance,
@@ -145,6 +148,7 @@ class WildBenchmark : public Command {
   }
   void Run(const OptionRegistry& r) override {
     const WildDataset dataset = WildDataset::Open(dir_);
+    if (!bench_.tracks_dir.empty()) fs::create_directories(bench_.tracks_dir);
     if (options_.detections.empty()) stages_.Apply(&options_);
     else stages_.ApplyWithoutDetectors(&options_);
     options_.tracker.fps = dataset.fps();
@@ -186,6 +190,17 @@ class WildBenchmark : public Command {
       j["oracle"] = bench_.oracle;
       if (result.analysed) {
         for (const auto& [f, n] : result.failures) j["failures"][ToString(f)] = n;
+      }
+      for (const auto& q : result.sequences) {
+        nlohmann::json row = {{"seq_id", q.seq_id},   {"length", q.length},
+                              {"predicted", q.predicted}};
+        if (q.predicted) {
+          row["prediction"] = {q.prediction.x(), q.prediction.y(), q.prediction.z()};
+          row["start_distance"] = q.start_distance;
+          row["distance"] = q.distance;
+        }
+        if (result.analysed) row["failure"] = ToString(q.failure);
+        j["sequences"].push_back(row);
       }
       WriteFileAtomically(json_, j.dump(2) + "\n");
       r.WriteEffective(EffectiveOptionsPathFor(json_, false));

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "aviary/track/oracle.h"
+#include "aviary/track/tracks_io.h"
 #include "aviary/util/error.h"
 
 namespace aviary {
@@ -124,9 +125,9 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
                  "candidates (frames {}..{})",
                  seq.seq_id, seq.start_frame.value(), seq.end_frame.value(), base, last_covered);
     }
-    const std::vector<CandidateFrame> slice(
-        candidates.begin() + (seq.start_frame.value() - base),
-        candidates.begin() + (seq.end_frame.value() - base) + 1);
+    std::vector<CandidateFrame> slice(candidates.begin() + (seq.start_frame.value() - base),
+                                      candidates.begin() + (seq.end_frame.value() - base) + 1);
+    for (auto& f : slice) f.candidates = MergeNearbyCandidates(std::move(f.candidates), options.merge_distance);
     const Eigen::Vector3d start_centre = (seq.start_head + seq.start_tail) / 2;
     WildBenchmarkSequence out;
     out.seq_id = seq.seq_id;
@@ -134,6 +135,10 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     out.distance = std::numeric_limits<double>::infinity();
 
     const std::vector<Track> tracks = TrackCandidates(slice, options.tracker);
+    if (!options.tracks_dir.empty()) {
+      WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
+                  options.tracker.fps);
+    }
     const Track* hyp = nullptr;
     double best = std::numeric_limits<double>::infinity();
     for (const Track& t : tracks) {

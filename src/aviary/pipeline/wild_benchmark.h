@@ -8,6 +8,7 @@
 // nearest to the true end counts (the paper's "oracle matching through ambiguities").
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
@@ -40,11 +41,15 @@ const char* ToString(WildFailure failure);
 
 struct WildBenchmarkOptions {
   TrackerOptions tracker;
+  double merge_distance = 0;  // MergeNearbyCandidates before tracking; 0: none
   bool oracle = false;
   // Failure analysis (only with truth): a sequence fails beyond failure_distance; the
   // hypothesis "is on" a bird within match_distance of it.
   double failure_distance = 0.5;
   double match_distance = 0.15;
+  // When set: every sequence's tracks are written to <dir>/seq_<seq_id>_tracks.csv (the
+  // directory must exist), to inspect failures.
+  std::filesystem::path tracks_dir;
 };
 
 struct WildBenchmarkSequence {

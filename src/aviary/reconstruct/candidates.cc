@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 #include <string_view>
+#include <tuple>
+#include <algorithm>
 
 #include <fmt/format.h>
 
@@ -155,6 +157,42 @@ bool CandidatesReader::Read(CandidateFrame* frame) {
   }
   ++next_frame_;
   return true;
+}
+
+std::vector<Candidate> MergeNearbyCandidates(std::vector<Candidate> candidates, double distance) {
+  if (distance <= 0 || candidates.size() < 2) return candidates;
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.n_points != b.n_points) return a.n_points > b.n_points;
+    const auto& p = a.position_in_world;
+    const auto& q = b.position_in_world;
+    return std::tie(p.x(), p.y(), p.z()) < std::tie(q.x(), q.y(), q.z());
+  });
+  std::vector<bool> used(candidates.size(), false);
+  std::vector<Candidate> merged;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (used[i]) continue;
+    const Candidate& seed = candidates[i];
+    Eigen::Vector3d sum = seed.position_in_world * seed.n_points;
+    Eigen::Vector3d lo = seed.position_in_world - seed.extent / 2;
+    Eigen::Vector3d hi = seed.position_in_world + seed.extent / 2;
+    long n = seed.n_points;
+    for (std::size_t j = i + 1; j < candidates.size(); ++j) {
+      if (used[j]) continue;
+      const Candidate& c = candidates[j];
+      if ((c.position_in_world - seed.position_in_world).norm() > distance) continue;
+      used[j] = true;
+      sum += c.position_in_world * c.n_points;
+      n += c.n_points;
+      lo = lo.cwiseMin(c.position_in_world - c.extent / 2);
+      hi = hi.cwiseMax(c.position_in_world + c.extent / 2);
+    }
+    Candidate out;
+    out.position_in_world = sum / static_cast<double>(n);
+    out.n_points = static_cast<int>(n);
+    out.extent = hi - lo;
+    merged.push_back(out);
+  }
+  return merged;
 }
 
 std::vector<CandidateFrame> ReadCandidates(const std::filesystem::path& path) {

@@ -71,6 +71,15 @@ class CandidatesReader {
   Candidate row_;
 };
 
+// Merges the fragments of one bird's cloud: DBSCAN splits a cloud where a bird's silhouette
+// breaks up in some views (a wing, an occluding perch), leaving two or three candidates a few
+// centimetres apart, and a tracker must then stop (two candidates where one bird was
+// predicted). Greedy and deterministic: candidates in order of decreasing n_points (ties by
+// position) each absorb every remaining one whose centre lies within `distance` of theirs;
+// the result's centre is the point-weighted mean, its extent the union of the boxes, its
+// n_points the sum. distance <= 0 leaves the list as it is.
+std::vector<Candidate> MergeNearbyCandidates(std::vector<Candidate> candidates, double distance);
+
 // The whole file in memory (tests, the WILD benchmark's shared candidates).
 std::vector<CandidateFrame> ReadCandidates(const std::filesystem::path& path);
 void WriteCandidates(const std::filesystem::path& path, const std::vector<CandidateFrame>& frames);

@@ -45,3 +45,25 @@ TEST(Candidates, BadFilesNameTheLine) {
 
 }  // namespace
 }  // namespace aviary
+
+namespace aviary {
+namespace {
+
+TEST(Candidates, MergeNearbyJoinsFragmentsOfOneCloudOnly) {
+  std::vector<Candidate> c = {
+      {{1.00, 1, 1}, 300, {0.10, 0.06, 0.05}},  // a bird...
+      {{1.06, 1, 1}, 100, {0.04, 0.04, 0.04}},  // ... and a fragment of it, 6 cm away
+      {{1.20, 1, 1}, 250, {0.10, 0.06, 0.05}},  // a neighbour 20 cm away
+  };
+  const auto merged = MergeNearbyCandidates(c, 0.08);
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_EQ(merged[0].n_points, 400);
+  EXPECT_NEAR(merged[0].position_in_world.x(), (1.00 * 300 + 1.06 * 100) / 400, 1e-12);
+  EXPECT_NEAR(merged[0].extent.x(), 1.08 - 0.95, 1e-12);  // union of the two boxes
+  EXPECT_EQ(merged[1].n_points, 250);
+  EXPECT_EQ(MergeNearbyCandidates(c, 0).size(), 3u);
+  EXPECT_EQ(MergeNearbyCandidates(c, 0.5).size(), 1u);
+}
+
+}  // namespace
+}  // namespace aviary

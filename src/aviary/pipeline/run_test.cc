@@ -1,0 +1,165 @@
+// End-to-end tests of the pipeline on a tiny simulated scene: `RunPipeline` (detect ->
+// reconstruct -> track, streaming) and the WILD benchmark protocol.
+#include "aviary/pipeline/run.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <nlohmann/json.hpp>
+
+#include "aviary/pipeline/wild_benchmark.h"
+#include "aviary/reconstruct/candidates.h"
+#include "aviary/reconstruct/truth_detections.h"
+#include "aviary/sim/simulate.h"
+#include "aviary/track/tracks_io.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/testing.h"
+#include "aviary/wild/mot_io.h"
+
+namespace aviary {
+namespace {
+
+using testing::ErrorOf;
+using testing::TempDir;
+namespace fs = std::filesystem;
+
+// 6 s of the reference aviary at 320x200, FFV1 (exact, so that runs compare byte for byte).
+// Made once for the whole test binary.
+const fs::path& Scene() {
+  static TempDir dir;
+  static const fs::path scene = [] {
+    SimulateOptions o;
+    o.seed = 3;
+    o.duration_s = 6;
+    o.width = 320;
+    o.height = 200;
+    o.codec = "ffv1";
+    o.out = dir.path() / "scene";
+    RunSimulation(o, "");
+    return o.out;
+  }();
+  return scene;
+}
+
+RunOptions SmallSceneOptions() {
+  RunOptions o;
+  o.motion.open_size = 0;  // birds are small at 320x200 (docs/detect.md)
+  o.motion.preroll = 40;
+  o.start = 40;
+  o.frames = 120;
+  return o;
+}
+
+TEST(RunPipeline, WritesEveryOutputAndTheSameBytesAtOneAndTwoThreads) {
+  const WildDataset dataset = WildDataset::Open(Scene());
+  TempDir out;
+  RunSummary one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = RunPipeline(dataset.recording(), dataset.rig(), SmallSceneOptions(), out / "one");
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = RunPipeline(dataset.recording(), dataset.rig(), SmallSceneOptions(), out / "two");
+  }
+  EXPECT_EQ(one.frames, 120);
+  EXPECT_EQ(one.preroll, 40);
+  EXPECT_GT(one.masks, 0);
+  for (const char* name : {"detections.rle", "candidates.csv", "tracks.csv", "tracks_mot3d.txt"}) {
+    EXPECT_EQ(ReadTextFile(out / "one" / name), ReadTextFile(out / "two" / name)) << name;
+  }
+  // The files read back with their own readers, and agree with the summary.
+  const std::vector<CandidateFrame> candidates = ReadCandidates(out / "one" / "candidates.csv");
+  ASSERT_EQ(candidates.size(), 120u);
+  EXPECT_EQ(candidates.front().frame, frame_t(40));
+  long n = 0;
+  for (const auto& c : candidates) n += static_cast<long>(c.candidates.size());
+  EXPECT_EQ(n, one.candidates);
+  EXPECT_EQ(static_cast<long>(ReadTracks(out / "one" / "tracks.csv").tracks.size()), one.tracks);
+  const MotSequence mot =
+      ReadMotFile(out / "one" / "tracks_mot3d.txt", MotFormat::kMot3d, MotRole::kPrediction);
+  EXPECT_EQ(static_cast<long>(mot.detections.size()), one.track_points);
+  const auto summary = nlohmann::json::parse(ReadTextFile(out / "one" / "summary.json"));
+  EXPECT_EQ(summary["frames"], 120);
+  EXPECT_GT(summary["seconds"]["decode"].get<double>(), 0);
+}
+
+TEST(RunPipeline, FromDetectionsGivesTheSameCandidatesAsFromTheRecording) {
+  const WildDataset dataset = WildDataset::Open(Scene());
+  TempDir out;
+  RunPipeline(dataset.recording(), dataset.rig(), SmallSceneOptions(), out / "a");
+  RunOptions o = SmallSceneOptions();
+  o.detections = out / "a" / "detections.rle";
+  const RunSummary s = RunFromDetections(dataset.rig(), o, dataset.fps(), out / "b");
+  EXPECT_EQ(s.frames, 120);
+  EXPECT_EQ(ReadTextFile(out / "a" / "candidates.csv"), ReadTextFile(out / "b" / "candidates.csv"));
+  EXPECT_EQ(ReadTextFile(out / "a" / "tracks.csv"), ReadTextFile(out / "b" / "tracks.csv"));
+  EXPECT_FALSE(fs::exists(out / "b" / "detections.rle"));
+}
+
+TEST(RunPipeline, BadInputNamesWhatIsWrongAndWritesNothing) {
+  const WildDataset dataset = WildDataset::Open(Scene());
+  TempDir out;
+  // A calibration without one of the recording's cameras.
+  std::vector<Camera> cameras = dataset.rig().cameras();
+  const std::string dropped = cameras.back().name();
+  cameras.pop_back();
+  EXPECT_NE(ErrorOf([&] {
+              RunPipeline(dataset.recording(), Rig(cameras), SmallSceneOptions(), out / "x");
+            }).find(dropped),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "x"));
+  RunOptions o = SmallSceneOptions();
+  o.frames = 100000;
+  EXPECT_NE(ErrorOf([&] { RunPipeline(dataset.recording(), dataset.rig(), o, out / "x"); })
+                .find("--frames 100000"),
+            std::string::npos);
+  o = SmallSceneOptions();
+  o.use_motion = false;
+  EXPECT_NE(ErrorOf([&] { RunPipeline(dataset.recording(), dataset.rig(), o, out / "x"); })
+                .find("--no-motion needs --model"),
+            std::string::npos);
+  o = SmallSceneOptions();
+  o.tracker.link_distance = -1;
+  EXPECT_NE(ErrorOf([&] { RunPipeline(dataset.recording(), dataset.rig(), o, out / "x"); }),
+            "(no error)");
+  EXPECT_FALSE(fs::exists(out / "x"));
+  // An output directory that holds something is never touched.
+  fs::create_directories(out / "full");
+  WriteFileAtomically(out / "full" / "keep.txt", "mine");
+  EXPECT_NE(ErrorOf([&] {
+              RunPipeline(dataset.recording(), dataset.rig(), SmallSceneOptions(), out / "full");
+            }),
+            "(no error)");
+  EXPECT_EQ(ReadTextFile(out / "full" / "keep.txt"), "mine");
+}
+
+// The WILD protocol with perfect candidates (the truth's body centres): the tracker must
+// follow almost every target from take-off to landing. The prediction is a body centre and
+// the truth an end head, about 8 cm apart, so AC0.3 is the measure here, not AC0.1.
+TEST(WildBenchmark, PerfectCandidatesAreFollowedToTheirLanding) {
+  const WildDataset dataset = WildDataset::Open(Scene());
+  const MotSequence truth =
+      ReadMotFile(Scene() / "truth" / "gt_mot3d.txt", MotFormat::kMot3d, MotRole::kGroundTruth);
+  std::vector<CandidateFrame> frames(dataset.frames());
+  for (long f = 0; f < dataset.frames(); ++f) frames[f].frame = frame_t(f);
+  for (const auto& d : truth.detections) {
+    frames[d.frame.value()].candidates.push_back({d.position_in_world, 100, {0.1, 0.1, 0.1}});
+  }
+  WildBenchmarkOptions options;
+  const WildBenchmarkResult result = RunWildBenchmark(dataset, frames, options, &truth);
+  ASSERT_GT(result.eval.overall.count, 0);
+  EXPECT_EQ(result.eval.missing, 0);
+  // Measured: 1.00 (seed 3, 6 s).
+  EXPECT_GE(result.eval.overall.Accuracy(1), 0.9);
+  EXPECT_TRUE(result.analysed);
+
+  // A candidate list that does not cover the sequences is refused, naming one.
+  const std::vector<CandidateFrame> short_frames(frames.begin(), frames.begin() + 10);
+  EXPECT_NE(ErrorOf([&] { RunWildBenchmark(dataset, short_frames, options, &truth); })
+                .find("is not covered by the candidates"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace aviary
