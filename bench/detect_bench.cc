@@ -1,0 +1,142 @@
+// Detection cost on one core, per view-frame, for a simulated 15-bird scene filmed by the
+// 8-camera rig at 960x600 (H.264, 3 s simulated once into a temporary directory first):
+// All counters are wall-clock milliseconds per view-frame (steady_clock). OpenCV and TBB are
+// held to one thread; FFmpeg's H.264 decoder may still use threads of its own.
+//   BM_Decode        decoding alone (MultiViewReader, every view of a frame);
+//   BM_Motion        decoding + MOG2 + clean-up + components, with the two timed apart in the
+//                    same loop: counters decode_ms, motion_ms and motion_over_decode;
+//   BM_OnnxTestModel the test ONNX model (src/aviary/detect/testdata/colour_blobs.onnx) on
+//                    decoded frames: inference + decoding of its outputs.
+#include <chrono>
+#include <filesystem>
+#include <memory>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include "aviary/detect/motion_detector.h"
+#include "aviary/detect/segmenter.h"
+#include "aviary/io/frame_reader.h"
+#include "aviary/io/recording.h"
+#include "aviary/sim/simulate.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct Scene {
+  fs::path dir;
+  std::unique_ptr<Recording> recording;
+  ~Scene() {
+    std::error_code error;
+    fs::remove_all(dir, error);
+  }
+};
+
+const Scene& TheScene() {
+  static Scene s;
+  if (!s.recording) {
+    s.dir = fs::temp_directory_path() / ("aviary_detect_bench_" + std::to_string(getpid()));
+    fs::remove_all(s.dir);
+    fs::create_directories(s.dir);
+    SimulateOptions options;
+    options.seed = 1;
+    options.duration_s = 3;
+    options.width = 960;
+    options.height = 600;
+    options.birds = 15;
+    options.out = s.dir / "sim";
+    RunSimulation(options, "# detect_bench\n");
+    s.recording = std::make_unique<Recording>(Recording::Open(options.out / "recording"));
+  }
+  return s;
+}
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+// Reads the next frame of every view, from the start again at the end.
+void ReadLooping(MultiViewReader& reader, std::vector<cv::Mat>& images) {
+  if (!reader.Read(images)) {
+    reader.Seek(frame_t(0));
+    reader.Read(images);
+  }
+}
+
+void BM_Decode(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  std::vector<cv::Mat> images;
+  long view_frames = 0;
+  const auto start = Clock::now();
+  for (auto _ : state) {
+    ReadLooping(reader, images);
+    view_frames += static_cast<long>(images.size());
+  }
+  state.counters["decode_ms"] = Ms(Clock::now() - start) / view_frames;
+}
+BENCHMARK(BM_Decode)->Unit(benchmark::kMillisecond);
+
+void BM_Motion(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  const int views = static_cast<int>(reader.camera_count());
+  MotionDetector detector(MotionDetectorOptions{}, views);
+  std::vector<cv::Mat> images;
+  for (int f = 0; f < 20; ++f) {  // a short warm-up: the model's start-up is not timed
+    ReadLooping(reader, images);
+    for (int v = 0; v < views; ++v) detector.Learn(v, images[v]);
+  }
+  Clock::duration decode{}, motion{};
+  long view_frames = 0, masks = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    ReadLooping(reader, images);
+    const auto t1 = Clock::now();
+    for (int v = 0; v < views; ++v) {
+      masks += static_cast<long>(detector.Detect(v, images[v], frame_t(0)).size());
+    }
+    const auto t2 = Clock::now();
+    decode += t1 - t0;
+    motion += t2 - t1;
+    view_frames += views;
+  }
+  state.counters["decode_ms"] = Ms(decode) / view_frames;
+  state.counters["motion_ms"] = Ms(motion) / view_frames;
+  state.counters["motion_over_decode"] = Ms(motion) / Ms(decode);
+  state.counters["masks_per_view_frame"] = double(masks) / view_frames;
+}
+BENCHMARK(BM_Motion)->Unit(benchmark::kMillisecond);
+
+void BM_OnnxTestModel(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  std::vector<cv::Mat> images, frames;
+  ReadLooping(reader, images);
+  for (const auto& image : images) frames.push_back(image.clone());
+  SegmenterOptions options;
+  options.threads = 1;
+  auto segmenter =
+      LoadSegmenter(fs::path(AVIARY_DETECT_TESTDATA) / "colour_blobs.onnx", options);
+  long i = 0;
+  const auto start = Clock::now();
+  for (auto _ : state) {
+    const auto& frame = frames[static_cast<std::size_t>(i % static_cast<long>(frames.size()))];
+    benchmark::DoNotOptimize(segmenter->Segment(frame, camera_t(0), frame_t(0)));
+    ++i;
+  }
+  state.counters["onnx_ms"] = Ms(Clock::now() - start) / i;
+}
+BENCHMARK(BM_OnnxTestModel)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace aviary
+
+int main(int argc, char** argv) {
+  // Single-threaded figures: one core (OpenCV's own loops too).
+  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}
