@@ -19,6 +19,7 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   python3-networkx         # tests: the social GraphML files load in networkx
+  python3-onnx             # scripts/make_test_onnx_model.py (the detect tests compare its output)
 )
 
 missing=()

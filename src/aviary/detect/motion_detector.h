@@ -1,8 +1,9 @@
 // Background subtraction (the paper's motion detector, after Zivkovic 2004): one OpenCV MOG2
 // model per view, shadow suppression, a morphological clean-up, and one instance per
 // connected component. It finds what moves (flying birds) and, by construction, loses birds
-// that sit still long enough to become background; the CNN half of the detector (not built
-// yet) is what finds those. Every option's default and the reason for it: docs/detect.md.
+// that sit still long enough to become background; the CNN half of the detector
+// (segmenter.h, fused in fusion.h) is what finds those. Every option's default and the
+// reason for it: docs/detect.md.
 #pragma once
 
 #include <memory>
