@@ -1,6 +1,7 @@
 #include "aviary/detect/fusion.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 
 #include <opencv2/core.hpp>

@@ -92,9 +92,8 @@ TEST(Fusion, DisjointAndEmptyMasks) {
 }
 
 TEST(Fusion, CapsEveryMaskAfterFusion) {
-  // Fusion compares the full masks: the 60x60 motion blob (3600 px) overlaps the CNN's
-  // 40x40 square (1600 px) completely; with the cap applied first (step 2, 900 kept pixels)
-  // the block count would give the same here, but the cap must come last anyway (DESIGN).
+  // The 60x60 motion blob contains the CNN's 40x40 square: a duplicate. Every mask left,
+  // the CNN's too, is then capped at 1000 pixels (step 2).
   FusionResult fused = FuseMasks({Rect(0, 0, 40, 40, kCnn)},
                                  {Rect(0, 0, 60, 60, kMotion), Rect(100, 0, 160, 50, kMotion)},
                                  1000);
