@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "aviary/cli/command.h"
+#include "aviary/cli/stage_options.h"
 #include "aviary/detect/detect_recording.h"
 #include "aviary/detect/segmenter.h"
 #include "aviary/io/recording.h"
@@ -26,39 +27,13 @@ bool SameFile(const fs::path& a, const fs::path& b) {
 // The segmenter backend by the model file's extension: `.pt` is the learned libtorch
 // segmenter's (a library of its own, not linked into this build yet); everything else goes
 // to OpenCV DNN, which refuses what it cannot load.
-SegmenterFactory SegmenterFactoryFor(const fs::path& model, const SegmenterOptions& options) {
-  if (model.extension() == ".pt") {
-    ThrowInput("--model {}: the learned (libtorch) segmenter is not built into this aviary yet; "
-               "use an .onnx or a TensorFlow .pb model (docs/detect.md)",
-               model.string());
-  }
-  return [model, options] { return LoadSegmenter(model, options); };
-}
-
 class Detect : public Command {
  public:
   void Register(OptionRegistry& r) override {
     MotionDetectorOptions& m = options_.motion;
     r.Required(r.Add("recording", &recording_, "recording directory (docs/formats.md)"));
     r.Required(r.Add("out", &out_, "detections file to write (detections.rle, docs/formats.md)"));
-    SegmenterOptions& c = segmenter_;
-    r.Add("model", &model_,
-          "CNN instance-segmentation model: .onnx (Aviary ONNX layout) or .pb with its .pbtxt "
-          "(TensorFlow Mask R-CNN); docs/detect.md. Without it: background subtraction only");
-    r.Add("cnn.pbtxt", &c.pbtxt, "graph text of a .pb model (default: beside it, .pbtxt)",
-          "--pbtxt");
-    r.Add("cnn.score_threshold", &c.score_threshold, "CNN instances scored below are dropped",
-          "--score-threshold");
-    r.Add("cnn.mask_threshold", &c.mask_threshold,
-          "a pixel is in a CNN instance when its probability is above this", "--mask-threshold");
-    r.Add("cnn.threads", &c.threads,
-          "OpenCV threads for inference (process-wide; 0: OpenCV's default)", "--cnn-threads");
-    r.Add("cnn.width", &c.input_width, "width frames are resized to for the CNN (0: as they are)",
-          "--cnn-width");
-    r.Add("cnn.height", &c.input_height,
-          "height frames are resized to for the CNN (0: as they are)", "--cnn-height");
-    r.Add("cnn.class_id", &c.class_id, "Mask R-CNN: keep only this class id (-1: every class)",
-          "--cnn-class");
+    RegisterSegmenterOptions(r, &model_, &segmenter_);
     r.Add("no_motion", &no_motion_,
           "CNN only: no background subtraction (needs --model; to score the two apart)",
           "--no-motion");
@@ -67,27 +42,7 @@ class Detect : public Command {
           "the same bird (the CNN mask is kept)");
     r.Add("start", &options_.start, "first frame to detect");
     r.Add("frames", &options_.frames, "frames to detect from --start (-1: to the end)");
-    r.Add("preroll", &m.preroll,
-          "frames before --start that the background models learn first (fewer when --start "
-          "is smaller; none from frame 0)");
-    r.Add("motion.history", &m.history, "MOG2 history, frames", "--history");
-    r.Add("motion.var_threshold", &m.var_threshold,
-          "MOG2 squared Mahalanobis distance to the background model", "--var-threshold");
-    // A flag that turns the default off: boolean options are flags that can only be set.
-    r.Add("motion.no_shadow_detection", &no_shadow_detection_,
-          "turn MOG2's shadow detection off (shadows then count as foreground)",
-          "--no-shadow-detection");
-    r.Add("motion.learning_rate", &m.learning_rate,
-          "MOG2 learning rate per frame (negative: automatic, 1 / min(frames, history))",
-          "--learning-rate");
-    r.Add("motion.open_size", &m.open_size, "opening kernel side, pixels (0 or 1: none)",
-          "--open-size");
-    r.Add("motion.close_size", &m.close_size, "closing kernel side, pixels (0 or 1: none)",
-          "--close-size");
-    r.Add("motion.min_area", &m.min_area, "smallest foreground component kept, pixels",
-          "--min-area");
-    r.Add("motion.max_pixels", &m.max_pixels,
-          "pixel cap per mask: larger masks are subsampled on a regular grid", "--max-pixels");
+    RegisterMotionOptions(r, &m, &no_shadow_detection_);
   }
 
   void Run(const OptionRegistry& r) override {
@@ -103,8 +58,7 @@ class Detect : public Command {
     if (model_.empty()) {
       spdlog::info("no --model given: CNN detection off, background subtraction only");
     } else {
-      options_.segmenter = SegmenterFactoryFor(model_, segmenter_);
-      // Loaded once here so that a bad model fails before any frame is read, and logged once.
+      options_.segmenter = MakeSegmenterFactory(model_, segmenter_);
       const std::string backend = options_.segmenter()->Describe();
       spdlog::info("CNN detection: {} (score >= {}, mask > {}), {}", backend,
                    segmenter_.score_threshold, segmenter_.mask_threshold,

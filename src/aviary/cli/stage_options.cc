@@ -32,14 +32,25 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no
 }
 
 void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
-                              SegmenterOptions* o) {
+                              SegmenterOptions* c) {
   r.Add("model", model,
-        "CNN instance-segmentation model: .pt (aviary detect train), .onnx (Aviary ONNX layout) "
-        "or .pb (TensorFlow Mask R-CNN, .pbtxt beside it); none: background subtraction only");
-  r.Add("cnn.score_threshold", &o->score_threshold, "CNN instances scored below are dropped",
+        "CNN instance-segmentation model: .pt (aviary detect train), .onnx (Aviary ONNX "
+        "layout) or .pb with its .pbtxt (TensorFlow Mask R-CNN); docs/detect.md. Without it: "
+        "background subtraction only");
+  r.Add("cnn.pbtxt", &c->pbtxt, "graph text of a .pb model (default: beside it, .pbtxt)",
+        "--pbtxt");
+  r.Add("cnn.score_threshold", &c->score_threshold, "CNN instances scored below are dropped",
         "--score-threshold");
-  r.Add("cnn.mask_threshold", &o->mask_threshold,
-        "CNN pixel probability above which a pixel belongs to an instance", "--mask-threshold");
+  r.Add("cnn.mask_threshold", &c->mask_threshold,
+        "a pixel is in a CNN instance when its probability is above this", "--mask-threshold");
+  r.Add("cnn.threads", &c->threads,
+        "OpenCV threads for inference (process-wide; 0: OpenCV's default)", "--cnn-threads");
+  r.Add("cnn.width", &c->input_width, "width frames are resized to for the CNN (0: as they are)",
+        "--cnn-width");
+  r.Add("cnn.height", &c->input_height,
+        "height frames are resized to for the CNN (0: as they are)", "--cnn-height");
+  r.Add("cnn.class_id", &c->class_id, "Mask R-CNN: keep only this class id (-1: every class)",
+        "--cnn-class");
 }
 
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
@@ -47,9 +58,12 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
   options.Check();
   const bool learned = model.extension() == ".pt";
   // Load once now: a bad file fails here, with its name, before any frame is decoded.
-  if (learned) ThrowInput("--model {}: the learned segmenter is not merged yet", model.string());
-  std::unique_ptr<InstanceSegmenter> probe = LoadSegmenter(model, options);
-  spdlog::info("CNN detection on: {}", probe->Describe());
+  if (learned) {
+    ThrowInput("--model {}: the learned (libtorch) segmenter is not built into this aviary yet; "
+               "use an .onnx or a TensorFlow .pb model (docs/detect.md)",
+               model.string());
+  }
+  LoadSegmenter(model, options);
   return [model, options, learned] {
     return LoadSegmenter(model, options);
   };
@@ -58,8 +72,12 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
 void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
   RegisterMotionOptions(r, &run->motion, &no_shadow_detection_);
   RegisterSegmenterOptions(r, &model_, &segmenter_);
-  r.Add("no_motion", &no_motion_, "CNN only: no background subtraction (needs --model)",
+  r.Add("no_motion", &no_motion_,
+        "CNN only: no background subtraction (needs --model; to score the two apart)",
         "--no-motion");
+  r.Add("fusion_overlap", &run->fusion_overlap,
+        "a motion mask whose overlap with a CNN mask, over the smaller area, reaches this is "
+        "the same bird (the CNN mask is kept)");
   RegisterReconstructOptions(r, &method_, &run->reconstruct);
   RegisterTrackerOptions(r, &run->tracker);
 }
@@ -80,6 +98,8 @@ void StageOptions::Apply(RunOptions* run) {
     run->segmenter = {};
   } else {
     run->segmenter = MakeSegmenterFactory(model_, segmenter_);
+    spdlog::info("CNN detection: {}, {}", run->segmenter()->Describe(),
+                 no_motion_ ? "alone (--no-motion)" : "fused with background subtraction");
   }
 }
 

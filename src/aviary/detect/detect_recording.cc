@@ -11,6 +11,68 @@
 
 namespace aviary {
 
+namespace {
+
+// Motion masks are capped after fusion when a CNN is on, so that fusion compares full masks.
+MotionDetectorOptions MotionOptionsFor(const DetectRecordingOptions& options) {
+  MotionDetectorOptions motion = options.motion;
+  if (options.segmenter) motion.max_pixels = std::numeric_limits<int>::max();
+  return motion;
+}
+
+}  // namespace
+
+FrameDetector::FrameDetector(const DetectRecordingOptions& options, int views)
+    : options_(options),
+      views_(views),
+      motion_(MotionOptionsFor(options), options.use_motion ? views : 0) {
+  // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
+  // (they are not thread-safe). Made here, in view order, before the parallel loops.
+  if (options.segmenter) {
+    for (int v = 0; v < views; ++v) {
+      segmenters_.push_back(options.segmenter());
+      AVIARY_CHECK(segmenters_.back() != nullptr);
+    }
+  }
+}
+
+std::string FrameDetector::segmenter() const {
+  return segmenters_.empty() ? std::string() : segmenters_.front()->Describe();
+}
+
+void FrameDetector::Learn(const std::vector<cv::Mat>& images) {
+  if (!options_.use_motion) return;
+  AVIARY_CHECK(static_cast<int>(images.size()) == views_);
+  tbb::parallel_for(0, views_, [&](int v) { motion_.Learn(v, images[v]); });
+}
+
+DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t frame,
+                                     long* duplicates) {
+  AVIARY_CHECK(static_cast<int>(images.size()) == views_);
+  DetectionFrame out;
+  out.frame = frame;
+  out.views.assign(views_, {});
+  std::vector<long> dropped(views_, 0);
+  tbb::parallel_for(0, views_, [&](int v) {
+    std::vector<InstanceMask> motion;
+    if (options_.use_motion) motion = motion_.Detect(v, images[v], frame);
+    if (segmenters_.empty()) {
+      out.views[v] = std::move(motion);
+      return;
+    }
+    FusionResult fused = FuseMasks(segmenters_[v]->Segment(images[v], camera_t(v), frame),
+                                   std::move(motion), options_.motion.max_pixels,
+                                   options_.fusion_overlap);
+    out.views[v] = std::move(fused.masks);
+    dropped[v] = fused.duplicates;
+  });
+  if (duplicates != nullptr) {
+    *duplicates = 0;
+    for (long d : dropped) *duplicates += d;
+  }
+  return out;
+}
+
 DetectRecordingResult DetectRecording(const Recording& recording, const std::filesystem::path& out,
                                       const DetectRecordingOptions& options,
                                       const std::function<void(long, long)>& progress) {
@@ -42,20 +104,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     cameras.push_back({name, camera->width, camera->height});
   }
   DetectionsWriter writer(out, cameras);
-  // Motion masks are capped after fusion, so that fusion compares full masks.
-  MotionDetectorOptions uncapped = options.motion;
-  uncapped.max_pixels = std::numeric_limits<int>::max();
-  MotionDetector detector(options.segmenter ? uncapped : options.motion,
-                          options.use_motion ? views : 0);
-  // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
-  // (they are not thread-safe). Made here, in view order, before the parallel loops.
-  std::vector<std::unique_ptr<InstanceSegmenter>> segmenters;
-  if (options.segmenter) {
-    for (int v = 0; v < views; ++v) {
-      segmenters.push_back(options.segmenter());
-      AVIARY_CHECK(segmenters.back() != nullptr);
-    }
-  }
+  FrameDetector detector(options, views);
   DetectRecordingResult result;
 
   std::vector<cv::Mat> images;
@@ -69,7 +118,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     if (!reader.Read(images)) {
       ThrowInput("{}: the videos end at frame {} during the pre-roll", recording.dir().string(), f);
     }
-    tbb::parallel_for(0, views, [&](int v) { detector.Learn(v, images[v]); });
+    detector.Learn(images);
     ++result.preroll;
   }
 
@@ -79,25 +128,11 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
       ThrowInput("{}: the videos end at frame {}, before the {} frames asked for",
                  recording.dir().string(), frame.frame.value(), count);
     }
-    frame.views.assign(views, {});
-    // Each view's model is touched by one task only; results land in their view's slot, so
-    // the output does not depend on scheduling.
-    std::vector<long> duplicates(views, 0);
-    tbb::parallel_for(0, views, [&](int v) {
-      std::vector<InstanceMask> motion;
-      if (options.use_motion) motion = detector.Detect(v, images[v], frame.frame);
-      if (segmenters.empty()) {
-        frame.views[v] = std::move(motion);
-        return;
-      }
-      FusionResult fused =
-          FuseMasks(segmenters[v]->Segment(images[v], camera_t(v), frame.frame),
-                    std::move(motion), options.motion.max_pixels, options.fusion_overlap);
-      frame.views[v] = std::move(fused.masks);
-      duplicates[v] = fused.duplicates;
-    });
+    long duplicates = 0;
+    const frame_t index = frame.frame;
+    frame = detector.Detect(images, index, &duplicates);
+    result.duplicates += duplicates;
     for (int v = 0; v < views; ++v) {
-      result.duplicates += duplicates[v];
       result.masks += static_cast<long>(frame.views[v].size());
       for (const auto& mask : frame.views[v]) {
         result.capped_masks += mask.step > 1;

@@ -32,6 +32,29 @@ struct DetectRecordingResult {
   long duplicates = 0;       // motion masks dropped as duplicates of a CNN mask
 };
 
+// The detectors of every view of one recording, frame by frame: background subtraction and/or
+// a CNN segmenter per view, fused, capped. Views run in parallel (TBB); each view's models are
+// touched by one task at a time and results land in their view's slot, so the output does
+// not depend on scheduling. Used by DetectRecording and by the streaming pipeline.
+class FrameDetector {
+ public:
+  // Checks the options (InputError naming one); makes the segmenters, one per view.
+  FrameDetector(const DetectRecordingOptions& options, int views);
+  // Pre-roll: the background models learn the frame (nothing when use_motion is false).
+  void Learn(const std::vector<cv::Mat>& images);
+  // The fused masks of every view. `duplicates`: motion masks dropped as CNN duplicates.
+  DetectionFrame Detect(const std::vector<cv::Mat>& images, frame_t frame,
+                        long* duplicates = nullptr);
+  // The CNN backend's Describe(); empty without a segmenter.
+  std::string segmenter() const;
+
+ private:
+  DetectRecordingOptions options_;
+  int views_;
+  MotionDetector motion_;
+  std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;
+};
+
 // Detects the frames start .. start + frames - 1 of `recording` and writes them to `out`
 // (atomically: nothing is left behind on failure). Pre-roll: the models first learn the
 // `preroll` frames before `start`, fewer when `start` is nearer frame 0: then the first

@@ -11,7 +11,7 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/info.h>
 
-#include "aviary/detect/fusion.h"
+#include "aviary/detect/detect_recording.h"
 #include "aviary/detect/masks.h"
 #include "aviary/io/frame_reader.h"
 #include "aviary/reconstruct/candidates.h"
@@ -165,13 +165,13 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
     cameras.push_back({name, camera->width, camera->height});
   }
   RunSummary summary;
-  std::vector<std::unique_ptr<InstanceSegmenter>> segmenters;
-  if (options.segmenter) {
-    for (int v = 0; v < views; ++v) segmenters.push_back(options.segmenter());
-    summary.segmenter = segmenters.front()->Describe();
-  }
-  std::optional<MotionDetector> motion;
-  if (options.use_motion) motion.emplace(options.motion, views);
+  DetectRecordingOptions detect;
+  detect.motion = options.motion;
+  detect.segmenter = options.segmenter;
+  detect.use_motion = options.use_motion;
+  detect.fusion_overlap = options.fusion_overlap;
+  FrameDetector detector(detect, views);
+  summary.segmenter = detector.segmenter();
 
   AtomicDirectory dir(out);
   // Checks every camera against the calibration (InputError naming a missing one) before
@@ -220,23 +220,10 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
               [&](std::shared_ptr<Item> item) {
                 const auto t0 = Clock::now();
                 if (item->preroll) {
-                  tbb::parallel_for(0, views, [&](int v) { motion->Learn(v, item->images[v]); });
+                  detector.Learn(item->images);
                 } else {
                   if (item->frame.value() == options.start) *t_start = Clock::now();
-                  item->detections.frame = item->frame;
-                  item->detections.views.assign(views, {});
-                  tbb::parallel_for(0, views, [&](int v) {
-                    std::vector<InstanceMask> found;
-                    if (motion) found = motion->Detect(v, item->images[v], item->frame);
-                    if (!segmenters.empty()) {
-                      std::vector<InstanceMask> cnn =
-                          segmenters[v]->Segment(item->images[v], camera_t(v), item->frame);
-                      found = FuseMasks(std::move(cnn), std::move(found), options.motion.max_pixels,
-                                        options.fusion_overlap)
-                                  .masks;
-                    }
-                    item->detections.views[v] = std::move(found);
-                  });
+                  item->detections = detector.Detect(item->images, item->frame);
                 }
                 item->images.clear();  // the decoded frames are not needed further on
                 summary.detect_seconds += Seconds(t0, Clock::now());
