@@ -10,3 +10,12 @@ echo "== render: view-frames per second on one core (8-camera rig, 15 birds), an
 "$build/bench/render_bench" --benchmark_min_time=0.5 --benchmark_counters_tabular=true
 echo "== social: the whole analysis of 15 birds' annotations, 15 min vs 1 h vs a 16-hour day"
 "$build/bench/social_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true
+echo "== reconstruct: pointcloud and stereo per frame-set on one core (8 views 960x600, 15 birds, truth masks), DBSCAN on 30,000 points"
+"$build/bench/reconstruct_bench" --benchmark_min_time=0.5 --benchmark_counters_tabular=true
+echo "== reconstruct: Aviary's DBSCAN vs scikit-learn's on one frame's pointcloud (480x300 simulated scene)"
+tmp=$(mktemp -d)
+"$build/src/aviary/cli/aviary" simulate --seed 2 --duration 1 --width 480 --height 300 --out "$tmp/sim" >/dev/null 2>&1
+"$build/src/aviary/cli/aviary" reconstruct --truth-instances "$tmp/sim" --calibration "$tmp/sim/calibration.toml" \
+  --out "$tmp/c.csv" --dump-points 20 --points-out "$tmp/cloud.ply" >/dev/null 2>&1
+/usr/bin/python3 bench/dbscan_vs_sklearn.py "$build" "$tmp/cloud.ply"
+rm -rf "$tmp"

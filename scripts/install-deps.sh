@@ -19,6 +19,7 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   python3-networkx         # tests: the social GraphML files load in networkx
+  python3-sklearn          # bench: DBSCAN checked against scikit-learn's
 )
 
 missing=()

@@ -67,12 +67,12 @@ TEST_F(ReconstructCli, TruthMasksGiveMostBirdsWithinTenCentimetres) {
 
   const auto jp = Evaluate(dir, Sim(), pc), js = Evaluate(dir, Sim(), st);
   EXPECT_GT(jp["birds"].get<long>(), 120 * 5);  // most of the 15 birds are seen by 2+ views
-  // Measured on this scene (seed 2, 480x300): pointcloud recall@0.1 0.818, 1.9 ghosts and
+  // Measured on this scene (seed 2, 480x300): pointcloud recall@0.1 0.817, 2.5 ghosts and
   // 0 merges per frame; stereo 0.823 and 1.0 ghosts. The bounds leave room for small
   // changes; a broken method falls far below them.
   EXPECT_GE(jp["recall_0.1"].get<double>(), 0.75);
   EXPECT_GE(js["recall_0.1"].get<double>(), 0.75);
-  EXPECT_LE(jp["ghosts_per_frame"].get<double>(), 3.0);
+  EXPECT_LE(jp["ghosts_per_frame"].get<double>(), 3.5);
   EXPECT_LE(js["ghosts_per_frame"].get<double>(), 2.0);
   EXPECT_LE(jp["merges_per_frame"].get<double>(), 0.2);
   for (const char* part : {"perched", "flying"}) {

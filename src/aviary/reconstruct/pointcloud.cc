@@ -13,7 +13,7 @@
 #include <cmath>
 #include <numbers>
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -153,7 +153,7 @@ class Pointcloud : public Reconstructor {
     DbscanOptions d = options_.dbscan;
     for (int depth = 0; depth < options_.split_depth; ++depth) {
       d.eps *= 0.5;
-      d.min_samples *= 2;
+      // min_samples stays: halving eps alone already asks for 8x the density.
       int clusters = 0;
       for (int l : *labels) clusters = std::max(clusters, l + 1);
       std::vector<std::vector<int>> members(clusters);
@@ -347,9 +347,15 @@ bool TriangulateRays(const Camera& a, const Eigen::Vector3d& ray_a, const Camera
     ata += row1 * row1.transpose() + row2 * row2.transpose();
     atb += row1 * rhs1 + row2 * rhs2;
   }
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
-  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return false;
-  *point = ldlt.solve(atb);
+  // Closed-form 3x3 inverse (Eigen's fixed-size path): parallel rays make A^T A singular,
+  // caught by its determinant relative to its scale.
+  Eigen::Matrix3d inverse;
+  double determinant = 0;
+  bool invertible = false;
+  ata.computeInverseAndDetWithCheck(inverse, determinant, invertible,
+                                    1e-12 * std::pow(ata.trace(), 3));
+  if (!invertible) return false;
+  *point = inverse * atb;
   return point->allFinite();
 }
 

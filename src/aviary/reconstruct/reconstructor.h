@@ -49,7 +49,7 @@ struct ReconstructOptions {
   // Pointcloud method.
   double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
   int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)
-  int max_matches_per_pixel = 4;  // pixels q kept per p, evenly spaced along its epipolar line
+  int max_matches_per_pixel = 2;  // pixels q kept per p, evenly spaced along its epipolar line
   double ghost_radius = 0.05;   // rho: metres to the nearest point of the previous/next frame
   DbscanOptions dbscan{0.03, 10};  // eps (m), min_samples
   int min_cluster_points = 20;  // smaller clusters are dropped (fragments at a cloud's edge)

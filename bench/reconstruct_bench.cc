@@ -1,0 +1,98 @@
+// The reconstruction stage on one core: the pointcloud method per frame-set (8 views,
+// 960x600, 15 birds, the truth masks of a short simulated scene with the detector's pixel
+// cap), the stereo baseline on the same frames, and DBSCAN alone on ~30,000 points.
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include "aviary/calib/calibration_io.h"
+#include "aviary/reconstruct/dbscan.h"
+#include "aviary/reconstruct/reconstructor.h"
+#include "aviary/reconstruct/truth_detections.h"
+#include "aviary/sim/simulate.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Scene {
+  Rig rig;
+  std::vector<DetectionCamera> cameras;
+  std::vector<DetectionFrame> frames;
+};
+
+// 1 s of seed 3 at 960x600 (40 frame-sets), simulated once into a temporary directory.
+const Scene& BenchScene() {
+  static const Scene scene = [] {
+    const fs::path dir = fs::temp_directory_path() / fmt::format("aviary-reconstruct-bench-{}", ::getpid());
+    fs::remove_all(dir);
+    SimulateOptions o;
+    o.seed = 3;
+    o.duration_s = 1;
+    o.codec = "ffv1";
+    o.out = dir / "sim";
+    RunSimulation(o, "");
+    Scene s;
+    s.rig = ReadCalibration(o.out / "calibration.toml");
+    std::vector<std::string> names;
+    for (const Camera& c : s.rig.cameras()) names.push_back(c.name());
+    TruthDetections truth(o.out / "truth" / "instances", names, {});
+    s.cameras = truth.cameras();
+    DetectionFrame f;
+    while (truth.Read(&f)) s.frames.push_back(f);
+    fs::remove_all(dir);
+    return s;
+  }();
+  return scene;
+}
+
+void RunMethod(benchmark::State& state, ReconstructMethod method) {
+  tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
+  const Scene& scene = BenchScene();
+  ReconstructOptions options;
+  options.threads = 1;
+  auto r = MakeReconstructor(method, scene.rig, scene.cameras, options);
+  long frame = 0, candidates = 0, masks = 0;
+  for (auto _ : state) {
+    DetectionFrame f = scene.frames[frame % scene.frames.size()];
+    f.frame = frame_t(frame++);
+    for (const auto& v : f.views) masks += static_cast<long>(v.size());
+    if (auto out = r->Push(f)) candidates += static_cast<long>(out->candidates.size());
+  }
+  state.counters["frame_sets/s"] = benchmark::Counter(static_cast<double>(frame), benchmark::Counter::kIsRate);
+  state.counters["ms/frame_set"] = benchmark::Counter(static_cast<double>(frame) / 1000,
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["masks/frame_set"] = static_cast<double>(masks) / std::max<long>(frame, 1);
+  state.counters["candidates/frame_set"] = static_cast<double>(candidates) / std::max<long>(frame, 1);
+}
+
+void BM_Pointcloud(benchmark::State& state) { RunMethod(state, ReconstructMethod::kPointcloud); }
+void BM_Stereo(benchmark::State& state) { RunMethod(state, ReconstructMethod::kStereo); }
+BENCHMARK(BM_Pointcloud)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stereo)->Unit(benchmark::kMillisecond);
+
+// 15 birds of 1,800 points (3 cm spread) and 3,000 uniform noise points: 30,000 points.
+void BM_Dbscan30k(benchmark::State& state) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> x(0, 6), y(0, 2.4f), z(0, 2.4f);
+  std::normal_distribution<float> spread(0, 0.03f);
+  std::vector<Eigen::Vector3f> points;
+  for (int b = 0; b < 15; ++b) {
+    const Eigen::Vector3f c(x(rng), y(rng), z(rng));
+    for (int k = 0; k < 1800; ++k) points.push_back(c + Eigen::Vector3f(spread(rng), spread(rng), spread(rng)));
+  }
+  for (int k = 0; k < 3000; ++k) points.emplace_back(x(rng), y(rng), z(rng));
+  const DbscanOptions options = ReconstructOptions{}.dbscan;
+  for (auto _ : state) benchmark::DoNotOptimize(Dbscan(points, options));
+  state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK(BM_Dbscan30k)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace aviary
+
+BENCHMARK_MAIN();
