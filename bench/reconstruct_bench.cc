@@ -1,6 +1,8 @@
 // The reconstruction stage on one core: the pointcloud method per frame-set (8 views,
 // 960x600, 15 birds, the truth masks of a short simulated scene with the detector's pixel
 // cap), the stereo baseline on the same frames, and DBSCAN alone on ~30,000 points.
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -30,6 +32,7 @@ const Scene& BenchScene() {
   static const Scene scene = [] {
     const fs::path dir = fs::temp_directory_path() / fmt::format("aviary-reconstruct-bench-{}", ::getpid());
     fs::remove_all(dir);
+    fs::create_directories(dir);
     SimulateOptions o;
     o.seed = 3;
     o.duration_s = 1;
@@ -64,8 +67,6 @@ void RunMethod(benchmark::State& state, ReconstructMethod method) {
     if (auto out = r->Push(f)) candidates += static_cast<long>(out->candidates.size());
   }
   state.counters["frame_sets/s"] = benchmark::Counter(static_cast<double>(frame), benchmark::Counter::kIsRate);
-  state.counters["ms/frame_set"] = benchmark::Counter(static_cast<double>(frame) / 1000,
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["masks/frame_set"] = static_cast<double>(masks) / std::max<long>(frame, 1);
   state.counters["candidates/frame_set"] = static_cast<double>(candidates) / std::max<long>(frame, 1);
 }
