@@ -65,6 +65,8 @@ class Reconstruct : public Command {
           "third views (seeing the point) that must find it on an active pixel");
     r.Add("max_vetoes", &o.max_vetoes,
           "third views seeing the point on an inactive pixel that a point survives (pointcloud)");
+    r.Add("confirmations_per_veto", &o.confirmations_per_veto,
+          "pointcloud: extra confirmations a point needs for each veto");
     r.Add("eps_epi", &o.eps_epi, "pointcloud: largest distance of q to p's epipolar line (px)");
     r.Add("max_samples_per_mask", &o.max_samples_per_mask,
           "pointcloud: pixels p of a mask tried per mask pair");

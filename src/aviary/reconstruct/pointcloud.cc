@@ -308,7 +308,8 @@ class Pointcloud : public Reconstructor {
                 ++vetoes;
               }
             }
-            if (confirming >= options_.min_confirming_views && vetoes <= options_.max_vetoes) {
+            if (confirming >= options_.min_confirming_views + options_.confirmations_per_veto * vetoes &&
+                vetoes <= options_.max_vetoes) {
               out->push_back(x.cast<float>());
             }
           }

@@ -46,14 +46,17 @@ struct ReconstructOptions {
   // at most `max_vetoes` vetoes (occluders and missed detections make a few vetoes normal).
   int min_confirming_views = 1;
   int max_vetoes = 1;
+  // Each veto must be outweighed by this many more confirmations (pointcloud; 0: vetoes
+  // only count against max_vetoes).
+  int confirmations_per_veto = 1;
   // Pointcloud method.
   double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
   int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)
   int max_matches_per_pixel = 2;  // pixels q kept per p, evenly spaced along its epipolar line
   double ghost_radius = 0.05;   // rho: metres to the nearest point of the previous/next frame
-  DbscanOptions dbscan{0.03, 10};  // eps (m), min_samples
+  DbscanOptions dbscan{0.03, 6};  // eps (m), min_samples
   int min_cluster_points = 20;  // smaller clusters are dropped (fragments at a cloud's edge)
-  double split_extent = 0.3;    // metres: a wider cluster is clustered again, finer
+  double split_extent = 0.22;   // metres: a wider cluster is clustered again, finer
   int split_depth = 2;          // how many times (0: never)
   // Stereo method.
   double stereo_eps_epi = 4.0;       // pixels between a centroid and the other's epipolar line

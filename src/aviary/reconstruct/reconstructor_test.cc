@@ -82,12 +82,15 @@ double NearestDistance(const CandidateFrame& f, const Eigen::Vector3d& x) {
   return best;
 }
 
+// Spheres of a jackdaw body's width (the cloud of a sphere is longer along the rays than the
+// sphere: the silhouettes' visual hull).
+constexpr double kRadius = 0.045;
 const std::vector<Eigen::Vector3d> kBirds = {{2.0, 1.0, 1.2}, {3.5, 1.6, 0.8}, {4.4, 0.7, 1.7}};
 
 TEST(Pointcloud, ExactSpheresGiveCandidatesWithinOneCentimetre) {
   const Rig rig = TestRig();
   std::vector<DetectionFrame> frames;
-  for (long f = 0; f < 3; ++f) frames.push_back(SphereFrame(rig, f, kBirds, 0.06));
+  for (long f = 0; f < 3; ++f) frames.push_back(SphereFrame(rig, f, kBirds, kRadius));
   ReconstructOptions options;
   options.threads = 1;
   auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
@@ -99,7 +102,7 @@ TEST(Pointcloud, ExactSpheresGiveCandidatesWithinOneCentimetre) {
     for (const auto& b : kBirds) EXPECT_LT(NearestDistance(out[f], b), 0.01) << b.transpose();
     for (const auto& c : out[f].candidates) {
       EXPECT_GE(c.n_points, 10);
-      EXPECT_GT(c.extent.minCoeff(), 0.05);  // a 12 cm sphere: its cloud is about as wide
+      EXPECT_GT(c.extent.minCoeff(), 0.04);  // a 9 cm sphere: its cloud is about as wide
       EXPECT_LT(c.extent.maxCoeff(), 0.3);  // and longer along the rays, but not 30 cm
     }
   }
@@ -142,8 +145,8 @@ TEST(Reconstruct, EmptyFramesGiveEmptyCandidateFramesInOrder) {
 TEST(Pointcloud, AnswersOneFrameLate) {
   const Rig rig = TestRig();
   auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), {});
-  EXPECT_FALSE(r->Push(SphereFrame(rig, 0, kBirds, 0.06)).has_value());
-  const auto out = r->Push(SphereFrame(rig, 1, kBirds, 0.06));
+  EXPECT_FALSE(r->Push(SphereFrame(rig, 0, kBirds, kRadius)).has_value());
+  const auto out = r->Push(SphereFrame(rig, 1, kBirds, kRadius));
   ASSERT_TRUE(out.has_value());
   EXPECT_EQ(out->frame, frame_t(0));
   EXPECT_EQ(out->candidates.size(), kBirds.size());
@@ -154,7 +157,7 @@ TEST(Pointcloud, AFrameAloneIsAllGhosts) {
   // jumps farther than rho between frames is filtered too.
   const Rig rig = TestRig();
   auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), {});
-  const auto out = RunAll(*r, {SphereFrame(rig, 0, kBirds, 0.06),
+  const auto out = RunAll(*r, {SphereFrame(rig, 0, kBirds, kRadius),
                                SphereFrame(rig, 1, {{2.0, 1.5, 1.2}}, 0.06)});
   ASSERT_EQ(out.size(), 2u);
   EXPECT_TRUE(out[0].candidates.empty());
