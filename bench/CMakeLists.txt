@@ -12,3 +12,7 @@ add_executable(detect_bench detect_bench.cc)
 target_link_libraries(detect_bench PRIVATE aviary_detect aviary_sim benchmark::benchmark opencv_core TBB::tbb)
 target_compile_definitions(detect_bench PRIVATE
   AVIARY_DETECT_TESTDATA="${PROJECT_SOURCE_DIR}/src/aviary/detect/testdata")
+add_executable(reconstruct_bench reconstruct_bench.cc)
+target_link_libraries(reconstruct_bench PRIVATE aviary_reconstruct aviary_sim aviary_calib benchmark::benchmark TBB::tbb)
+add_executable(dump_dbscan dump_dbscan.cc)
+target_link_libraries(dump_dbscan PRIVATE aviary_reconstruct)

@@ -20,6 +20,7 @@ packages=(
   libbenchmark-dev
   python3-networkx         # tests: the social GraphML files load in networkx
   python3-onnx             # scripts/make_test_onnx_model.py (the detect tests compare its output)
+  python3-sklearn          # bench: DBSCAN checked against scikit-learn's
 )
 
 missing=()
