@@ -8,3 +8,8 @@ add_executable(render_stills render_stills.cc)
 target_link_libraries(render_stills PRIVATE aviary_sim opencv_core opencv_imgproc opencv_imgcodecs)
 add_executable(social_bench social_bench.cc)
 target_link_libraries(social_bench PRIVATE aviary_social benchmark::benchmark)
+add_executable(track_bench track_bench.cc)
+target_link_libraries(track_bench PRIVATE aviary_track benchmark::benchmark)
+# Not a Google Benchmark: the tracker's figures on a simulated scene (docs/track.md).
+add_executable(track_scene track_scene.cc)
+target_link_libraries(track_scene PRIVATE aviary_track aviary_wild)

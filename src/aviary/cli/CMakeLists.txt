@@ -1,11 +1,12 @@
 aviary_library(cli
   SOURCES cli.cc calib_commands.cc sim_commands.cc eval_commands.cc wild_commands.cc
-          social_commands.cc detect_commands.cc
-  PUBLIC_DEPS aviary_sim aviary_detect aviary_social aviary_wild aviary_io aviary_calib aviary_util
+          social_commands.cc detect_commands.cc track_commands.cc
+  PUBLIC_DEPS aviary_sim aviary_track aviary_detect aviary_social aviary_wild aviary_io aviary_calib aviary_util
   PRIVATE_DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(aviary main.cc)
 target_link_libraries(aviary PRIVATE aviary_cli)
 aviary_test(cli_test
   SOURCES cli_test.cc wild_commands_test.cc social_commands_test.cc detect_commands_test.cc
+          track_commands_test.cc
   DEPS aviary_cli aviary_wild_testing aviary_testing opencv_core opencv_videoio nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE AVIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -166,8 +166,8 @@ const std::vector<CommandSpec>& Commands() {
   static const std::vector<CommandSpec> commands = [] {
     std::vector<CommandSpec> all;
     // One line per command group; each group lives in its own <group>_commands.cc.
-    for (auto group : {CoreCommands, SimCommands, DetectCommands, WildCommands, EvalCommands,
-                       SocialCommands}) {
+    for (auto group : {CoreCommands, SimCommands, DetectCommands, TrackCommands, WildCommands,
+                       EvalCommands, SocialCommands}) {
       for (auto& spec : group()) all.push_back(std::move(spec));
     }
     return all;

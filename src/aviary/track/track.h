@@ -34,21 +34,23 @@ struct TrackerOptions {
   double fps = 40.0;  // frame rate of the candidates, Hz (velocities are in m/s)
   // LPT: a candidate links to a tracklet when it lies within link_distance metres of the
   // tracklet's predicted position p = x + v dt (tracklets of two points or more).
-  double link_distance = 0.08;
+  double link_distance = 0.10;
   // LPT: a one-point tracklet (no velocity yet) links by a Hungarian assignment on distance
   // to the candidates no other tracklet took, if within first_link_distance metres.
   double first_link_distance = 0.15;
   // Gaussian smoothing of each tracklet's positions and velocities (a local linear fit with
   // Gaussian weights over +-3 sigma), sigma in frames; also gives the prediction's velocity.
-  double smoothing_sigma = 2.0;
+  double smoothing_sigma = 3.0;
   // Tracklets with fewer points are noise (ghosts, ambiguous flickers) and are not re-tracked.
   int min_tracklet_points = 2;
   // Re-tracking: a tracklet end and a later start may join across up to max_gap missing
   // frames when their projections (end forward, start backward, to the gap's middle) lie
   // within join_distance + join_distance_per_frame * gap metres of each other, and their
-  // velocities differ by at most join_max_speed_change m/s.
+  // velocities differ by at most join_max_speed_change m/s. Rival joins are settled by one
+  // assignment minimizing the sum of speed change / join_max_speed_change + projection
+  // distance / distance gate (each in 0..1; an end left unjoined costs 2).
   int max_gap = 10;
-  double join_distance = 0.10;
+  double join_distance = 0.14;
   double join_distance_per_frame = 0.02;
   double join_max_speed_change = 2.0;
   // Tracks spanning fewer frames are dropped (ghost trajectories).

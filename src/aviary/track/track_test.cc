@@ -127,10 +127,10 @@ TEST(TrackletLinker, AmbiguityStopsTheTrackletConservatively) {
   // One candidate wanted by two tracklets: both end, the candidate starts a third.
   track_internal::TrackletLinker merge(options);
   for (int f = 0; f < 5; ++f) {
-    merge.Push(frame_t(f), {cand(1.0 + 0.02 * f, 1.0), cand(1.0 + 0.02 * f, 1.1)});
+    merge.Push(frame_t(f), {cand(1.0 + 0.02 * f, 1.0), cand(1.0 + 0.02 * f, 1.16)});
   }
   ASSERT_EQ(merge.active().size(), 2u);
-  ended = merge.Push(frame_t(5), {cand(1.1, 1.05)});
+  ended = merge.Push(frame_t(5), {cand(1.1, 1.08)});
   EXPECT_EQ(ended.size(), 2u);
   ASSERT_EQ(merge.active().size(), 1u);
   EXPECT_EQ(merge.active()[0].points.size(), 1u);
@@ -154,33 +154,37 @@ TEST(Tracker, SpuriousCandidatesMakeNoTrack) {
   }
 }
 
-// Two birds 9 cm apart (beyond link_distance, so LPT keeps them apart) both unseen on frames
-// 30-32 while changing speed: bird 1 slows from 1.0 to 0.2 m/s, bird 2 from 1.9 to 1.4 m/s.
-// All four end/start pairs pass the gates. Greedy, taking the first end's best start, joins
-// bird 1's end to bird 2's start (speed change 0.4) and leaves 1.7 for the other pair; the
-// global assignment's total (0.8 + 0.5) is lower and right.
+// Two birds 12 cm apart (beyond link_distance, so LPT keeps them apart), both unseen on
+// frames 30-32 while changing speed unevenly. Costs (speed change / 2 m/s + projection
+// distance / 0.2 m gate at gap 3): bird 1's end to bird 2's start 0.05 + 0.60 = 0.65, to its
+// own start 0.20 + 0.50 = 0.70; bird 2's end to bird 2's start 0.80 + 0.43 = 1.23, to bird
+// 1's start not allowed (2.1 m/s speed change). Greedy, taking bird 1's end's best start
+// first, joins it to bird 2 and leaves bird 2's end alone (0.65 + 2 for an end left alone);
+// the global assignment joins both right (0.70 + 1.23).
 TEST(Tracker, RetrackingUsesTheGlobalAssignmentWhereGreedyFails) {
-  const auto bird = [](double v_before, double v_after, double y) {
+  const auto bird = [](double x29, double v_before, double x33, double v_after, double y) {
     return [=](int f) {
-      const double x29 = 2.0, x33 = x29 + 0.1 * (v_before + v_after) / 2;
       const double x = f <= 29 ? x29 + v_before * (f - 29) / 40 : x33 + v_after * (f - 33) / 40;
       return Eigen::Vector3d(x, y, 1.5);
     };
   };
-  const Path one = bird(1.0, 0.2, 1.0), two = bird(1.9, 1.4, 1.09);
+  const Path one = bird(2.0, 1.0, 1.98, 0.6, 1.0), two = bird(2.0, 2.7, 2.105, 1.1, 1.12);
   auto frames = Empty(60);
   for (int f = 0; f < 60; ++f) {
     if (f >= 30 && f <= 32) continue;
     Add(frames, f, one(f));
     Add(frames, f, two(f));
   }
-  // The greedy pairing would be allowed: check it is one the gates accept.
   TrackerOptions options;
   const auto end_of = [](const Path& p, int f, double v) {
     return track_internal::TrackletEnd{f, p(f), Eigen::Vector3d(v, 0, 0)};
   };
-  ASSERT_TRUE(track_internal::JoinCost(end_of(one, 29, 1.0), end_of(two, 33, 1.4), options));
-  ASSERT_TRUE(track_internal::JoinCost(end_of(two, 29, 1.9), end_of(one, 33, 0.2), options));
+  const auto cost = [&](const Path& a, double va, const Path& b, double vb) {
+    return track_internal::JoinCost(end_of(a, 29, va), end_of(b, 33, vb), options);
+  };
+  ASSERT_TRUE(cost(one, 1.0, two, 1.1) && cost(one, 1.0, one, 0.6) && cost(two, 2.7, two, 1.1));
+  EXPECT_FALSE(cost(two, 2.7, one, 0.6));
+  EXPECT_LT(*cost(one, 1.0, two, 1.1), *cost(one, 1.0, one, 0.6));  // greedy's wrong pick
   const auto tracks = TrackCandidates(frames, options);
   ASSERT_EQ(tracks.size(), 2u);
   for (const Path& path : {one, two}) {
@@ -235,7 +239,7 @@ TEST(Tracker, StreamingEqualsBatchWithBoundedMemoryAndIsDeterministic) {
             [](const Track& a, const Track& b) { return a.id < b.id; });
   EXPECT_EQ(streamed, batch);
   // 4 birds over 6000 frames: the held tracklets stay a handful, not growing with the input
-  // (a bound of 60 is 15 per bird; far below the hundreds of tracklets made in all).
+  // (measured: at most 19; the bound of 60 is 15 a bird, far below the tracklets made).
   EXPECT_LT(most_held, 60u);
   ASSERT_GE(batch.size(), 4u);
   for (std::size_t i = 0; i < batch.size(); ++i) EXPECT_EQ(batch[i].id, track_t(i));

@@ -264,8 +264,7 @@ void Tracker::SolveComponent(const std::vector<long>& ends, const std::vector<lo
     // much as the dearest join the gates allow, so that two poor joins do not beat one good
     // join and one end left alone.
     const double kInf = std::numeric_limits<double>::infinity();
-    const double unjoined = options_.join_max_speed_change + options_.join_distance +
-                            options_.join_distance_per_frame * options_.max_gap;
+    const double unjoined = 2;  // JoinCost's largest value: both gates at their limit
     Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(rows, cols + rows, kInf);
     for (int c = 0; c < cols; ++c) {
       for (const auto& [a, edge_cost] : records_.at(starts[c])->start_edges) {

@@ -58,9 +58,10 @@ std::optional<double> JoinCost(const TrackletEnd& end, const TrackletEnd& start,
   const Eigen::Vector3d backward = start.position - start.velocity * half_dt;
   const double distance = (forward - backward).norm();
   const double speed_change = (end.velocity - start.velocity).norm();
-  if (distance > o.join_distance + o.join_distance_per_frame * gap) return std::nullopt;
+  const double distance_gate = o.join_distance + o.join_distance_per_frame * gap;
+  if (distance > distance_gate) return std::nullopt;
   if (speed_change > o.join_max_speed_change) return std::nullopt;
-  return speed_change + distance;
+  return speed_change / o.join_max_speed_change + distance / distance_gate;
 }
 
 std::vector<TrackPoint> FillGap(const TrackletEnd& end, const TrackletEnd& start, double fps) {

@@ -31,8 +31,10 @@ struct TrackletEnd {
 
 // Whether the end of one tracklet (`end`) may join the start of a later one (`start`): the
 // gap is 0..max_gap frames, the projections to the gap's middle meet within the distance
-// gate, and the velocities differ by at most join_max_speed_change. Returns the join's cost
-// (velocity difference in m/s plus the projections' distance in m, as a tie-breaker).
+// gate, and the velocities differ by at most join_max_speed_change. Returns the join's cost:
+// speed change / join_max_speed_change + projection distance / distance gate, each in 0..1
+// (velocity similarity decides between rivals in flight; for perched birds, whose
+// velocities are all near zero, the distance does).
 std::optional<double> JoinCost(const TrackletEnd& end, const TrackletEnd& start,
                                const TrackerOptions& options);
 
