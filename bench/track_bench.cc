@@ -2,10 +2,10 @@
 // random smooth 3D flight paths in the 6 x 2.4 x 2.4 m aviary at 40 Hz, with 1.5 cm noise,
 // 5% misses and 0.3 ghosts a frame; the whole tracker (LPT + re-tracking + track assembly)
 // through the streaming API, as `aviary track` runs it.
+#include <benchmark/benchmark.h>
+
 #include <cmath>
 #include <random>
-
-#include <benchmark/benchmark.h>
 
 #include "aviary/track/track.h"
 
@@ -65,9 +65,9 @@ void BM_TrackPerFrame(benchmark::State& state) {
     tracks += static_cast<long>(tracker.Finish().size());
   }
   // Seconds per frame, printed with an SI prefix (u: microseconds, m: milliseconds).
-  state.counters["s_per_frame"] = benchmark::Counter(
-      static_cast<double>(frames.size()) * state.iterations(),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["s_per_frame"] =
+      benchmark::Counter(static_cast<double>(frames.size()) * state.iterations(),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["tracks_per_run"] = static_cast<double>(tracks) / state.iterations();
 }
 BENCHMARK(BM_TrackPerFrame)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);

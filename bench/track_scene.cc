@@ -5,12 +5,12 @@
 // first frame, its position at the last frame (WildEndPoint); and the oracle (the leaf of the
 // sequence's tracklet tree nearest the true end). Prints both AC tables.
 //   track_scene SIM_DIR OUT_DIR [NOISE_M MISS_RATE GHOSTS_PER_FRAME SEED]
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 #include "aviary/cli/track_testing.h"
 #include "aviary/track/oracle.h"
@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
         tracked.push_back({s.seq_id, *end, ""});
         tracked_csv += fmt::format("{},{},{},{}\n", s.seq_id, end->x(), end->y(), end->z());
       }
-      const auto leaves = OracleForest::Build(slice, options).Leaves(s.start_frame, s.start_head,
-                                                                     s.end_frame);
+      const auto leaves =
+          OracleForest::Build(slice, options).Leaves(s.start_frame, s.start_head, s.end_frame);
       const Eigen::Vector3d* best = nullptr;
       for (const auto& leaf : leaves) {
         if (!best || (leaf - s.end_head).norm() < (*best - s.end_head).norm()) best = &leaf;
@@ -73,9 +73,10 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     WriteFileAtomically(out / "wild_predictions.csv", tracked_csv);
     WriteFileAtomically(out / "wild_oracle_predictions.csv", oracle_csv);
-    fmt::print("WILD protocol: {} motion sequences ({} frames tracked, tracker + oracle in "
-               "{:.2f} s)\n",
-               dataset.motion_count(), tracked_frames, seconds);
+    fmt::print(
+        "WILD protocol: {} motion sequences ({} frames tracked, tracker + oracle in "
+        "{:.2f} s)\n",
+        dataset.motion_count(), tracked_frames, seconds);
     fmt::print("tracker (predictions in {}):\n{}", (out / "wild_predictions.csv").string(),
                FormatWildTable(EvaluateWild(dataset, tracked)));
     fmt::print("oracle (any leaf; nearest leaf in {}):\n{}",

@@ -1,10 +1,10 @@
 // `aviary track`: 3D tracks from candidates.csv (docs/track.md), streamed frame by frame
 // through the Tracker, written as tracks.csv and optionally MOTChallenge-3D text.
-#include <chrono>
-#include <filesystem>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
 
 #include "aviary/cli/command.h"
 #include "aviary/reconstruct/candidates.h"
@@ -27,7 +27,8 @@ class TrackCommand : public Command {
  public:
   void Register(OptionRegistry& r) override {
     TrackerOptions& o = options_;
-    r.Required(r.Add("candidates", &candidates_, "candidates file (candidates.csv, docs/formats.md)"));
+    r.Required(
+        r.Add("candidates", &candidates_, "candidates file (candidates.csv, docs/formats.md)"));
     r.Required(r.Add("out", &out_, "tracks file to write (tracks.csv, docs/formats.md)"));
     r.Add("mot", &mot_, "also write the tracks as MOTChallenge-3D text (for aviary eval mot)");
     r.Add("fps", &o.fps, "frame rate of the candidates, Hz (velocities are in m/s)");
@@ -51,7 +52,8 @@ class TrackCommand : public Command {
 
   void Run(const OptionRegistry& r) override {
     options_.Check();
-    if (SameFile(out_, candidates_)) ThrowInput("--out {} would overwrite the candidates", out_.string());
+    if (SameFile(out_, candidates_))
+      ThrowInput("--out {} would overwrite the candidates", out_.string());
     if (!mot_.empty() && (SameFile(mot_, candidates_) || SameFile(mot_, out_))) {
       ThrowInput("--mot {} would overwrite an input or --out", mot_.string());
     }
@@ -99,12 +101,12 @@ class TrackCommand : public Command {
     r.WriteEffective(EffectiveOptionsPathFor(out_, false));
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    fmt::print("wrote {}: {} tracks over {} frames, mean length {:.1f} frames ({} points, {} "
-               "filled), in {:.2f} s ({:.3f} ms a frame){}\n",
-               out_.string(), writer.tracks(), total,
-               writer.tracks() ? static_cast<double>(points) / writer.tracks() : 0.0, points,
-               filled, seconds, 1000 * seconds / total,
-               mot_.empty() ? "" : "; MOT3D in " + mot_.string());
+    fmt::print(
+        "wrote {}: {} tracks over {} frames, mean length {:.1f} frames ({} points, {} "
+        "filled), in {:.2f} s ({:.3f} ms a frame){}\n",
+        out_.string(), writer.tracks(), total,
+        writer.tracks() ? static_cast<double>(points) / writer.tracks() : 0.0, points, filled,
+        seconds, 1000 * seconds / total, mot_.empty() ? "" : "; MOT3D in " + mot_.string());
   }
 
  private:

@@ -37,8 +37,8 @@ TEST(TrackCli, TracksASimulatedSceneWell) {
   EXPECT_THAT(r.err, HasSubstr("track: 1200 of 1200 frames (100%)"));
   EXPECT_THAT(ReadTextFile(fs::path(tracks.string() + ".options.toml")), HasSubstr("max_gap = 10"));
 
-  const MotSequence gt = ReadMotFile(sim / "truth" / "gt_mot3d.txt", MotFormat::kMot3d,
-                                     MotRole::kGroundTruth);
+  const MotSequence gt =
+      ReadMotFile(sim / "truth" / "gt_mot3d.txt", MotFormat::kMot3d, MotRole::kGroundTruth);
   const MotSequence pred = ReadMotFile(mot, MotFormat::kMot3d, MotRole::kPrediction);
   MotMatchOptions match;
   match.dist = 0.1;
@@ -58,7 +58,8 @@ TEST(TrackCli, TracksASimulatedSceneWell) {
 
   // The same input gives the same bytes.
   const fs::path again = dir / "again.csv";
-  r = RunAviary(dir, fmt::format("track --candidates '{}' --out '{}'", cands.string(), again.string()));
+  r = RunAviary(dir,
+                fmt::format("track --candidates '{}' --out '{}'", cands.string(), again.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(ReadTextFile(again), ReadTextFile(tracks));
 

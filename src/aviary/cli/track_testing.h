@@ -15,20 +15,20 @@
 namespace aviary::testing {
 
 struct TruthCandidatesOptions {
-  double noise_m = 0.015;          // standard deviation per axis, metres
-  double miss_rate = 0.05;         // chance that a bird's candidate is missing in a frame
-  double ghosts_per_frame = 0.3;   // mean number of ghost candidates a frame, anywhere
+  double noise_m = 0.015;         // standard deviation per axis, metres
+  double miss_rate = 0.05;        // chance that a bird's candidate is missing in a frame
+  double ghosts_per_frame = 0.3;  // mean number of ghost candidates a frame, anywhere
   unsigned seed = 1;
 };
 
 // Reads truth/trajectories.csv (docs/formats.md, "Simulator ground truth").
 inline std::vector<CandidateFrame> CandidatesFromTruth(const std::filesystem::path& trajectories,
                                                        const TruthCandidatesOptions& o) {
-  CsvReader csv(trajectories, {"frame", "bird_id", "head_x", "head_y", "head_z", "tail_x",
-                               "tail_y", "tail_z"});
+  CsvReader csv(trajectories,
+                {"frame", "bird_id", "head_x", "head_y", "head_z", "tail_x", "tail_y", "tail_z"});
   int col[8];
-  const char* names[] = {"frame", "bird_id", "head_x", "head_y", "head_z", "tail_x", "tail_y",
-                         "tail_z"};
+  const char* names[] = {"frame",  "bird_id", "head_x", "head_y",
+                         "head_z", "tail_x",  "tail_y", "tail_z"};
   for (int i = 0; i < 8; ++i) col[i] = csv.Column(names[i]);
   std::map<long, std::vector<Eigen::Vector3d>> centres;
   while (csv.Next()) {

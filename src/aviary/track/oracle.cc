@@ -44,7 +44,8 @@ OracleForest OracleForest::Build(const std::vector<CandidateFrame>& frames,
     return static_cast<int>(a.points.size()) < options.min_tracklet_points;
   });
   std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
-    return std::pair(a.points.front().frame, a.serial) < std::pair(b.points.front().frame, b.serial);
+    return std::pair(a.points.front().frame, a.serial) <
+           std::pair(b.points.front().frame, b.serial);
   });
   OracleForest forest;
   for (auto& a : all) {
@@ -55,10 +56,12 @@ OracleForest OracleForest::Build(const std::vector<CandidateFrame>& frames,
   auto& t = forest.tracklets_;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const auto end = EndOf(t[i].points, true);
-    const auto first = std::lower_bound(t.begin(), t.end(), end.frame + 1, [](const Node& n, long long f) {
-      return n.points.front().frame.value() < f;
-    });
-    for (auto it = first; it != t.end() && it->points.front().frame.value() <= end.frame + 1 + options.max_gap; ++it) {
+    const auto first = std::lower_bound(
+        t.begin(), t.end(), end.frame + 1,
+        [](const Node& n, long long f) { return n.points.front().frame.value() < f; });
+    for (auto it = first;
+         it != t.end() && it->points.front().frame.value() <= end.frame + 1 + options.max_gap;
+         ++it) {
       if (track_internal::JoinCost(end, EndOf(it->points, false), options)) {
         t[i].next.push_back(static_cast<int>(it - t.begin()));
       }

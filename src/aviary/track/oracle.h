@@ -5,9 +5,8 @@
 // ambiguities cost, against the one-choice tracker's.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "aviary/reconstruct/candidates.h"
 #include "aviary/track/track.h"
@@ -37,7 +36,7 @@ class OracleForest {
     std::vector<TrackPoint> points;  // smoothed
     std::vector<int> next;           // tracklets this one may join, by start frame
   };
-  std::vector<Node> tracklets_;      // by first frame, then serial
+  std::vector<Node> tracklets_;  // by first frame, then serial
 };
 
 }  // namespace aviary

@@ -13,6 +13,7 @@
 //   for (Track& t : tracker.Finish()) writer.Write(t);
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <map>
 #include <memory>
@@ -21,8 +22,6 @@
 #include <string>
 #include <tuple>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "aviary/reconstruct/candidates.h"
 #include "aviary/util/ids.h"
@@ -125,7 +124,7 @@ class Tracker {
   TrackerOptions options_;
   std::unique_ptr<track_internal::TrackletLinker> linker_;
   std::map<long, std::unique_ptr<Record>> records_;  // by tracklet serial
-  std::set<long> pending_ends_, pending_starts_;      // known, undecided
+  std::set<long> pending_ends_, pending_starts_;     // known, undecided
   // Chain heads waiting for an id, in id order: (first frame, x, y, z, serial).
   std::set<std::tuple<long long, double, double, double, long>> heads_;
   std::vector<Track> finished_;

@@ -1,10 +1,10 @@
 #include "aviary/track/track.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <functional>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "aviary/track/oracle.h"
 #include "aviary/track/tracklets.h"

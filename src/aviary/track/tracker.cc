@@ -29,7 +29,7 @@ struct TrackletRecord {
   bool has_start = false, has_end = false;
   TrackletEnd start, end;
   bool start_decided = false, end_decided = false;
-  long pred = -1, succ = -1;                       // joined tracklets, -1: none
+  long pred = -1, succ = -1;                         // joined tracklets, -1: none
   std::vector<std::pair<long, double>> start_edges;  // ends that may join this start, cost
   std::vector<long> end_edges;                       // starts this end may join
   // Chain heads only. The chain's points so far (the tracklets from the head to the cursor,
@@ -50,8 +50,7 @@ namespace {
 constexpr long long kNever = std::numeric_limits<long long>::max() / 4;
 
 int StartMaturity(const TrackerOptions& o) {
-  return std::max(track_internal::SmoothingHalfWidth(o.smoothing_sigma) + 1,
-                  o.min_tracklet_points);
+  return std::max(track_internal::SmoothingHalfWidth(o.smoothing_sigma) + 1, o.min_tracklet_points);
 }
 
 void CheckFinite(double value, const char* flag) {
@@ -84,7 +83,8 @@ void TrackerOptions::Check() const {
   if (min_tracklet_points < 1 || min_tracklet_points > 1000) {
     ThrowInput("--min-tracklet-points must be in 1..1000 (got {})", min_tracklet_points);
   }
-  if (max_gap < 0 || max_gap > 10000) ThrowInput("--max-gap must be in 0..10000 frames (got {})", max_gap);
+  if (max_gap < 0 || max_gap > 10000)
+    ThrowInput("--max-gap must be in 0..10000 frames (got {})", max_gap);
   if (min_track_frames < 1 || min_track_frames > 1000000) {
     ThrowInput("--min-track-frames must be in 1..1000000 (got {})", min_track_frames);
   }
@@ -343,7 +343,7 @@ void Tracker::AssignIds(bool finishing) {
                                                             : now_;
       const bool long_enough = last - h.first_frame + 1 >= options_.min_track_frames;
       if (!long_enough && !h.chain_finished) break;  // its fate decides later ids
-      if (!long_enough) {  // finished short: dropped
+      if (!long_enough) {                            // finished short: dropped
         records_.erase(serial);
         it = heads_.erase(it);
         continue;
@@ -385,8 +385,7 @@ std::vector<Track> TrackCandidates(const std::vector<CandidateFrame>& frames,
 }
 
 std::optional<Eigen::Vector3d> WildEndPoint(const std::vector<Track>& tracks, frame_t start_frame,
-                                            const Eigen::Vector3d& start_point,
-                                            frame_t end_frame) {
+                                            const Eigen::Vector3d& start_point, frame_t end_frame) {
   const Track* best = nullptr;
   double best_distance = std::numeric_limits<double>::infinity();
   for (const Track& t : tracks) {

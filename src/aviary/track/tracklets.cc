@@ -33,13 +33,15 @@ void FitAt(const std::vector<TrackPoint>& raw, int i, int half, double sigma, do
     return;
   }
   const Eigen::Vector3d slope = (sw * stx - st * sx) / det;  // metres per frame
-  *position = (sx - st * slope) / sw;                       // the fit's value at t = 0
+  *position = (sx - st * slope) / sw;                        // the fit's value at t = 0
   *velocity = slope * fps;
 }
 
 }  // namespace
 
-int SmoothingHalfWidth(double sigma) { return std::max(1, static_cast<int>(std::floor(3 * sigma))); }
+int SmoothingHalfWidth(double sigma) {
+  return std::max(1, static_cast<int>(std::floor(3 * sigma)));
+}
 
 void SmoothTracklet(std::vector<TrackPoint>& points, double sigma, double fps) {
   const std::vector<TrackPoint> raw = points;
@@ -96,14 +98,14 @@ TrackPoint RawPoint(frame_t frame, const Candidate& c) {
 }
 
 std::vector<TrackletLinker::Active> TrackletLinker::Push(frame_t frame,
-                                                          const std::vector<Candidate>& cands) {
+                                                         const std::vector<Candidate>& cands) {
   const int n_tracklets = static_cast<int>(active_.size());
   const int n_cands = static_cast<int>(cands.size());
   const double kInf = std::numeric_limits<double>::infinity();
   // Who wants what. Brute force over tracklets x candidates: at <= ~100 birds this is ~10^4
   // distances a frame (microseconds), less than building a k-d tree would cost.
-  std::vector<int> taken_by(n_cands, -1);     // tracklet index, or -1
-  std::vector<int> wanted(n_cands, 0);        // velocity tracklets wanting the candidate
+  std::vector<int> taken_by(n_cands, -1);  // tracklet index, or -1
+  std::vector<int> wanted(n_cands, 0);     // velocity tracklets wanting the candidate
   std::vector<std::vector<int>> wants(n_tracklets);
   const int half = SmoothingHalfWidth(options_.smoothing_sigma);
   for (int i = 0; i < n_tracklets; ++i) {
@@ -113,8 +115,8 @@ std::vector<TrackletLinker::Active> TrackletLinker::Push(frame_t frame,
     std::vector<TrackPoint> tail(pts.end() - std::min<std::size_t>(pts.size(), half + 1),
                                  pts.end());
     Eigen::Vector3d x, v;
-    FitAt(tail, static_cast<int>(tail.size()) - 1, half, options_.smoothing_sigma, options_.fps,
-          &x, &v);
+    FitAt(tail, static_cast<int>(tail.size()) - 1, half, options_.smoothing_sigma, options_.fps, &x,
+          &v);
     const Eigen::Vector3d predicted = x + v / options_.fps;
     for (int j = 0; j < n_cands; ++j) {
       if ((cands[j].position_in_world - predicted).norm() <= options_.link_distance) {
@@ -142,9 +144,9 @@ std::vector<TrackletLinker::Active> TrackletLinker::Push(frame_t frame,
     Eigen::MatrixXd cost(newborn.size(), free_cands.size());
     for (std::size_t a = 0; a < newborn.size(); ++a) {
       for (std::size_t b = 0; b < free_cands.size(); ++b) {
-        const double d = (cands[free_cands[b]].position_in_world -
-                          active_[newborn[a]].points.back().position)
-                             .norm();
+        const double d =
+            (cands[free_cands[b]].position_in_world - active_[newborn[a]].points.back().position)
+                .norm();
         cost(a, b) = d <= options_.first_link_distance ? d : kInf;
       }
     }

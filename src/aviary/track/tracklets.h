@@ -3,10 +3,9 @@
 // the Tracker (track.h) and the oracle (oracle.h); not part of the stage's public API.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "aviary/reconstruct/candidates.h"
 #include "aviary/track/track.h"

@@ -1,11 +1,11 @@
 #include "aviary/track/tracks_io.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <string_view>
-
-#include <fmt/format.h>
 
 #include "aviary/util/csv.h"
 #include "aviary/util/error.h"
@@ -18,15 +18,15 @@ constexpr std::string_view kHeader = "frame,time,track_id,x,y,z,vx,vy,vz,n_point
 constexpr std::string_view kTrailer = "# end";
 
 std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\n')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\n'))
+    s.remove_suffix(1);
   while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
   return s;
 }
 
 }  // namespace
 
-TracksWriter::TracksWriter(const std::filesystem::path& path, double fps)
-    : file_(path), fps_(fps) {
+TracksWriter::TracksWriter(const std::filesystem::path& path, double fps) : file_(path), fps_(fps) {
   AVIARY_CHECK(fps > 0 && std::isfinite(fps));
   file_.stream() << kMagic << " fps " << CsvNumber(fps) << '\n' << kHeader << '\n';
 }
@@ -44,8 +44,8 @@ void TracksWriter::Write(const Track& track) {
     out << p.frame.value() << ',' << CsvNumber(p.frame.value() / fps_) << ',' << track.id.value()
         << ',' << CsvNumber(p.position.x()) << ',' << CsvNumber(p.position.y()) << ','
         << CsvNumber(p.position.z()) << ',' << CsvNumber(p.velocity.x()) << ','
-        << CsvNumber(p.velocity.y()) << ',' << CsvNumber(p.velocity.z()) << ',' << p.n_points
-        << ',' << CsvNumber(p.extent) << '\n';
+        << CsvNumber(p.velocity.y()) << ',' << CsvNumber(p.velocity.z()) << ',' << p.n_points << ','
+        << CsvNumber(p.extent) << '\n';
   }
 }
 
@@ -74,12 +74,12 @@ TracksFile ReadTracks(const std::filesystem::path& path) {
   if (Trim(rest.substr(last_line == rest.npos ? 0 : last_line + 1)) != kTrailer) {
     ThrowInput("{}: missing trailer '{}': the file is truncated", name, kTrailer);
   }
-  CsvReader csv = CsvReader::FromText(std::move(text), name,
-                                      {"frame", "time", "track_id", "x", "y", "z", "vx", "vy", "vz",
-                                       "n_points", "extent"});
+  CsvReader csv = CsvReader::FromText(
+      std::move(text), name,
+      {"frame", "time", "track_id", "x", "y", "z", "vx", "vy", "vz", "n_points", "extent"});
   int col[11];
-  const char* names[] = {"frame", "time", "track_id", "x", "y", "z", "vx", "vy", "vz",
-                         "n_points", "extent"};
+  const char* names[] = {"frame", "time", "track_id", "x",        "y",     "z",
+                         "vx",    "vy",   "vz",       "n_points", "extent"};
   for (int i = 0; i < 11; ++i) col[i] = csv.Column(names[i]);
   std::set<long> seen;
   while (csv.Next()) {
@@ -99,8 +99,10 @@ TracksFile ReadTracks(const std::filesystem::path& path) {
     p.filled = n_points == 0;
     if (file.tracks.empty() || file.tracks.back().id.value() != id) {
       if (!seen.insert(id).second) {
-        ThrowInput("{}track {} continues after another track's rows: a track's rows must be "
-                   "consecutive", csv.Where(), id);
+        ThrowInput(
+            "{}track {} continues after another track's rows: a track's rows must be "
+            "consecutive",
+            csv.Where(), id);
       }
       file.tracks.push_back({track_t(id), {}});
     } else if (frame != file.tracks.back().points.back().frame.value() + 1) {

@@ -1,8 +1,8 @@
 #include "aviary/track/tracks_io.h"
 
-#include <fstream>
-
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/testing.h"
@@ -60,7 +60,8 @@ TEST(TracksIo, RefusesBrokenFiles) {
   std::string gap = ok;
   gap.replace(gap.find("\n1,0.025,5"), 10, "\n7,0.175,5");
   EXPECT_NE(error_for(gap).find("consecutive"), std::string::npos);
-  EXPECT_EQ(ErrorOf([&] { ReadTracks(dir / "missing.csv"); }).find("(no error)"), std::string::npos);
+  EXPECT_EQ(ErrorOf([&] { ReadTracks(dir / "missing.csv"); }).find("(no error)"),
+            std::string::npos);
 }
 
 TEST(TracksIo, AcceptsIdentityColumns) {
