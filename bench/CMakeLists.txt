@@ -16,3 +16,8 @@ add_executable(reconstruct_bench reconstruct_bench.cc)
 target_link_libraries(reconstruct_bench PRIVATE aviary_reconstruct aviary_sim aviary_calib benchmark::benchmark TBB::tbb)
 add_executable(dump_dbscan dump_dbscan.cc)
 target_link_libraries(dump_dbscan PRIVATE aviary_reconstruct)
+add_executable(track_bench track_bench.cc)
+target_link_libraries(track_bench PRIVATE aviary_track benchmark::benchmark)
+# Not a Google Benchmark: the tracker's figures on a simulated scene (docs/track.md).
+add_executable(track_scene track_scene.cc)
+target_link_libraries(track_scene PRIVATE aviary_track aviary_wild)

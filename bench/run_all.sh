@@ -21,3 +21,5 @@ tmp=$(mktemp -d)
   --out "$tmp/c.csv" --dump-points 20 --points-out "$tmp/cloud.ply" >/dev/null 2>&1
 /usr/bin/python3 bench/dbscan_vs_sklearn.py "$build" "$tmp/cloud.ply"
 rm -rf "$tmp"
+echo "== track: tracking time per frame (LPT + re-tracking) for 15, 50 and 100 birds at 40 Hz"
+"$build/bench/track_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true

@@ -167,7 +167,8 @@ const std::vector<CommandSpec>& Commands() {
     std::vector<CommandSpec> all;
     // One line per command group; each group lives in its own <group>_commands.cc.
     for (auto group : {CoreCommands, SimCommands, DetectCommands, ReconstructCommands,
-                       WildCommands, EvalCommands, SocialCommands, PipelineCommands}) {
+                       TrackCommands, WildCommands, EvalCommands, SocialCommands,
+                       PipelineCommands}) {
       for (auto& spec : group()) all.push_back(std::move(spec));
     }
     return all;
