@@ -37,6 +37,9 @@ class Detect : public Command {
     r.Add("no_motion", &no_motion_,
           "CNN only: no background subtraction (needs --model; to score the two apart)",
           "--no-motion");
+    r.Add("cnn_every", &options_.cnn_every,
+          "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
+          "still; background subtraction runs on every frame)");
     r.Add("fusion_overlap", &options_.fusion_overlap,
           "a motion mask whose overlap with a CNN mask, over the smaller area, reaches this is "
           "the same bird (the CNN mask is kept)");

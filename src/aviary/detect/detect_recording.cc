@@ -26,6 +26,7 @@ FrameDetector::FrameDetector(const DetectRecordingOptions& options, int views)
     : options_(options),
       views_(views),
       motion_(MotionOptionsFor(options), options.use_motion ? views : 0) {
+  if (options.cnn_every < 1) ThrowInput("--cnn-every {}: expected >= 1", options.cnn_every);
   // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
   // (they are not thread-safe). Made here, in view order, before the parallel loops.
   if (options.segmenter) {
@@ -53,6 +54,9 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
   out.frame = frame;
   out.views.assign(views_, {});
   std::vector<long> dropped(views_, 0);
+  const bool run_cnn = detected_ % options_.cnn_every == 0;
+  ++detected_;
+  cnn_cache_.resize(views_);
   tbb::parallel_for(0, views_, [&](int v) {
     std::vector<InstanceMask> motion;
     if (options_.use_motion) motion = motion_.Detect(v, images[v], frame);
@@ -60,8 +64,10 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
       out.views[v] = std::move(motion);
       return;
     }
-    FusionResult fused = FuseMasks(segmenters_[v]->Segment(images[v], camera_t(v), frame),
-                                   std::move(motion), options_.motion.max_pixels,
+    if (run_cnn) cnn_cache_[v] = segmenters_[v]->Segment(images[v], camera_t(v), frame);
+    std::vector<InstanceMask> cnn = cnn_cache_[v];
+    for (auto& m : cnn) m.frame = frame;
+    FusionResult fused = FuseMasks(std::move(cnn), std::move(motion), options_.motion.max_pixels,
                                    options_.fusion_overlap);
     out.views[v] = std::move(fused.masks);
     dropped[v] = fused.duplicates;
@@ -83,6 +89,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
   if (!(options.fusion_overlap > 0 && options.fusion_overlap <= 1)) {
     ThrowInput("--fusion-overlap must be in (0, 1] (got {})", options.fusion_overlap);
   }
+  if (options.cnn_every < 1) ThrowInput("--cnn-every {}: expected >= 1", options.cnn_every);
   MultiViewReader reader(recording);
   const long total_frames = reader.frame_count();
   if (options.start < 0 || options.start >= total_frames) {

@@ -19,6 +19,11 @@ struct DetectRecordingOptions {
   SegmenterFactory segmenter;
   bool use_motion = true;  // false: the CNN alone (needs `segmenter`), no background models
   double fusion_overlap = 0.5;  // FuseMasks' min_overlap
+  // The CNN runs on every cnn_every-th detected frame (the first included) and its masks are
+  // reused on the frames between: it is there for birds that sit still, which do not move
+  // between its runs, while background subtraction, run on every frame, follows the moving
+  // ones. 1: every frame. A CNN costs 100x background subtraction on a CPU (docs/detect.md).
+  int cnn_every = 1;
   long start = 0;    // first frame of interest
   long frames = -1;  // frames to detect from `start`; negative: to the end of the recording
 };
@@ -53,6 +58,8 @@ class FrameDetector {
   int views_;
   MotionDetector motion_;
   std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;
+  std::vector<std::vector<InstanceMask>> cnn_cache_;  // per view, from the last CNN run
+  long detected_ = 0;                                 // Detect() calls so far
 };
 
 // Detects the frames start .. start + frames - 1 of `recording` and writes them to `out`

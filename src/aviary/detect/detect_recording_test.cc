@@ -190,3 +190,49 @@ TEST(DetectRecording, FramesOutsideTheRecordingAreRefusedAndNothingIsWritten) {
 
 }  // namespace
 }  // namespace aviary
+
+namespace aviary {
+namespace {
+
+// A segmenter that finds one fixed 4x4 square and counts its calls.
+class CountingSegmenter : public InstanceSegmenter {
+ public:
+  explicit CountingSegmenter(int* calls) : calls_(calls) {}
+  std::string Describe() const override { return "counting"; }
+  std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
+    ++*calls_;
+    InstanceMask m;
+    m.camera = camera;
+    m.frame = frame;
+    m.source = InstanceMask::kCnn;
+    for (int r = 10; r < 14; ++r) m.runs.push_back({r, 10, 14});
+    return {m};
+  }
+
+ private:
+  int* calls_;
+};
+
+TEST(FrameDetector, RunsTheCnnOnEveryNthFrameAndReusesItsMasksBetween) {
+  int calls = 0;
+  DetectRecordingOptions options;
+  options.use_motion = false;
+  options.cnn_every = 3;
+  options.segmenter = [&] { return std::make_unique<CountingSegmenter>(&calls); };
+  FrameDetector detector(options, 2);
+  const std::vector<cv::Mat> images(2, cv::Mat(40, 40, CV_8UC3, cv::Scalar::all(0)));
+  for (int f = 0; f < 7; ++f) {
+    const DetectionFrame out = detector.Detect(images, frame_t(100 + f));
+    ASSERT_EQ(out.views.size(), 2u);
+    ASSERT_EQ(out.views[1].size(), 1u);
+    EXPECT_EQ(out.views[1][0].frame, frame_t(100 + f));  // reused masks carry their frame
+    EXPECT_EQ(out.views[1][0].area(), 16);
+  }
+  EXPECT_EQ(calls, 2 * 3);  // frames 0, 3 and 6 of each of the 2 views
+  options.cnn_every = 0;
+  EXPECT_NE(testing::ErrorOf([&] { FrameDetector bad(options, 2); }).find("--cnn-every 0"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace aviary

@@ -170,6 +170,7 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
   detect.segmenter = options.segmenter;
   detect.use_motion = options.use_motion;
   detect.fusion_overlap = options.fusion_overlap;
+  detect.cnn_every = options.cnn_every;
   FrameDetector detector(detect, views);
   summary.segmenter = detector.segmenter();
 

@@ -25,6 +25,7 @@ struct RunOptions {
   SegmenterFactory segmenter;    // empty: no CNN, background subtraction only
   bool use_motion = true;        // false: the CNN alone
   double fusion_overlap = 0.5;   // FuseMasks' min_overlap
+  int cnn_every = 1;             // DetectRecordingOptions::cnn_every
   ReconstructMethod method = ReconstructMethod::kPointcloud;
   ReconstructOptions reconstruct;
   TrackerOptions tracker;  // its fps is set from the recording when <= 0
