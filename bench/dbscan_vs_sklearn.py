@@ -20,7 +20,7 @@ from sklearn.cluster import DBSCAN
 def main():
     build, ply = sys.argv[1], sys.argv[2]
     eps = float(sys.argv[3]) if len(sys.argv) > 3 else 0.03
-    min_samples = int(sys.argv[4]) if len(sys.argv) > 4 else 10
+    min_samples = int(sys.argv[4]) if len(sys.argv) > 4 else 6  # aviary reconstruct's defaults
     with open(ply) as f:
         lines = f.read().splitlines()
     body = lines[lines.index("end_header") + 1:]
