@@ -14,7 +14,6 @@
 #include <numbers>
 
 #include <Eigen/LU>
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -147,8 +146,9 @@ class Pointcloud : public Reconstructor {
   }
 
   // Birds perched side by side (12 cm apart) chain into one DBSCAN cluster. A cluster wider
-  // than `split_extent` on some axis is clustered again with half the eps (twice the
-  // min_samples), up to `split_depth` times; its parts replace it when there are several.
+  // than `split_extent` on some axis is clustered again with half the eps (the same
+  // min_samples), up to `split_depth` times; its parts replace it when at least two of them
+  // have min_cluster_points.
   void SplitLargeClusters(const std::vector<Eigen::Vector3f>& points, std::vector<int>* labels) const {
     DbscanOptions d = options_.dbscan;
     for (int depth = 0; depth < options_.split_depth; ++depth) {
