@@ -30,6 +30,8 @@ find_package(spdlog REQUIRED)
 find_package(TBB REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+# Debian's libtorch-dev (1.13, CPU only): the learned segmenter (src/aviary/detect/learned).
+find_package(Torch REQUIRED)
 
 enable_testing()
 include(GoogleTest)

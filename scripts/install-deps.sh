@@ -18,6 +18,7 @@ packages=(
   libtbb-dev               # parallel loops
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
+  libtorch-dev             # the learned segmenter (CPU-only libtorch 1.13)
   python3-networkx         # tests: the social GraphML files load in networkx
 )
 

@@ -7,3 +7,4 @@ aviary_test(detect_test
           detection_eval_test.cc
   DEPS aviary_detect aviary_testing opencv_core opencv_imgproc opencv_videoio
        nlohmann_json::nlohmann_json)
+add_subdirectory(learned)

@@ -1,0 +1,67 @@
+// The project's own learned segmenter (DESIGN §4 detect, the CNN half; docs/detect.md
+// "Learned segmenter"): a small fully convolutional network, trained by `aviary detect train`
+// on simulated frames and their instance maps (or COCO annotations), that finds birds in one
+// frame, still or not. This header and training.h are the library's interface: they name no
+// libtorch type, so only the library's own two translation units compile libtorch's headers.
+//
+// The model file (`.pt`, docs/formats.md "Learned segmenter model") is Aviary's own format, not
+// a TorchScript or pickle file: a versioned text header (architecture, input scale,
+// thresholds, payload size and FNV-1a hash) and the parameters as raw little-endian float32
+// tensors. Every error in it (wrong magic or version, a header field missing or out of range,
+// a truncated or altered payload, a tensor of the wrong name or shape) is an InputError naming
+// the file; libtorch never parses bytes from the file.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aviary/detect/segmenter.h"
+
+namespace aviary {
+
+// What a model file's header holds (everything but the weights).
+struct LearnedModelInfo {
+  static constexpr int kFormatVersion = 1;
+  int version = kFormatVersion;
+  // Encoder widths, one per resolution level (full, 1/2, 1/4, ...): 2 to 5 levels.
+  std::vector<int> widths = {12, 24, 48};
+  // The network sees the frame resized by this factor (0.25 .. 1): the speed / small-bird
+  // trade-off; masks come back at full resolution.
+  double input_scale = 1.0;
+  double threshold = 0.5;       // bird probability above which a pixel is a bird pixel
+  double core_threshold = 0.5;  // centre-channel probability above which a pixel seeds an instance
+  int min_area = 6;             // smallest instance kept, full-resolution pixels
+  std::string trained_on;       // free text: dataset and training command summary (one line)
+};
+
+struct LearnedSegmenterOptions {
+  int threads = 0;  // libtorch intra-op threads for inference; 0: leave libtorch's default
+};
+
+// Reads a model file's header only (InputError as for loading).
+LearnedModelInfo ReadLearnedModelInfo(const std::filesystem::path& model);
+
+// Loads a model file written by `aviary detect train` (extension `.pt`). InputError naming the
+// file for anything wrong with it.
+std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::path& model,
+                                                        const LearnedSegmenterOptions& options = {});
+
+// Per-pixel maps of one frame at full resolution (tests, inspection): CV_32F bird and centre
+// probabilities. The segmenter must come from LoadLearnedSegmenter.
+struct LearnedMaps {
+  cv::Mat bird, core;
+};
+LearnedMaps LearnedSegmenterMaps(InstanceSegmenter& segmenter, const cv::Mat& bgr);
+
+// Instances from the two probability maps (full resolution, CV_32F): connected components of
+// the thresholded centre map seed instances; every bird pixel joins the nearest seed (birds
+// that touch are split along the line between their centres); bird components with no seed
+// are instances of their own. Score = mean bird probability over the instance. Exposed for
+// tests.
+std::vector<InstanceMask> InstancesFromMaps(const cv::Mat& bird, const cv::Mat& core,
+                                            const LearnedModelInfo& info, camera_t camera,
+                                            frame_t frame);
+
+}  // namespace aviary

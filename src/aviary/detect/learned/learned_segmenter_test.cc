@@ -1,0 +1,150 @@
+// Training on synthetic frames (textured background, still bird-like ellipses), the model
+// file's round trip and its errors, and determinism.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iostream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "aviary/detect/learned/training.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/error.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::ErrorOf;
+
+// Frames of a grey textured wall with a few dark brown ellipses ("birds"), some touching.
+std::vector<TrainingImage> SyntheticImages(int count, unsigned seed) {
+  cv::RNG rng(seed);
+  std::vector<TrainingImage> images;
+  for (int i = 0; i < count; ++i) {
+    cv::Mat bgr(64, 96, CV_8UC3), ids = cv::Mat::zeros(64, 96, CV_8UC1);
+    cv::randu(bgr, 120, 200);
+    cv::GaussianBlur(bgr, bgr, cv::Size(5, 5), 2);
+    for (int k = 1; k <= 4; ++k) {
+      const cv::Point centre(rng.uniform(8, 88), rng.uniform(8, 56));
+      const cv::Size axes(rng.uniform(4, 7), rng.uniform(2, 4));
+      cv::ellipse(bgr, centre, axes, rng.uniform(0, 180), 0, 360, cv::Scalar(40, 60, 90), cv::FILLED);
+      cv::ellipse(ids, centre, axes, 0, 0, 360, cv::Scalar(k), cv::FILLED);
+    }
+    TrainingImage image;
+    image.bgr = bgr;
+    TargetsFromInstances(ids, &image.bird, &image.core);
+    image.name = std::to_string(i);
+    images.push_back(image);
+  }
+  return images;
+}
+
+TrainOptions SmallOptions() {
+  TrainOptions o;
+  o.model.widths = {8, 16};
+  o.epochs = 4;
+  o.steps_per_epoch = 15;
+  o.batch = 4;
+  o.crop = 32;
+  o.lr = 5e-3;
+  o.threads = 1;
+  o.device = "cpu";
+  return o;
+}
+
+std::string Bytes(const fs::path& path) { return ReadTextFile(path); }
+
+TEST(LearnedSegmenter, TrainsSavesLoadsAndFindsBirds) {
+  testing::TempDir dir;
+  const auto train = SyntheticImages(12, 1), held = SyntheticImages(3, 2);
+  const fs::path model = dir / "m.pt";
+  const TrainReport report = TrainLearnedSegmenter(train, held, SmallOptions(), model);
+  ASSERT_EQ(report.epoch_loss.size(), 4u);
+  std::cerr << "losses " << report.epoch_loss.front() << " .. " << report.epoch_loss.back()
+            << ", held-out pixel precision " << report.held_out.precision() << " recall "
+            << report.held_out.recall() << "\n";
+  // The loss of the last epoch is well below the first's (measured: about a third).
+  EXPECT_LT(report.epoch_loss.back(), 0.7 * report.epoch_loss.front());
+  EXPECT_EQ(report.device, "cpu");
+  // The held-out ellipses' pixels are mostly found (measured ~0.9; bound with margin).
+  EXPECT_GT(report.held_out.recall(), 0.6);
+  EXPECT_GT(report.held_out.precision(), 0.3);
+
+  auto segmenter = LoadLearnedSegmenter(model);
+  EXPECT_THAT(segmenter->Describe(), HasSubstr("m.pt"));
+  const PixelCounts again = EvaluatePixels(*segmenter, held);
+  EXPECT_EQ(again.true_positive, report.held_out.true_positive);  // same weights after the trip
+  EXPECT_EQ(again.false_positive, report.held_out.false_positive);
+  const auto masks = segmenter->Segment(held[0].bgr, camera_t(0), frame_t(3));
+  EXPECT_GE(masks.size(), 2u);
+  for (const auto& m : masks) {
+    EXPECT_EQ(m.source, InstanceMask::kCnn);
+    EXPECT_GE(m.score, 0);
+    EXPECT_LE(m.score, 1);
+  }
+  // Loading again gives the same masks.
+  EXPECT_EQ(LoadLearnedSegmenter(model)->Segment(held[0].bgr, camera_t(0), frame_t(3)), masks);
+  const LearnedModelInfo info = ReadLearnedModelInfo(model);
+  EXPECT_EQ(info.widths, (std::vector<int>{8, 16}));
+  EXPECT_EQ(info.version, 1);
+
+  // Determinism: the same seed on one thread gives the same file, byte for byte; another
+  // seed does not.
+  const fs::path again_path = dir / "again.pt", other = dir / "other.pt";
+  TrainOptions o = SmallOptions();
+  o.epochs = 1;
+  TrainLearnedSegmenter(train, {}, o, again_path);
+  TrainLearnedSegmenter(train, {}, o, dir / "again2.pt");
+  EXPECT_EQ(Bytes(again_path), Bytes(dir / "again2.pt"));
+  o.seed = 2;
+  TrainLearnedSegmenter(train, {}, o, other);
+  EXPECT_NE(Bytes(again_path), Bytes(other));
+
+  // Damaged files are InputErrors naming the file.
+  const std::string bytes = Bytes(model);
+  auto write = [&](const std::string& name, const std::string& text) {
+    WriteFileAtomically(dir / name, text);
+    return ErrorOf([&] { LoadLearnedSegmenter(dir / name); });
+  };
+  EXPECT_THAT(write("trunc.pt", bytes.substr(0, bytes.size() - 100)),
+              HasSubstr("trunc.pt: "));
+  EXPECT_THAT(write("trunc.pt", bytes.substr(0, bytes.size() - 100)), HasSubstr("truncated"));
+  EXPECT_THAT(write("head.pt", bytes.substr(0, 30)), HasSubstr("no 'end' line: truncated"));
+  std::string flipped = bytes;
+  flipped[bytes.size() - 5] ^= 0x40;
+  EXPECT_THAT(write("flip.pt", flipped), HasSubstr("flip.pt: the weights do not match"));
+  std::string version = bytes;
+  version.replace(0, std::string("aviary-segnet 1").size(), "aviary-segnet 7");
+  EXPECT_THAT(write("v7.pt", version), HasSubstr("v7.pt: model format version 7"));
+  EXPECT_THAT(write("empty.pt", ""), HasSubstr("empty.pt: not a valid learned segmenter model"));
+  EXPECT_THAT(write("text.pt", "hello\nworld\n"), HasSubstr("does not start with 'aviary-segnet'"));
+  std::string widths = bytes;
+  widths.replace(widths.find("widths 8 16"), 11, "widths 8 17");
+  EXPECT_THAT(write("arch.pt", widths), HasSubstr("arch.pt: tensor"));
+  EXPECT_THAT(ErrorOf([&] { LoadLearnedSegmenter(dir / "missing.pt"); }),
+              HasSubstr("missing.pt: cannot open"));
+}
+
+TEST(LearnedSegmenter, OptionsAreChecked) {
+  TrainOptions o = SmallOptions();
+  o.crop = 33;
+  EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--crop 33"));
+  o = SmallOptions();
+  o.device = "tpu";
+  EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--device tpu"));
+  o = SmallOptions();
+  o.device = "cuda";  // Debian's libtorch has no CUDA: a clear error, not a crash
+  const auto images = SyntheticImages(2, 1);
+  testing::TempDir dir;
+  const std::string error = ErrorOf([&] { TrainLearnedSegmenter(images, {}, o, dir / "m.pt"); });
+  if (error != "(no error)") {
+    EXPECT_THAT(error, HasSubstr("--device cuda"));
+  }
+}
+
+}  // namespace
+}  // namespace aviary

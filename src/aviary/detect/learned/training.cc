@@ -1,0 +1,178 @@
+// The training loop (libtorch translation unit 2 of 2).
+#include "aviary/detect/learned/training.h"
+
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <spdlog/spdlog.h>
+
+#include "aviary/detect/learned/segnet_net.h"
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+using learned::SegNet;
+
+// Bird pixels of every image, for crops centred on birds.
+std::vector<std::vector<cv::Point>> BirdPixels(const std::vector<TrainingImage>& images) {
+  std::vector<std::vector<cv::Point>> out(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) cv::findNonZero(images[i].bird, out[i]);
+  return out;
+}
+
+// Mean binary cross-entropy of the positives and of the negatives, averaged: each class
+// weighs half whatever its share of the pixels (birds are ~1% of a frame).
+torch::Tensor BalancedLoss(const torch::Tensor& logits, const torch::Tensor& target) {
+  const torch::Tensor loss = torch::binary_cross_entropy_with_logits(
+      logits, target, {}, {}, at::Reduction::None);
+  const torch::Tensor positives = target.sum();
+  const torch::Tensor negatives = target.numel() - positives;
+  const torch::Tensor pos = (loss * target).sum() / positives.clamp_min(1);
+  const torch::Tensor neg = (loss * (1 - target)).sum() / negatives.clamp_min(1);
+  return 0.5 * (pos + neg);
+}
+
+}  // namespace
+
+void TrainOptions::Check() const {
+  if (epochs < 1) ThrowInput("--epochs {}: at least 1", epochs);
+  if (steps_per_epoch < 1) ThrowInput("--steps {}: at least 1", steps_per_epoch);
+  if (batch < 1 || batch > 256) ThrowInput("--batch {}: 1..256", batch);
+  const int multiple = 1 << (static_cast<int>(model.widths.size()) - 1);
+  if (crop < 16 || crop % multiple != 0) {
+    ThrowInput("--crop {}: at least 16 and a multiple of {} (2^(levels-1))", crop, multiple);
+  }
+  if (!(bird_crop_fraction >= 0 && bird_crop_fraction <= 1)) {
+    ThrowInput("--bird-crops {}: a fraction in [0, 1]", bird_crop_fraction);
+  }
+  if (!(lr > 0 && lr < 1)) ThrowInput("--lr {}: in (0, 1)", lr);
+  if (threads < 0) ThrowInput("--threads {}: 0 (every core) or more", threads);
+  if (device != "auto" && device != "cpu" && device != "cuda") {
+    ThrowInput("--device {}: auto, cpu or cuda", device);
+  }
+  if (model.widths.size() < 2 || model.widths.size() > 5) {
+    ThrowInput("--widths: 2 to 5 levels, {} given", model.widths.size());
+  }
+  for (int w : model.widths) {
+    if (w < 1 || w > 512) ThrowInput("--widths: {} outside 1..512", w);
+  }
+}
+
+TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
+                                  const std::vector<TrainingImage>& held_out,
+                                  const TrainOptions& options, const std::filesystem::path& out,
+                                  const std::function<void(int, int, double)>& progress) {
+  options.Check();
+  if (train.empty()) ThrowInput("no training images");
+  for (const auto& image : train) {
+    if (image.bgr.cols < options.crop || image.bgr.rows < options.crop) {
+      ThrowInput("--crop {} is larger than training image {} ({}x{} at the input scale)",
+                 options.crop, image.name, image.bgr.cols, image.bgr.rows);
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  TrainReport report;
+  bool cuda = false;
+  if (options.device == "cuda" || options.device == "auto") {
+    cuda = torch::cuda::is_available();
+    if (!cuda && options.device == "cuda") {
+      ThrowInput("--device cuda: libtorch sees no CUDA device (Debian's libtorch is CPU-only); "
+                 "use --device cpu or auto");
+    }
+  }
+  const torch::Device device = cuda ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+  report.device = cuda ? "cuda" : "cpu";
+  at::set_num_threads(options.threads > 0
+                          ? options.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
+  torch::manual_seed(options.seed);
+  SegNet net(options.model.widths);
+  net->to(device);
+  net->train();
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.lr));
+
+  std::mt19937 rng(options.seed);
+  const auto bird_pixels = BirdPixels(train);
+  const int crop = options.crop;
+  std::vector<cv::Mat> images(options.batch);
+  torch::Tensor target = torch::empty({options.batch, 2, crop, crop}, torch::kFloat);
+  const int decay_epoch = std::max(1, options.epochs * 2 / 3);
+  for (int epoch = 0; epoch < options.epochs; ++epoch) {
+    if (epoch == decay_epoch) {
+      for (auto& group : optimizer.param_groups()) {
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(options.lr / 2);
+      }
+    }
+    double loss_sum = 0;
+    for (int step = 0; step < options.steps_per_epoch; ++step) {
+      float* t = target.data_ptr<float>();
+      for (int b = 0; b < options.batch; ++b) {
+        const int index = std::uniform_int_distribution<int>(0, static_cast<int>(train.size()) - 1)(rng);
+        const TrainingImage& image = train[index];
+        const int max_x = image.bgr.cols - crop, max_y = image.bgr.rows - crop;
+        int x, y;
+        const bool on_bird = std::uniform_real_distribution<double>(0, 1)(rng) <
+                                 options.bird_crop_fraction &&
+                             !bird_pixels[index].empty();
+        if (on_bird) {
+          const auto& pixels = bird_pixels[index];
+          const cv::Point p =
+              pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
+          const int jitter = crop / 4;
+          x = p.x - crop / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
+          y = p.y - crop / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
+          x = std::clamp(x, 0, max_x);
+          y = std::clamp(y, 0, max_y);
+        } else {
+          x = std::uniform_int_distribution<int>(0, max_x)(rng);
+          y = std::uniform_int_distribution<int>(0, max_y)(rng);
+        }
+        const bool flip = std::uniform_int_distribution<int>(0, 1)(rng) == 1;
+        const cv::Rect rect(x, y, crop, crop);
+        cv::Mat bird, core;  // fresh buffers: the training images are never written
+        if (flip) {
+          cv::flip(image.bgr(rect), images[b], 1);
+          cv::flip(image.bird(rect), bird, 1);
+          cv::flip(image.core(rect), core, 1);
+        } else {
+          images[b] = image.bgr(rect).clone();
+          bird = image.bird(rect);
+          core = image.core(rect);
+        }
+        for (int r = 0; r < crop; ++r) {
+          const uchar* br = bird.ptr<uchar>(r);
+          const uchar* cr = core.ptr<uchar>(r);
+          for (int c = 0; c < crop; ++c) {
+            t[((b * 2 + 0) * crop + r) * crop + c] = br[c];
+            t[((b * 2 + 1) * crop + r) * crop + c] = cr[c];
+          }
+        }
+      }
+      const torch::Tensor input = learned::ImagesToTensor(images).to(device);
+      const torch::Tensor goal = target.to(device);
+      optimizer.zero_grad();
+      const torch::Tensor logits = net->forward(input);
+      const torch::Tensor loss = BalancedLoss(logits.select(1, 0), goal.select(1, 0)) +
+                                 BalancedLoss(logits.select(1, 1), goal.select(1, 1));
+      loss.backward();
+      optimizer.step();
+      loss_sum += loss.item<double>();
+    }
+    report.epoch_loss.push_back(loss_sum / options.steps_per_epoch);
+    if (progress) progress(epoch + 1, options.epochs, report.epoch_loss.back());
+  }
+  if (!held_out.empty()) {
+    report.held_out = learned::CountPixels(net, options.model, held_out, device);
+  }
+  net->to(torch::kCPU);
+  learned::WriteLearnedModel(out, options.model, net);
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace aviary

@@ -1,0 +1,98 @@
+// Training the learned segmenter (`aviary detect train`, docs/detect.md "Learned segmenter"):
+// the training images with their per-pixel targets, read from a simulated dataset or from
+// COCO instance annotations, and the training loop itself.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "aviary/detect/learned/learned_segmenter.h"
+
+namespace aviary {
+
+// One training image at the network's input scale, with its targets: `bird` (CV_8UC1, 1 on
+// every bird pixel) and `core` (CV_8UC1, 1 on each bird's pixels whose 8 neighbours belong to
+// the same bird; a bird too small to have any keeps all its pixels), so that birds that touch
+// have separate cores.
+struct TrainingImage {
+  cv::Mat bgr;   // CV_8UC3
+  cv::Mat bird;  // CV_8UC1, 0/1
+  cv::Mat core;  // CV_8UC1, 0/1
+  std::string name;  // "<camera>@<frame>" or the COCO file name, for messages
+};
+
+// Targets from an instance map (CV_8UC1 or CV_32S, 0 = background, k > 0 = instance k).
+void TargetsFromInstances(const cv::Mat& ids, cv::Mat* bird, cv::Mat* core);
+
+struct SimulatedSetOptions {
+  int frames = 48;              // frames sampled evenly over the recording (every view each)
+  double held_out_fraction = 0.15;  // the last share of the sampled frames is held out
+  double input_scale = 1.0;     // images are resized by this factor (the model's input scale)
+};
+
+struct TrainingSets {
+  std::vector<TrainingImage> train, held_out;
+};
+
+// A dataset made by `aviary simulate` (recording/ videos, truth/instances/<camera>.inst).
+// Frames are taken in time order; the held-out ones come after every training frame, so the
+// check sees bird positions the training did not. InputError naming the file or directory when
+// something is missing or inconsistent.
+TrainingSets LoadSimulatedTrainingSets(const std::filesystem::path& dataset,
+                                       const SimulatedSetOptions& options);
+
+// COCO instance annotations: "images" (id, file_name, width, height), "annotations" (image_id,
+// segmentation as polygons or uncompressed RLE {"counts": [...], "size": [h, w]}, iscrowd).
+// Images are read from `images_dir / file_name`. Every annotation is one bird (categories are
+// not looked at). InputError naming the file (and the annotation id) for malformed JSON, a
+// missing image, a size that disagrees, or a compressed (string) RLE.
+std::vector<TrainingImage> LoadCocoTrainingImages(const std::filesystem::path& annotations,
+                                                  const std::filesystem::path& images_dir,
+                                                  double input_scale);
+// The instance map (CV_32S) of one COCO image's annotations, for tests.
+cv::Mat CocoInstanceMap(const std::filesystem::path& annotations, const std::string& file_name);
+
+struct TrainOptions {
+  LearnedModelInfo model;   // architecture, input scale and inference thresholds to store
+  int epochs = 10;
+  int steps_per_epoch = 100;  // batches per epoch
+  int batch = 8;
+  int crop = 96;              // square training crops, pixels at input scale
+  double bird_crop_fraction = 0.5;  // share of crops centred on a bird pixel (the rest uniform)
+  double lr = 2e-3;           // Adam learning rate (halved for the last third of the epochs)
+  unsigned seed = 1;
+  int threads = 0;            // libtorch intra-op threads; 0: every core
+  std::string device = "auto";  // auto, cpu or cuda
+
+  void Check() const;  // InputError naming the option
+};
+
+struct PixelCounts {
+  long long true_positive = 0, false_positive = 0, false_negative = 0;
+  double precision() const;
+  double recall() const;
+};
+
+struct TrainReport {
+  std::vector<double> epoch_loss;  // mean training loss of each epoch
+  PixelCounts held_out;            // pixel counts of the bird map on the held-out images
+  std::string device;              // "cpu" or "cuda"
+  double seconds = 0;
+};
+
+// Trains a network from scratch and writes the model file `out` atomically. `progress(epoch,
+// epochs, loss)` is called after each epoch when given. Deterministic on the CPU for a given
+// seed and thread count.
+TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
+                                  const std::vector<TrainingImage>& held_out,
+                                  const TrainOptions& options, const std::filesystem::path& out,
+                                  const std::function<void(int, int, double)>& progress = {});
+
+// Pixel counts of a model's bird map (thresholded at its threshold) against images' targets.
+PixelCounts EvaluatePixels(InstanceSegmenter& segmenter, const std::vector<TrainingImage>& images);
+
+}  // namespace aviary

@@ -1,0 +1,302 @@
+// Training images and targets: simulated datasets and COCO annotations (no libtorch here).
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+
+#include "aviary/detect/learned/training.h"
+#include "aviary/io/frame_reader.h"
+#include "aviary/io/instance_io.h"
+#include "aviary/io/recording.h"
+#include "aviary/util/error.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+TrainingImage MakeImage(const cv::Mat& bgr, const cv::Mat& ids, double scale, std::string name) {
+  TrainingImage image;
+  image.name = std::move(name);
+  cv::Mat scaled_ids = ids;
+  if (scale != 1) {
+    cv::resize(bgr, image.bgr, cv::Size(), scale, scale, cv::INTER_AREA);
+    cv::resize(ids, scaled_ids, image.bgr.size(), 0, 0, cv::INTER_NEAREST);
+  } else {
+    image.bgr = bgr.clone();
+  }
+  TargetsFromInstances(scaled_ids, &image.bird, &image.core);
+  return image;
+}
+
+}  // namespace
+
+void TargetsFromInstances(const cv::Mat& ids_in, cv::Mat* bird, cv::Mat* core) {
+  AVIARY_CHECK(ids_in.type() == CV_8UC1 || ids_in.type() == CV_32S);
+  cv::Mat ids;
+  ids_in.convertTo(ids, CV_32S);
+  *bird = cv::Mat::zeros(ids.size(), CV_8UC1);
+  *core = cv::Mat::zeros(ids.size(), CV_8UC1);
+  std::map<int, bool> has_core;
+  // A pixel is core when its whole 3x3 neighbourhood (inside the image) is the same bird: a
+  // one-pixel erosion of each bird on its own, so that two birds that touch are two cores.
+  for (int r = 0; r < ids.rows; ++r) {
+    const int* row = ids.ptr<int>(r);
+    for (int c = 0; c < ids.cols; ++c) {
+      const int id = row[c];
+      if (id == 0) continue;
+      bird->at<uchar>(r, c) = 1;
+      bool inner = true;
+      for (int dr = -1; dr <= 1 && inner; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int rr = r + dr, cc = c + dc;
+          if (rr < 0 || cc < 0 || rr >= ids.rows || cc >= ids.cols) continue;
+          if (ids.at<int>(rr, cc) != id) {
+            inner = false;
+            break;
+          }
+        }
+      }
+      if (inner) core->at<uchar>(r, c) = 1;
+      has_core[id] = has_core[id] || inner;
+    }
+  }
+  // Birds too small to keep a core after the erosion keep all their pixels as core.
+  for (int r = 0; r < ids.rows; ++r) {
+    const int* row = ids.ptr<int>(r);
+    for (int c = 0; c < ids.cols; ++c) {
+      if (row[c] != 0 && !has_core[row[c]]) core->at<uchar>(r, c) = 1;
+    }
+  }
+}
+
+TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedSetOptions& options) {
+  if (options.frames < 2) ThrowInput("--frames {}: at least 2 frames are needed", options.frames);
+  if (!(options.held_out_fraction > 0 && options.held_out_fraction < 1)) {
+    ThrowInput("--held-out {}: a fraction in (0, 1) expected", options.held_out_fraction);
+  }
+  if (!(options.input_scale >= 0.25 && options.input_scale <= 1)) {
+    ThrowInput("--input-scale {}: outside 0.25..1", options.input_scale);
+  }
+  if (!fs::is_directory(dataset)) ThrowInput("{}: dataset directory does not exist", dataset.string());
+  const fs::path instances_dir = dataset / "truth" / "instances";
+  if (!fs::is_directory(instances_dir)) {
+    ThrowInput("{} does not exist: training needs a simulated dataset with rendered truth (not "
+               "--no-render)",
+               instances_dir.string());
+  }
+  const Recording recording = Recording::Open(dataset / "recording");
+  MultiViewReader reader(recording);
+  std::vector<InstanceReader> truth;
+  for (const auto& name : reader.camera_names()) {
+    truth.emplace_back(instances_dir, name);
+    const RecordingCamera* camera = recording.Find(name);
+    if (truth.back().width() != camera->width || truth.back().height() != camera->height) {
+      ThrowInput("{}: {}x{} instance maps, but camera {}'s video is {}x{}",
+                 InstanceFilePath(instances_dir, name).string(), truth.back().width(),
+                 truth.back().height(), name, camera->width, camera->height);
+    }
+  }
+  const long total = std::min(reader.frame_count(), truth.empty() ? 0L : truth[0].frame_count());
+  if (total < options.frames) {
+    ThrowInput("{}: {} frames with truth, fewer than the {} asked for", dataset.string(), total,
+               options.frames);
+  }
+  // Evenly spaced frames, skipping the first second-ish (the simulator's birds start perched
+  // in a row: frame 0 is not typical).
+  std::vector<long> frames;
+  for (int i = 0; i < options.frames; ++i) {
+    frames.push_back(static_cast<long>((i + 0.5) * total / options.frames));
+  }
+  const int held_out = std::max(1, static_cast<int>(std::lround(options.frames * options.held_out_fraction)));
+  TrainingSets sets;
+  std::vector<long> next(truth.size(), 0);
+  std::vector<cv::Mat> views;
+  cv::Mat ids;
+  for (int i = 0; i < options.frames; ++i) {
+    const long f = frames[i];
+    reader.Seek(frame_t(f));
+    if (!reader.Read(views)) ThrowInput("{}: the videos end before frame {}", dataset.string(), f);
+    for (std::size_t v = 0; v < truth.size(); ++v) {
+      while (next[v] <= f) {
+        if (!truth[v].Read(&ids)) {
+          ThrowInput("{}: instance maps end before frame {}",
+                     InstanceFilePath(instances_dir, reader.camera_names()[v]).string(), f);
+        }
+        ++next[v];
+      }
+      auto& set = i < options.frames - held_out ? sets.train : sets.held_out;
+      set.push_back(MakeImage(views[v], ids, options.input_scale,
+                              fmt::format("{}@{}", reader.camera_names()[v], f)));
+    }
+  }
+  return sets;
+}
+
+namespace {
+
+[[noreturn]] void CocoFail(const fs::path& path, const std::string& what) {
+  ThrowInput("{}: {}", path.string(), what);
+}
+
+json ReadCoco(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) ThrowInput("{}: cannot open the COCO annotation file", path.string());
+  json doc;
+  try {
+    doc = json::parse(in);
+  } catch (const json::exception& e) {
+    CocoFail(path, fmt::format("not valid JSON ({})", e.what()));
+  }
+  if (!doc.is_object() || !doc.contains("images") || !doc["images"].is_array() ||
+      !doc.contains("annotations") || !doc["annotations"].is_array()) {
+    CocoFail(path, "a COCO file needs the arrays \"images\" and \"annotations\"");
+  }
+  return doc;
+}
+
+// Paints one annotation's segmentation with `label` into `ids` (CV_32S).
+void Paint(const fs::path& path, const json& annotation, int label, cv::Mat* ids) {
+  const std::string where =
+      fmt::format("annotation {}", annotation.contains("id") ? annotation["id"].dump() : "?");
+  if (!annotation.contains("segmentation")) CocoFail(path, where + " has no segmentation");
+  const json& s = annotation["segmentation"];
+  try {
+    if (s.is_array()) {
+      std::vector<std::vector<cv::Point>> polygons;
+      for (const json& polygon : s) {
+        const auto xy = polygon.get<std::vector<double>>();
+        if (xy.size() < 6 || xy.size() % 2 != 0) {
+          CocoFail(path, where + ": a polygon needs an even number (>= 6) of coordinates");
+        }
+        std::vector<cv::Point> points;
+        for (std::size_t i = 0; i < xy.size(); i += 2) {
+          points.emplace_back(static_cast<int>(std::lround(xy[i])),
+                              static_cast<int>(std::lround(xy[i + 1])));
+        }
+        polygons.push_back(std::move(points));
+      }
+      cv::fillPoly(*ids, polygons, cv::Scalar(label));
+    } else if (s.is_object()) {
+      if (s.contains("counts") && s["counts"].is_string()) {
+        CocoFail(path, where + ": compressed RLE (a counts string) is not supported; use "
+                               "polygons or uncompressed RLE (a counts array)");
+      }
+      const auto counts = s.at("counts").get<std::vector<long>>();
+      const auto size = s.at("size").get<std::vector<int>>();
+      if (size.size() != 2 || size[0] != ids->rows || size[1] != ids->cols) {
+        CocoFail(path, where + ": RLE size differs from the image's");
+      }
+      // Uncompressed COCO RLE: alternating runs of 0s and 1s, starting with 0s, over the
+      // pixels in column-major order.
+      long at = 0;
+      const long total = static_cast<long>(ids->rows) * ids->cols;
+      for (std::size_t i = 0; i < counts.size(); ++i) {
+        if (counts[i] < 0 || at + counts[i] > total) {
+          CocoFail(path, where + ": RLE counts run past the image");
+        }
+        if (i % 2 == 1) {
+          for (long p = at; p < at + counts[i]; ++p) {
+            ids->at<int>(static_cast<int>(p % ids->rows), static_cast<int>(p / ids->rows)) = label;
+          }
+        }
+        at += counts[i];
+      }
+    } else {
+      CocoFail(path, where + ": segmentation must be polygons or an RLE object");
+    }
+  } catch (const json::exception& e) {
+    CocoFail(path, fmt::format("{}: {}", where, e.what()));
+  }
+}
+
+struct CocoImage {
+  std::string file_name;
+  int width = 0, height = 0;
+  std::vector<const json*> annotations;
+};
+
+std::map<long, CocoImage> CocoImages(const fs::path& path, const json& doc) {
+  std::map<long, CocoImage> images;
+  try {
+    for (const json& image : doc["images"]) {
+      CocoImage entry{image.at("file_name").get<std::string>(), image.at("width").get<int>(),
+                      image.at("height").get<int>(), {}};
+      if (entry.width <= 0 || entry.height <= 0) {
+        CocoFail(path, fmt::format("image {}: size must be positive", entry.file_name));
+      }
+      if (!images.emplace(image.at("id").get<long>(), entry).second) {
+        CocoFail(path, fmt::format("image id {} appears twice", image.at("id").dump()));
+      }
+    }
+    for (const json& annotation : doc["annotations"]) {
+      const long id = annotation.at("image_id").get<long>();
+      const auto it = images.find(id);
+      if (it == images.end()) {
+        CocoFail(path, fmt::format("annotation {} names image {}, which is not in \"images\"",
+                                   annotation.value("id", -1L), id));
+      }
+      it->second.annotations.push_back(&annotation);
+    }
+  } catch (const json::exception& e) {
+    CocoFail(path, e.what());
+  }
+  return images;
+}
+
+cv::Mat InstanceMap(const fs::path& path, const CocoImage& image) {
+  cv::Mat ids = cv::Mat::zeros(image.height, image.width, CV_32S);
+  int label = 0;
+  for (const json* annotation : image.annotations) Paint(path, *annotation, ++label, &ids);
+  return ids;
+}
+
+}  // namespace
+
+cv::Mat CocoInstanceMap(const fs::path& annotations, const std::string& file_name) {
+  const json doc = ReadCoco(annotations);
+  for (const auto& [id, image] : CocoImages(annotations, doc)) {
+    if (image.file_name == file_name) return InstanceMap(annotations, image);
+  }
+  ThrowInput("{}: no image named {}", annotations.string(), file_name);
+}
+
+std::vector<TrainingImage> LoadCocoTrainingImages(const fs::path& annotations,
+                                                  const fs::path& images_dir, double input_scale) {
+  const json doc = ReadCoco(annotations);
+  std::vector<TrainingImage> out;
+  for (const auto& [id, image] : CocoImages(annotations, doc)) {
+    const fs::path file = images_dir / image.file_name;
+    const cv::Mat bgr = cv::imread(file.string(), cv::IMREAD_COLOR);
+    if (bgr.empty()) {
+      ThrowInput("{}: cannot read image {} named by {}", file.string(), image.file_name,
+                 annotations.string());
+    }
+    if (bgr.cols != image.width || bgr.rows != image.height) {
+      ThrowInput("{}: {}x{} pixels, but {} says {}x{}", file.string(), bgr.cols, bgr.rows,
+                 annotations.string(), image.width, image.height);
+    }
+    out.push_back(MakeImage(bgr, InstanceMap(annotations, image), input_scale, image.file_name));
+  }
+  if (out.empty()) ThrowInput("{}: no images", annotations.string());
+  return out;
+}
+
+double PixelCounts::precision() const {
+  const long long found = true_positive + false_positive;
+  return found == 0 ? 0.0 : static_cast<double>(true_positive) / found;
+}
+
+double PixelCounts::recall() const {
+  const long long truth = true_positive + false_negative;
+  return truth == 0 ? 0.0 : static_cast<double>(true_positive) / truth;
+}
+
+}  // namespace aviary

@@ -1,0 +1,123 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "aviary/detect/learned/learned_detect.h"
+#include "aviary/detect/learned/training.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/error.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::ErrorOf;
+
+TEST(TargetsFromInstances, TouchingBirdsGetSeparateCoresAndTinyBirdsKeepTheirPixels) {
+  cv::Mat ids = cv::Mat::zeros(20, 30, CV_8UC1);
+  ids(cv::Rect(2, 2, 5, 5)).setTo(1);   // birds 1 and 2 touch along a column
+  ids(cv::Rect(7, 2, 5, 5)).setTo(2);
+  ids.at<uchar>(15, 25) = 3;            // one pixel: no interior
+  cv::Mat bird, core;
+  TargetsFromInstances(ids, &bird, &core);
+  EXPECT_EQ(cv::countNonZero(bird), 51);
+  // Each 5x5 bird erodes to its 3x3 interior; the cores do not touch.
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(2, 2, 5, 5))), 9);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(7, 2, 5, 5))), 9);
+  EXPECT_EQ(core.at<uchar>(4, 6), 0);
+  EXPECT_EQ(core.at<uchar>(4, 7), 0);
+  EXPECT_EQ(core.at<uchar>(15, 25), 1);
+}
+
+TEST(InstancesFromMaps, SplitsTouchingBirdsAtTheirCores) {
+  cv::Mat bird = cv::Mat::zeros(20, 30, CV_32F), core = cv::Mat::zeros(20, 30, CV_32F);
+  bird(cv::Rect(2, 2, 10, 5)).setTo(0.9);
+  core(cv::Rect(3, 3, 3, 3)).setTo(0.9);
+  core(cv::Rect(8, 3, 3, 3)).setTo(0.9);
+  bird(cv::Rect(20, 10, 4, 4)).setTo(0.7);  // a bird without a core: an instance of its own
+  LearnedModelInfo info;
+  info.min_area = 3;
+  const auto masks = InstancesFromMaps(bird, core, info, camera_t(1), frame_t(7));
+  ASSERT_EQ(masks.size(), 3u);
+  EXPECT_EQ(masks[0].area() + masks[1].area(), 50);
+  EXPECT_NEAR(masks[0].area(), 25, 5);
+  EXPECT_EQ(masks[2].area(), 16);
+  EXPECT_NEAR(masks[0].score, 0.9, 1e-5);
+  EXPECT_NEAR(masks[2].score, 0.7, 1e-5);
+  EXPECT_EQ(masks[0].source, InstanceMask::kCnn);
+  EXPECT_EQ(masks[2].camera, camera_t(1));
+  EXPECT_EQ(masks[2].frame, frame_t(7));
+  info.min_area = 20;  // the small one goes
+  EXPECT_EQ(InstancesFromMaps(bird, core, info, camera_t(1), frame_t(7)).size(), 2u);
+}
+
+TEST(FuseMasks, AddsMotionMasksTheNetworkDidNotCover) {
+  InstanceMask cnn;
+  cnn.source = InstanceMask::kCnn;
+  cnn.runs = {{1, 0, 10}, {2, 0, 10}};
+  InstanceMask same, other;
+  same.runs = {{1, 2, 8}, {3, 2, 8}};  // half under the CNN mask
+  other.runs = {{8, 0, 5}};
+  const auto fused = FuseMasks({cnn}, {same, other}, 0.5, cv::Size(20, 10));
+  ASSERT_EQ(fused.size(), 2u);
+  EXPECT_EQ(fused[0], cnn);
+  EXPECT_EQ(fused[1], other);
+}
+
+// A COCO file with one polygon and one uncompressed RLE annotation on a 12x8 image.
+void WriteCoco(const fs::path& dir, const std::string& rle_counts) {
+  cv::Mat image(8, 12, CV_8UC3, cv::Scalar(10, 20, 30));
+  cv::imwrite((dir / "a.png").string(), image);
+  WriteFileAtomically(dir / "coco.json", R"({
+    "images": [{"id": 4, "file_name": "a.png", "width": 12, "height": 8}],
+    "annotations": [
+      {"id": 1, "image_id": 4, "category_id": 1, "iscrowd": 0,
+       "segmentation": [[1, 1, 4, 1, 4, 3, 1, 3]]},
+      {"id": 2, "image_id": 4, "category_id": 1, "iscrowd": 0,
+       "segmentation": {"size": [8, 12], "counts": )" + rle_counts + R"(}}],
+    "categories": [{"id": 1, "name": "bird"}]})");
+}
+
+TEST(Coco, PolygonsAndUncompressedRle) {
+  testing::TempDir dir;
+  // Column-major runs: 80 zeros (columns 0..9), then 3 ones (column 10, rows 0..2).
+  WriteCoco(dir.path(), "[80, 3, 13]");
+  const cv::Mat ids = CocoInstanceMap(dir / "coco.json", "a.png");
+  ASSERT_EQ(ids.type(), CV_32S);
+  // fillPoly covers the polygon's corners inclusively: columns 1..4, rows 1..3.
+  EXPECT_EQ(cv::countNonZero(ids == 1), 12);
+  EXPECT_EQ(ids.at<int>(1, 1), 1);
+  EXPECT_EQ(ids.at<int>(3, 4), 1);
+  EXPECT_EQ(cv::countNonZero(ids == 2), 3);
+  EXPECT_EQ(ids.at<int>(0, 10), 2);
+  EXPECT_EQ(ids.at<int>(2, 10), 2);
+  EXPECT_EQ(ids.at<int>(3, 10), 0);
+  const auto images = LoadCocoTrainingImages(dir / "coco.json", dir.path(), 1.0);
+  ASSERT_EQ(images.size(), 1u);
+  EXPECT_EQ(cv::countNonZero(images[0].bird), 15);
+  EXPECT_EQ(images[0].bgr.at<cv::Vec3b>(0, 0), cv::Vec3b(10, 20, 30));
+}
+
+TEST(Coco, ErrorsNameTheFile) {
+  testing::TempDir dir;
+  WriteCoco(dir.path(), "\"compressed\"");
+  EXPECT_THAT(ErrorOf([&] { LoadCocoTrainingImages(dir / "coco.json", dir.path(), 1.0); }),
+              HasSubstr("compressed RLE"));
+  WriteCoco(dir.path(), "[90, 30]");
+  EXPECT_THAT(ErrorOf([&] { LoadCocoTrainingImages(dir / "coco.json", dir.path(), 1.0); }),
+              HasSubstr("RLE counts run past the image"));
+  WriteCoco(dir.path(), "[80, 3, 13]");
+  fs::remove(dir / "a.png");
+  EXPECT_THAT(ErrorOf([&] { LoadCocoTrainingImages(dir / "coco.json", dir.path(), 1.0); }),
+              HasSubstr("cannot read image a.png"));
+  WriteFileAtomically(dir / "bad.json", "{\"images\": [");
+  EXPECT_THAT(ErrorOf([&] { LoadCocoTrainingImages(dir / "bad.json", dir.path(), 1.0); }),
+              HasSubstr("bad.json: not valid JSON"));
+}
+
+}  // namespace
+}  // namespace aviary
