@@ -1,7 +1,8 @@
 aviary_library(cli
   SOURCES cli.cc calib_commands.cc sim_commands.cc eval_commands.cc wild_commands.cc
           social_commands.cc detect_commands.cc
-  PUBLIC_DEPS aviary_sim aviary_detect aviary_social aviary_wild aviary_io aviary_calib aviary_util
+          train_commands.cc
+  PUBLIC_DEPS aviary_sim aviary_detect_learned aviary_detect aviary_social aviary_wild aviary_io aviary_calib aviary_util
   PRIVATE_DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(aviary main.cc)
 target_link_libraries(aviary PRIVATE aviary_cli)

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <iostream>
 #include <map>
 
@@ -166,8 +167,8 @@ const std::vector<CommandSpec>& Commands() {
   static const std::vector<CommandSpec> commands = [] {
     std::vector<CommandSpec> all;
     // One line per command group; each group lives in its own <group>_commands.cc.
-    for (auto group : {CoreCommands, SimCommands, DetectCommands, WildCommands, EvalCommands,
-                       SocialCommands}) {
+    for (auto group : {CoreCommands, SimCommands, DetectCommands, TrainCommands, WildCommands,
+                       EvalCommands, SocialCommands}) {
       for (auto& spec : group()) all.push_back(std::move(spec));
     }
     return all;
@@ -191,7 +192,7 @@ int Main(int argc, char** argv) {
     std::unique_ptr<OptionRegistry> registry;
   };
   std::vector<Bound> bound;
-  std::map<std::string, CLI::App*> groups;
+  std::map<std::string, CLI::App*> groups, leaves;
   for (const auto& spec : Commands()) {
     CLI::App* parent = &app;
     const auto space = spec.path.find(' ');
@@ -200,17 +201,23 @@ int Main(int argc, char** argv) {
       const std::string group = spec.path.substr(0, space);
       leaf = spec.path.substr(space + 1);
       auto it = groups.find(group);
-      if (it == groups.end()) {
+      const auto leaf_command = leaves.find(group);
+      if (leaf_command != leaves.end()) {
+        // A command that also has subcommands ("detect" and "detect train"): they hang off
+        // the command itself, which keeps its own options and summary.
+        parent = leaf_command->second;
+      } else if (it == groups.end()) {
         CLI::App* g = app.add_subcommand(group, "'aviary " + group + " --help' lists them");
         g->require_subcommand(1);
         it = groups.emplace(group, g).first;
       }
-      parent = it->second;
+      if (leaf_command == leaves.end()) parent = it->second;
     }
     Bound b{&spec, parent->add_subcommand(leaf, spec.summary), spec.make(),
             std::make_unique<OptionRegistry>(spec.path)};
     b.command->Register(*b.registry);
     b.registry->BindToCli(*b.app);
+    if (parent == &app) leaves.emplace(spec.path, b.app);
     bound.push_back(std::move(b));
   }
   for (auto& [name, group] : groups) {
@@ -228,6 +235,10 @@ int Main(int argc, char** argv) {
   }
   SetUpLogging(quiet ? LogLevel::kQuiet : verbose ? LogLevel::kVerbose : LogLevel::kNormal);
 
+  // The deepest parsed command runs: "detect train" parses "detect" too.
+  std::stable_sort(bound.begin(), bound.end(), [](const Bound& a, const Bound& b) {
+    return a.spec->path.size() > b.spec->path.size();
+  });
   for (auto& b : bound) {
     if (!b.app->parsed()) continue;
     try {

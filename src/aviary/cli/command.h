@@ -42,6 +42,7 @@ const std::vector<CommandSpec>& Commands();
 std::vector<CommandSpec> CoreCommands();  // calib, recording, options (cli.cc)
 std::vector<CommandSpec> SimCommands();   // simulate (sim_commands.cc)
 std::vector<CommandSpec> DetectCommands();  // detect, eval detections (detect_commands.cc)
+std::vector<CommandSpec> TrainCommands();  // detect train (train_commands.cc)
 std::vector<CommandSpec> EvalCommands();  // eval mot (eval_commands.cc)
 std::vector<CommandSpec> SocialCommands();  // social analyze (social_commands.cc)
 std::vector<CommandSpec> WildCommands();  // wild info, eval, show, stats (wild_commands.cc)

@@ -7,6 +7,8 @@
 
 #include "aviary/cli/command.h"
 #include "aviary/detect/detect_recording.h"
+#include "aviary/detect/learned/learned_detect.h"
+#include "aviary/detect/learned/learned_segmenter.h"
 #include "aviary/io/recording.h"
 #include "aviary/detect/detection_eval.h"
 #include "aviary/util/atomic_file.h"
@@ -28,7 +30,11 @@ class Detect : public Command {
     MotionDetectorOptions& m = options_.motion;
     r.Required(r.Add("recording", &recording_, "recording directory (docs/formats.md)"));
     r.Required(r.Add("out", &out_, "detections file to write (detections.rle, docs/formats.md)"));
-    r.Add("model", &model_, "CNN instance-segmentation model (not built yet: an error if given)");
+    r.Add("model", &model_,
+          "CNN instance-segmentation model: a learned segmenter (.pt, aviary detect train); "
+          "other backends are not built yet");
+    r.Add("cnn_only", &cnn_only_, "with --model: the CNN's masks only, no background subtraction",
+          "--cnn-only");
     r.Add("start", &options_.start, "first frame to detect");
     r.Add("frames", &options_.frames, "frames to detect from --start (-1: to the end)");
     r.Add("preroll", &m.preroll,
@@ -55,16 +61,19 @@ class Detect : public Command {
   }
 
   void Run(const OptionRegistry& r) override {
-    if (!model_.empty()) {
-      ThrowInput("--model {}: CNN backends are not built yet; run without --model for "
-                 "background subtraction only",
+    // Stop-gap route for the learned segmenter until the general --model fusion lands.
+    const bool learned = model_.extension() == ".pt";
+    if (!model_.empty() && !learned) {
+      ThrowInput("--model {}: only learned segmenter models (.pt) are built yet; run without "
+                 "--model for background subtraction only",
                  model_.string());
     }
+    if (cnn_only_ && !learned) ThrowInput("--cnn-only needs --model");
     options_.motion.detect_shadows = !no_shadow_detection_;
     options_.motion.Check();
     const Recording recording = Recording::Open(recording_);
     if (fs::is_directory(out_)) ThrowInput("--out {} is a directory", out_.string());
-    spdlog::info("no --model given: CNN detection off, background subtraction only");
+    if (!learned) spdlog::info("no --model given: CNN detection off, background subtraction only");
     long next_report = 0;
     const auto progress = [&](long done, long total) {
       if (done * 10 >= next_report * total || done == total) {
@@ -72,7 +81,18 @@ class Detect : public Command {
         next_report = done * 10 / total + 1;
       }
     };
-    const DetectRecordingResult result = DetectRecording(recording, out_, options_, progress);
+    DetectRecordingResult result;
+    if (learned) {
+      const auto segmenter = LoadLearnedSegmenter(model_);
+      spdlog::info("CNN: {}{}", segmenter->Describe(),
+                   cnn_only_ ? " alone" : ", fused with background subtraction");
+      LearnedDetectOptions options;
+      options.recording = options_;
+      options.fuse = !cnn_only_;
+      result = DetectRecordingLearned(recording, out_, options, *segmenter, progress);
+    } else {
+      result = DetectRecording(recording, out_, options_, progress);
+    }
     r.WriteEffective(EffectiveOptionsPathFor(out_, false));
     fmt::print("wrote {}: {} frames x {} views, {} masks ({} subsampled by the pixel cap), after "
                "{} frames of pre-roll\n",
@@ -82,7 +102,7 @@ class Detect : public Command {
 
  private:
   fs::path recording_, out_, model_;
-  bool no_shadow_detection_ = false;
+  bool no_shadow_detection_ = false, cnn_only_ = false;
   DetectRecordingOptions options_;
 };
 

@@ -85,7 +85,7 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model m.onnx",
                                  (sim / "recording").string(), other.string()));
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("CNN backends are not built yet"));
+  EXPECT_THAT(r.err, HasSubstr("only learned segmenter models (.pt) are built yet"));
   EXPECT_FALSE(fs::exists(other));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --start 500",
                                  (sim / "recording").string(), other.string()));

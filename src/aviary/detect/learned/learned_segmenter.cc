@@ -66,6 +66,7 @@ std::string HeaderText(const LearnedModelInfo& info, const std::string& payload)
   std::string text = fmt::format("{} {}\n", kMagic, info.version);
   text += fmt::format("widths {}\n", fmt::join(info.widths, " "));
   text += fmt::format("input_scale {}\n", info.input_scale);
+  text += fmt::format("reference_width {}\n", info.reference_width);
   text += fmt::format("threshold {}\n", info.threshold);
   text += fmt::format("core_threshold {}\n", info.core_threshold);
   text += fmt::format("min_area {}\n", info.min_area);
@@ -93,6 +94,9 @@ void CheckInfo(const LearnedModelInfo& info, const std::string& where) {
   if (!(info.threshold > 0 && info.threshold < 1) ||
       !(info.core_threshold > 0 && info.core_threshold < 1)) {
     ThrowInput("{}: thresholds must lie in (0, 1)", where);
+  }
+  if (info.reference_width < 0 || info.reference_width > 100000) {
+    ThrowInput("{}: reference_width {} outside 0..100000", where, info.reference_width);
   }
   if (info.min_area < 1) ThrowInput("{}: min_area {} is not positive", where, info.min_area);
 }
@@ -152,6 +156,8 @@ ParsedFile ParseHeader(const fs::path& path, std::ifstream& in) {
     } else if (key == "core_threshold") {
       number(&parsed.info.core_threshold);
       have[3] = true;
+    } else if (key == "reference_width") {
+      number(&parsed.info.reference_width);
     } else if (key == "min_area") {
       number(&parsed.info.min_area);
     } else if (key == "trained_on") {
@@ -252,8 +258,12 @@ class LearnedSegmenter : public InstanceSegmenter {
   LearnedMaps Maps(const cv::Mat& bgr) {
     AVIARY_CHECK(bgr.type() == CV_8UC3 && !bgr.empty());
     cv::Mat input = bgr;
-    if (info_.input_scale != 1) {
-      cv::resize(bgr, input, cv::Size(), info_.input_scale, info_.input_scale, cv::INTER_AREA);
+    const double scale = info_.input_scale *
+                         (info_.reference_width > 0 ? double(info_.reference_width) / bgr.cols : 1.0);
+    if (std::abs(scale - 1) > 1e-9) {
+      const cv::Size size(std::max(1, static_cast<int>(std::lround(bgr.cols * scale))),
+                          std::max(1, static_cast<int>(std::lround(bgr.rows * scale))));
+      cv::resize(bgr, input, size, 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     }
     LearnedMaps maps = RunNetwork(net_, input, torch::kCPU);
     if (input.size() != bgr.size()) {

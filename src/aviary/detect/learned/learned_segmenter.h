@@ -30,6 +30,10 @@ struct LearnedModelInfo {
   // The network sees the frame resized by this factor (0.25 .. 1): the speed / small-bird
   // trade-off; masks come back at full resolution.
   double input_scale = 1.0;
+  // Frame width the network was trained at (0: none, e.g. COCO images of mixed sizes). A frame
+  // of another width is first resized to this width, so that birds keep the size in pixels
+  // the network learned: the total factor is input_scale * reference_width / frame width.
+  int reference_width = 0;
   double threshold = 0.5;       // bird probability above which a pixel is a bird pixel
   double core_threshold = 0.5;  // centre-channel probability above which a pixel seeds an instance
   int min_area = 6;             // smallest instance kept, full-resolution pixels

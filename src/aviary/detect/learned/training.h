@@ -36,6 +36,7 @@ struct SimulatedSetOptions {
 
 struct TrainingSets {
   std::vector<TrainingImage> train, held_out;
+  int frame_width = 0;  // the videos' width (the model's reference_width)
 };
 
 // A dataset made by `aviary simulate` (recording/ videos, truth/instances/<camera>.inst).

@@ -117,6 +117,7 @@ TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedS
   }
   const int held_out = std::max(1, static_cast<int>(std::lround(options.frames * options.held_out_fraction)));
   TrainingSets sets;
+  sets.frame_width = recording.cameras().at(0).width;
   std::vector<long> next(truth.size(), 0);
   std::vector<cv::Mat> views;
   cv::Mat ids;

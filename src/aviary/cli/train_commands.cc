@@ -1,0 +1,118 @@
+// `aviary detect train`: trains the learned segmenter (docs/detect.md "Learned segmenter") on a
+// simulated dataset or on COCO instance annotations, and writes its model file (.pt).
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "aviary/cli/command.h"
+#include "aviary/detect/learned/training.h"
+#include "aviary/util/error.h"
+
+namespace aviary::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+class DetectTrain : public Command {
+ public:
+  void Register(OptionRegistry& r) override {
+    TrainOptions& t = train_;
+    r.Add("dataset", &dataset_, "simulated dataset to train on (aviary simulate --out, rendered)");
+    r.Add("coco", &coco_, "COCO instance annotations to train on instead (with --images)");
+    r.Add("images", &images_, "directory of the images named by --coco");
+    r.Required(r.Add("out", &out_, "model file to write (.pt, docs/formats.md)"));
+    r.Add("frames", &sim_.frames, "frames sampled evenly over the dataset (every view of each)");
+    r.Add("held_out", &sim_.held_out_fraction,
+          "share of the sampled frames (the last ones) held out for the final check",
+          "--held-out");
+    r.Add("input_scale", &scale_, "the network sees frames resized by this factor (0.25..1)",
+          "--input-scale");
+    r.Add("widths", &widths_, "channels per resolution level (2 to 5 levels)");
+    r.Add("epochs", &t.epochs, "training epochs");
+    r.Add("steps", &t.steps_per_epoch, "batches per epoch", "--steps");
+    r.Add("batch", &t.batch, "crops per batch");
+    r.Add("crop", &t.crop, "side of the square training crops, pixels at the input scale");
+    r.Add("bird_crops", &t.bird_crop_fraction, "share of crops centred on a bird",
+          "--bird-crops");
+    r.Add("lr", &t.lr, "Adam learning rate (halved for the last third of the epochs)");
+    r.Add("seed", &seed_, "random seed (weights, crops): same seed, same model on the CPU");
+    r.Add("threads", &t.threads, "libtorch threads (0: every core)");
+    r.Add("device", &t.device, "auto (CUDA when libtorch sees a GPU), cpu or cuda");
+    r.Add("threshold", &t.model.threshold, "bird probability of a bird pixel (stored in the model)");
+    r.Add("core_threshold", &t.model.core_threshold,
+          "centre probability of an instance seed (stored in the model)", "--core-threshold");
+    r.Add("min_area", &t.model.min_area, "smallest instance kept, full-resolution pixels",
+          "--min-area");
+  }
+
+  void Run(const OptionRegistry& r) override {
+    if (dataset_.empty() == coco_.empty()) {
+      ThrowInput("give either --dataset (a simulated dataset) or --coco with --images");
+    }
+    if (!coco_.empty() && images_.empty()) ThrowInput("--coco needs --images DIR");
+    if (out_.extension() != ".pt") ThrowInput("--out {}: the model file's name must end in .pt", out_.string());
+    if (seed_ < 0) ThrowInput("--seed {}: not negative", seed_);
+    train_.seed = static_cast<unsigned>(seed_);
+    train_.model.widths.clear();
+    for (double w : widths_) {
+      if (w != std::floor(w)) ThrowInput("--widths: {} is not a whole number", w);
+      train_.model.widths.push_back(static_cast<int>(w));
+    }
+    train_.model.input_scale = scale_;
+    train_.model.trained_on = dataset_.empty()
+        ? fmt::format("COCO {} ({} epochs x {} steps, seed {})", coco_.string(), train_.epochs,
+                      train_.steps_per_epoch, seed_)
+        : fmt::format("simulated {} ({} frames, {} epochs x {} steps, seed {})", dataset_.string(),
+                      sim_.frames, train_.epochs, train_.steps_per_epoch, seed_);
+    train_.Check();
+    TrainingSets sets;
+    if (!dataset_.empty()) {
+      sim_.input_scale = scale_;
+      sets = LoadSimulatedTrainingSets(dataset_, sim_);
+      train_.model.reference_width = sets.frame_width;
+    } else {
+      auto images = LoadCocoTrainingImages(coco_, images_, scale_);
+      // Hold out the last images (by id order) when there are enough.
+      const std::size_t held = images.size() >= 4
+          ? std::max<std::size_t>(1, std::lround(images.size() * sim_.held_out_fraction))
+          : 0;
+      sets.held_out.assign(images.end() - held, images.end());
+      images.resize(images.size() - held);
+      sets.train = std::move(images);
+    }
+    spdlog::info("detect train: {} training images, {} held out, {}x{} at input scale {}",
+                 sets.train.size(), sets.held_out.size(), sets.train.at(0).bgr.cols,
+                 sets.train.at(0).bgr.rows, scale_);
+    const TrainReport report = TrainLearnedSegmenter(
+        sets.train, sets.held_out, train_, out_, [](int epoch, int epochs, double loss) {
+          spdlog::info("detect train: epoch {} of {}, loss {:.4f}", epoch, epochs, loss);
+        });
+    r.WriteEffective(EffectiveOptionsPathFor(out_, false));
+    fmt::print("wrote {}: trained on {} ({} images) in {:.1f} s, loss {:.4f} -> {:.4f}\n",
+               out_.string(), report.device, sets.train.size(), report.seconds,
+               report.epoch_loss.front(), report.epoch_loss.back());
+    if (!sets.held_out.empty()) {
+      fmt::print("held-out pixels ({} images): precision {:.3f}, recall {:.3f}\n",
+                 sets.held_out.size(), report.held_out.precision(), report.held_out.recall());
+    }
+  }
+
+ private:
+  fs::path dataset_, coco_, images_, out_;
+  SimulatedSetOptions sim_;
+  TrainOptions train_;
+  double scale_ = 0.5;
+  std::vector<double> widths_ = {12, 24, 48};
+  int seed_ = 1;
+};
+
+}  // namespace
+
+std::vector<CommandSpec> TrainCommands() {
+  return {Spec<DetectTrain>("detect train",
+                            "train the learned segmenter on a simulated dataset or COCO annotations")};
+}
+
+}  // namespace aviary::cli
