@@ -10,3 +10,5 @@ echo "== render: view-frames per second on one core (8-camera rig, 15 birds), an
 "$build/bench/render_bench" --benchmark_min_time=0.5 --benchmark_counters_tabular=true
 echo "== social: the whole analysis of 15 birds' annotations, 15 min vs 1 h vs a 16-hour day"
 "$build/bench/social_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true
+echo "== learned segmenter: ms per view-frame at 480x300 and 960x600 (AVIARY_SEGNET_MODEL or a 1-step model)"
+"$build/bench/learned_segmenter_bench" --benchmark_min_time=0.5 --benchmark_counters_tabular=true

@@ -1,0 +1,76 @@
+// `aviary detect train` on a tiny simulated scene, then `aviary detect --model` with it and
+// `aviary eval detections`, as a user would.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "aviary/cli/run_aviary.h"
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::RunAviary;
+using testing::RunResult;
+
+TEST(DetectTrainCli, TrainsOnASimulatedSceneAndFindsPerchedBirds) {
+  testing::TempDir dir;
+  const fs::path sim = dir / "sim", model = dir / "m.pt", rle = dir / "d.rle",
+                 json = dir / "eval.json";
+  RunResult r = RunAviary(dir, fmt::format("simulate --seed 1 --duration 3 --width 240 "
+                                           "--height 150 --codec ffv1 --out '{}'",
+                                           sim.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = RunAviary(dir, fmt::format("detect train --dataset '{}' --out '{}' --frames 12 --epochs 4 "
+                                 "--steps 25 --batch 8 --crop 48 --input-scale 1 "
+                                 "--widths 8,16,32 --threads 2 --seed 3",
+                                 sim.string(), model.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("epoch 4 of 4"));
+  std::smatch m;
+  const std::regex loss("loss ([0-9.]+) -> ([0-9.]+)");
+  ASSERT_TRUE(std::regex_search(r.out, m, loss)) << r.out;
+  EXPECT_LT(std::stod(m[2]), 0.9 * std::stod(m[1]));  // the loss falls (measured: ~0.7x)
+  EXPECT_THAT(r.out, HasSubstr("held-out pixels"));
+  EXPECT_TRUE(fs::exists(fs::path(model.string() + ".options.toml")));
+
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' --cnn-only "
+                                 "--start 60 --frames 20",
+                                 (sim / "recording").string(), rle.string(), model.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' --json '{}' "
+                                 "--min-pixels 10",
+                                 sim.string(), rle.string(), json.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto result = nlohmann::json::parse(ReadTextFile(json));
+  // Background subtraction finds almost no perched bird (recall ~0.02, docs/detect.md); a
+  // hundred training steps already find some (0.05: a floor that 100 steps clear and that
+  // background subtraction does not; fewer steps (80) were measured to find none).
+  std::cerr << "perched recall " << result["perched"]["recall"] << "\n";
+  EXPECT_GT(result["perched"]["recall"].get<double>(), 0.05);
+
+  // Bad inputs are one clear line and exit status 2.
+  r = RunAviary(dir, fmt::format("detect train --dataset '{}' --out '{}'", sim.string(),
+                                 (dir / "m.onnx").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("must end in .pt"));
+  r = RunAviary(dir, fmt::format("detect train --out '{}'", model.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("give either --dataset"));
+  WriteFileAtomically(dir / "bad.pt", "aviary-segnet 1\nwidths 8 16\n");
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}'",
+                                 (sim / "recording").string(), (dir / "x.rle").string(),
+                                 (dir / "bad.pt").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("bad.pt: not a valid learned segmenter model"));
+  EXPECT_FALSE(fs::exists(dir / "x.rle"));
+}
+
+}  // namespace
+}  // namespace aviary
