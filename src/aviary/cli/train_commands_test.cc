@@ -27,21 +27,26 @@ TEST(DetectTrainCli, TrainsOnASimulatedSceneAndFindsPerchedBirds) {
                                            "--height 150 --codec ffv1 --out '{}'",
                                            sim.string()));
   ASSERT_EQ(r.status, 0) << r.err;
-  r = RunAviary(dir, fmt::format("detect train --dataset '{}' --out '{}' --frames 12 --epochs 4 "
-                                 "--steps 25 --batch 8 --crop 48 --input-scale 1 "
-                                 "--widths 8,16,32 --threads 2 --seed 3",
+  r = RunAviary(dir, fmt::format("detect train --dataset '{}' --out '{}' --frames 12 --epochs 8 "
+                                 "--steps 40 --batch 8 --crop 48 --input-scale 1 "
+                                 "--widths 8,16,32 --threads 2 --seed 3 --lr 5e-3 "
+                                 "--bird-crops 0.3",
                                  sim.string(), model.string()));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_THAT(r.err, HasSubstr("epoch 4 of 4"));
+  EXPECT_THAT(r.err, HasSubstr("epoch 8 of 8"));
   std::smatch m;
   const std::regex loss("loss ([0-9.]+) -> ([0-9.]+)");
   ASSERT_TRUE(std::regex_search(r.out, m, loss)) << r.out;
-  EXPECT_LT(std::stod(m[2]), 0.9 * std::stod(m[1]));  // the loss falls (measured: ~0.7x)
-  EXPECT_THAT(r.out, HasSubstr("held-out pixels"));
+  EXPECT_LT(std::stod(m[2]), 0.6 * std::stod(m[1]));  // the loss falls (measured: 0.28x)
+  // Held-out bird pixels (mostly perched birds: they are ~90% of the truth) are found
+  // (measured: recall 0.94, precision 0.16 after these 320 steps).
+  const std::regex pixels("recall ([0-9.]+)");
+  ASSERT_TRUE(std::regex_search(r.out, m, pixels)) << r.out;
+  EXPECT_GT(std::stod(m[1]), 0.7);
   EXPECT_TRUE(fs::exists(fs::path(model.string() + ".options.toml")));
 
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' --cnn-only "
-                                 "--start 60 --frames 20",
+                                 "--start 60 --frames 10",
                                  (sim / "recording").string(), rle.string(), model.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' --json '{}' "
@@ -49,11 +54,11 @@ TEST(DetectTrainCli, TrainsOnASimulatedSceneAndFindsPerchedBirds) {
                                  sim.string(), rle.string(), json.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   const auto result = nlohmann::json::parse(ReadTextFile(json));
-  // Background subtraction finds almost no perched bird (recall ~0.02, docs/detect.md); a
-  // hundred training steps already find some (0.05: a floor that 100 steps clear and that
-  // background subtraction does not; fewer steps (80) were measured to find none).
+  // Background subtraction finds almost no perched bird (recall ~0.02, docs/detect.md);
+  // these 320 steps find some as instances at IoU 0.5 (measured 0.29 over frames 60..79;
+  // 100 steps found none: the map is all bird at first).
   std::cerr << "perched recall " << result["perched"]["recall"] << "\n";
-  EXPECT_GT(result["perched"]["recall"].get<double>(), 0.05);
+  EXPECT_GT(result["perched"]["recall"].get<double>(), 0.1);
 
   // Bad inputs are one clear line and exit status 2.
   r = RunAviary(dir, fmt::format("detect train --dataset '{}' --out '{}'", sim.string(),
