@@ -11,20 +11,32 @@ namespace aviary {
 std::vector<InstanceMask> FuseMasks(std::vector<InstanceMask> cnn,
                                     const std::vector<InstanceMask>& motion,
                                     double covered_fraction, cv::Size image_size) {
-  cv::Mat covered = cv::Mat::zeros(image_size, CV_8UC1);
-  for (const auto& mask : cnn) {
-    for (const auto& run : mask.runs) {
-      covered.row(run.row).colRange(run.col_begin, run.col_end).setTo(1);
+  // Label image of the CNN masks (1-based; a later mask overwrites an earlier one where
+  // they overlap, which InstancesFromMaps never produces).
+  cv::Mat owner = cv::Mat::zeros(image_size, CV_32S);
+  for (std::size_t k = 0; k < cnn.size(); ++k) {
+    for (const auto& run : cnn[k].runs) {
+      owner.row(run.row).colRange(run.col_begin, run.col_end).setTo(static_cast<int>(k + 1));
     }
   }
+  std::vector<bool> dropped(cnn.size(), false);
+  std::vector<long> overlap(cnn.size() + 1);
   for (const auto& mask : motion) {
-    long inside = 0;
+    std::fill(overlap.begin(), overlap.end(), 0);
     for (const auto& run : mask.runs) {
-      inside += cv::countNonZero(covered.row(run.row).colRange(run.col_begin, run.col_end));
+      const int* row = owner.ptr<int>(run.row);
+      for (int c = run.col_begin; c < run.col_end; ++c) ++overlap[row[c]];
     }
-    if (inside < covered_fraction * mask.area()) cnn.push_back(mask);
+    for (std::size_t k = 0; k < cnn.size(); ++k) {
+      if (overlap[k + 1] >= covered_fraction * mask.area()) dropped[k] = true;
+    }
   }
-  return cnn;
+  std::vector<InstanceMask> out;
+  for (std::size_t k = 0; k < cnn.size(); ++k) {
+    if (!dropped[k]) out.push_back(std::move(cnn[k]));
+  }
+  out.insert(out.end(), motion.begin(), motion.end());
+  return out;
 }
 
 DetectRecordingResult DetectRecordingLearned(const Recording& recording,

@@ -14,15 +14,17 @@ namespace aviary {
 struct LearnedDetectOptions {
   DetectRecordingOptions recording;  // frames, pre-roll and the motion detector's options
   bool fuse = true;   // false: CNN masks only (no background subtraction at all)
-  // A motion mask joins the output only when no CNN mask already covers this share of it.
+  // A CNN mask is replaced by a motion mask that has this share of its pixels under it.
   double covered_fraction = 0.5;
 };
 
 // Like DetectRecording, with `segment` (one segmenter, used from this thread only) run on
-// every view of every frame. Fusion: every CNN mask is kept; a motion mask is added when
-// less than covered_fraction of its pixels lie under CNN masks of the same view (so a flying
-// bird the network missed is still found, and a bird both found is written once, as the
-// network's mask). Every mask is then capped at motion.max_pixels.
+// every view of every frame. Fusion: every motion mask is kept (background subtraction
+// outlines what moves well: flying precision and recall ~0.95, docs/detect.md); a CNN mask is
+// kept unless some motion mask has covered_fraction of its pixels under it (then the bird
+// moves and the motion mask stands for it). CNN masks of birds that sit still, where
+// background subtraction finds nothing, are kept. Every mask is then capped at
+// motion.max_pixels.
 DetectRecordingResult DetectRecordingLearned(const Recording& recording,
                                              const std::filesystem::path& out,
                                              const LearnedDetectOptions& options,

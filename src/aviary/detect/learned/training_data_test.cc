@@ -55,17 +55,22 @@ TEST(InstancesFromMaps, SplitsTouchingBirdsAtTheirCores) {
   EXPECT_EQ(InstancesFromMaps(bird, core, info, camera_t(1), frame_t(7)).size(), 2u);
 }
 
-TEST(FuseMasks, AddsMotionMasksTheNetworkDidNotCover) {
-  InstanceMask cnn;
-  cnn.source = InstanceMask::kCnn;
-  cnn.runs = {{1, 0, 10}, {2, 0, 10}};
-  InstanceMask same, other;
-  same.runs = {{1, 2, 8}, {3, 2, 8}};  // half under the CNN mask
-  other.runs = {{8, 0, 5}};
-  const auto fused = FuseMasks({cnn}, {same, other}, 0.5, cv::Size(20, 10));
-  ASSERT_EQ(fused.size(), 2u);
-  EXPECT_EQ(fused[0], cnn);
-  EXPECT_EQ(fused[1], other);
+TEST(FuseMasks, MotionMasksReplaceTheCnnMasksThatCoverThem) {
+  InstanceMask still, moving;
+  still.source = moving.source = InstanceMask::kCnn;
+  still.runs = {{1, 0, 10}, {2, 0, 10}};
+  moving.runs = {{6, 0, 10}, {7, 0, 10}};
+  InstanceMask motion_moving, motion_elsewhere;
+  motion_moving.runs = {{6, 2, 8}, {8, 2, 8}};  // half of it under the CNN mask `moving`
+  motion_elsewhere.runs = {{9, 15, 19}};
+  const auto fused =
+      FuseMasks({still, moving}, {motion_moving, motion_elsewhere}, 0.5, cv::Size(20, 10));
+  ASSERT_EQ(fused.size(), 3u);
+  EXPECT_EQ(fused[0], still);
+  EXPECT_EQ(fused[1], motion_moving);
+  EXPECT_EQ(fused[2], motion_elsewhere);
+  // Less than half covered: both stay.
+  EXPECT_EQ(FuseMasks({still, moving}, {motion_moving}, 0.6, cv::Size(20, 10)).size(), 3u);
 }
 
 // A COCO file with one polygon and one uncompressed RLE annotation on a 12x8 image.
