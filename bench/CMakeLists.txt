@@ -21,3 +21,5 @@ target_link_libraries(track_bench PRIVATE aviary_track benchmark::benchmark)
 # Not a Google Benchmark: the tracker's figures on a simulated scene (docs/track.md).
 add_executable(track_scene track_scene.cc)
 target_link_libraries(track_scene PRIVATE aviary_track aviary_wild)
+add_executable(learned_segmenter_bench learned_segmenter_bench.cc)
+target_link_libraries(learned_segmenter_bench PRIVATE aviary_detect_learned benchmark::benchmark opencv_core opencv_imgproc)

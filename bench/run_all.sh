@@ -23,3 +23,5 @@ tmp=$(mktemp -d)
 rm -rf "$tmp"
 echo "== track: tracking time per frame (LPT + re-tracking) for 15, 50 and 100 birds at 40 Hz"
 "$build/bench/track_bench" --benchmark_min_time=0.2 --benchmark_counters_tabular=true
+echo "== learned segmenter: ms per view-frame at 480x300 and 960x600 (AVIARY_SEGNET_MODEL or a 1-step model)"
+"$build/bench/learned_segmenter_bench" --benchmark_min_time=0.5 --benchmark_counters_tabular=true

@@ -45,6 +45,7 @@ std::vector<CommandSpec> DetectCommands();  // detect, eval detections (detect_c
 std::vector<CommandSpec> ReconstructCommands();  // reconstruct (reconstruct_commands.cc)
 std::vector<CommandSpec> EvalCommands();  // eval mot, eval candidates (eval_commands.cc)
 std::vector<CommandSpec> TrackCommands();  // track (track_commands.cc)
+std::vector<CommandSpec> TrainCommands();  // detect train (train_commands.cc)
 std::vector<CommandSpec> SocialCommands();  // social analyze (social_commands.cc)
 std::vector<CommandSpec> WildCommands();  // wild info, eval, show, stats (wild_commands.cc)
 std::vector<CommandSpec> PipelineCommands();  // run, wild benchmark (pipeline_commands.cc)

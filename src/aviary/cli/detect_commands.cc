@@ -24,9 +24,6 @@ bool SameFile(const fs::path& a, const fs::path& b) {
   return fs::weakly_canonical(a, error) == fs::weakly_canonical(b, error);
 }
 
-// The segmenter backend by the model file's extension: `.pt` is the learned libtorch
-// segmenter's (a library of its own, not linked into this build yet); everything else goes
-// to OpenCV DNN, which refuses what it cannot load.
 class Detect : public Command {
  public:
   void Register(OptionRegistry& r) override {
@@ -41,8 +38,11 @@ class Detect : public Command {
           "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
           "still; background subtraction runs on every frame)");
     r.Add("fusion_overlap", &options_.fusion_overlap,
-          "a motion mask whose overlap with a CNN mask, over the smaller area, reaches this is "
-          "the same bird (the CNN mask is kept)");
+          "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
+          "same bird");
+    r.Add("fusion_prefer", &fusion_prefer_,
+          "which mask stands for a bird both found: motion (outlines moving birds closely) or "
+          "cnn (DESIGN's rule)");
     r.Add("start", &options_.start, "first frame to detect");
     r.Add("frames", &options_.frames, "frames to detect from --start (-1: to the end)");
     RegisterMotionOptions(r, &m, &no_shadow_detection_);
@@ -51,6 +51,7 @@ class Detect : public Command {
   void Run(const OptionRegistry& r) override {
     options_.motion.detect_shadows = !no_shadow_detection_;
     options_.use_motion = !no_motion_;
+    options_.fusion_prefer = ParseFusionPrefer(fusion_prefer_);
     options_.motion.Check();
     segmenter_.Check();
     if (no_motion_ && model_.empty()) {
@@ -66,8 +67,9 @@ class Detect : public Command {
       spdlog::info("CNN detection: {} (score >= {}, mask > {}), {}", backend,
                    segmenter_.score_threshold, segmenter_.mask_threshold,
                    no_motion_ ? "alone (--no-motion)"
-                              : fmt::format("fused with background subtraction (overlap >= {})",
-                                            options_.fusion_overlap));
+                              : fmt::format("fused with background subtraction (overlap >= {}, "
+                                            "{} masks kept)",
+                                            options_.fusion_overlap, fusion_prefer_));
     }
     long next_report = 0;
     const auto progress = [&](long done, long total) {
@@ -83,14 +85,16 @@ class Detect : public Command {
                out_.string(), result.frames, recording.cameras().size(), result.masks,
                result.capped_masks, result.preroll);
     if (options_.segmenter) {
-      fmt::print("CNN: {} masks; {} motion masks dropped as duplicates of a CNN mask\n",
-                 result.cnn_masks, result.duplicates);
+      fmt::print("CNN: {} masks; {} {} masks dropped as duplicates of a {} mask\n",
+                 result.cnn_masks, result.duplicates,
+                 fusion_prefer_ == "motion" ? "CNN" : "motion", fusion_prefer_);
     }
   }
 
  private:
   fs::path recording_, out_, model_;
   bool no_shadow_detection_ = false, no_motion_ = false;
+  std::string fusion_prefer_ = "motion";
   SegmenterOptions segmenter_;
   DetectRecordingOptions options_;
 };

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "aviary/detect/learned/learned_segmenter.h"
+
 #include "aviary/util/error.h"
 
 namespace aviary::cli {
@@ -57,16 +59,13 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                                       const SegmenterOptions& options) {
   options.Check();
   const bool learned = model.extension() == ".pt";
-  // Load once now: a bad file fails here, with its name, before any frame is decoded.
-  if (learned) {
-    ThrowInput("--model {}: the learned (libtorch) segmenter is not built into this aviary yet; "
-               "use an .onnx or a TensorFlow .pb model (docs/detect.md)",
-               model.string());
-  }
-  LoadSegmenter(model, options);
-  return [model, options, learned] {
-    return LoadSegmenter(model, options);
+  LearnedSegmenterOptions learned_options;
+  learned_options.threads = options.threads;
+  const SegmenterFactory load = [model, options, learned, learned_options] {
+    return learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options);
   };
+  load();  // a bad file fails here, with its name, before any frame is decoded
+  return load;
 }
 
 void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
@@ -79,8 +78,11 @@ void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
         "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
         "still; background subtraction runs on every frame)");
   r.Add("fusion_overlap", &run->fusion_overlap,
-        "a motion mask whose overlap with a CNN mask, over the smaller area, reaches this is "
-        "the same bird (the CNN mask is kept)");
+        "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
+        "same bird");
+  r.Add("fusion_prefer", &fusion_prefer_,
+        "which mask stands for a bird both found: motion (outlines moving birds closely) or "
+        "cnn (DESIGN's rule)");
   RegisterReconstructOptions(r, &method_, &run->reconstruct);
   RegisterTrackerOptions(r, &run->tracker);
 }
@@ -94,6 +96,7 @@ void StageOptions::ApplyWithoutDetectors(RunOptions* run) {
 void StageOptions::Apply(RunOptions* run) {
   run->motion.detect_shadows = !no_shadow_detection_;
   run->use_motion = !no_motion_;
+  run->fusion_prefer = ParseFusionPrefer(fusion_prefer_);
   run->method = ParseReconstructMethod(method_);
   if (model_.empty()) {
     if (no_motion_) ThrowInput("--no-motion needs --model: without either detector nothing is found");

@@ -47,6 +47,7 @@ class StageOptions {
   std::string method_ = "pointcloud";
   bool no_shadow_detection_ = false;
   bool no_motion_ = false;
+  std::string fusion_prefer_ = "motion";
 };
 
 }  // namespace aviary::cli

@@ -12,3 +12,4 @@ aviary_test(detect_test
 target_compile_definitions(detect_test PRIVATE
   AVIARY_DETECT_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
   AVIARY_MAKE_TEST_ONNX="${PROJECT_SOURCE_DIR}/scripts/make_test_onnx_model.py")
+add_subdirectory(learned)

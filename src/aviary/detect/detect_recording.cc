@@ -68,7 +68,7 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
     std::vector<InstanceMask> cnn = cnn_cache_[v];
     for (auto& m : cnn) m.frame = frame;
     FusionResult fused = FuseMasks(std::move(cnn), std::move(motion), options_.motion.max_pixels,
-                                   options_.fusion_overlap);
+                                   options_.fusion_overlap, options_.fusion_prefer);
     out.views[v] = std::move(fused.masks);
     dropped[v] = fused.duplicates;
   });

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 
+#include "aviary/detect/fusion.h"
 #include "aviary/detect/motion_detector.h"
 #include "aviary/detect/segmenter.h"
 #include "aviary/io/recording.h"
@@ -19,6 +20,7 @@ struct DetectRecordingOptions {
   SegmenterFactory segmenter;
   bool use_motion = true;  // false: the CNN alone (needs `segmenter`), no background models
   double fusion_overlap = 0.5;  // FuseMasks' min_overlap
+  FusionPrefer fusion_prefer = FusionPrefer::kMotion;  // FuseMasks' prefer
   // The CNN runs on every cnn_every-th detected frame (the first included) and its masks are
   // reused on the frames between: it is there for birds that sit still, which do not move
   // between its runs, while background subtraction, run on every frame, follows the moving

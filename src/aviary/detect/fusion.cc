@@ -52,13 +52,25 @@ double OverlapOverSmaller(const InstanceMask& a, const InstanceMask& b) {
   return std::min(1.0, double(cv::countNonZero(both)) / double(smaller));
 }
 
+const char* ToString(FusionPrefer prefer) {
+  return prefer == FusionPrefer::kMotion ? "motion" : "cnn";
+}
+
+FusionPrefer ParseFusionPrefer(const std::string& name) {
+  if (name == "motion") return FusionPrefer::kMotion;
+  if (name == "cnn") return FusionPrefer::kCnn;
+  ThrowInput("--fusion-prefer {}: expected motion or cnn", name);
+}
+
 FusionResult FuseMasks(std::vector<InstanceMask> cnn, std::vector<InstanceMask> motion,
-                       int max_pixels, double min_overlap) {
+                       int max_pixels, double min_overlap, FusionPrefer prefer) {
   AVIARY_CHECK(min_overlap > 0 && min_overlap <= 1 && max_pixels >= 1);
   FusionResult result;
-  result.masks = std::move(cnn);
+  std::vector<InstanceMask>& kept = prefer == FusionPrefer::kCnn ? cnn : motion;
+  std::vector<InstanceMask>& other = prefer == FusionPrefer::kCnn ? motion : cnn;
+  result.masks = std::move(kept);
   const std::size_t cnn_count = result.masks.size();
-  for (auto& mask : motion) {
+  for (auto& mask : other) {
     bool duplicate = false;
     for (std::size_t c = 0; c < cnn_count && !duplicate; ++c) {
       duplicate = OverlapOverSmaller(mask, result.masks[c]) >= min_overlap;

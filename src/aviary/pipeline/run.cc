@@ -171,6 +171,7 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
   detect.use_motion = options.use_motion;
   detect.fusion_overlap = options.fusion_overlap;
   detect.cnn_every = options.cnn_every;
+  detect.fusion_prefer = options.fusion_prefer;
   FrameDetector detector(detect, views);
   summary.segmenter = detector.segmenter();
 

@@ -11,6 +11,7 @@
 #include <functional>
 #include <string>
 
+#include "aviary/detect/fusion.h"
 #include "aviary/detect/motion_detector.h"
 #include "aviary/detect/segmenter.h"
 #include "aviary/geometry/rig.h"
@@ -26,6 +27,7 @@ struct RunOptions {
   bool use_motion = true;        // false: the CNN alone
   double fusion_overlap = 0.5;   // FuseMasks' min_overlap
   int cnn_every = 1;             // DetectRecordingOptions::cnn_every
+  FusionPrefer fusion_prefer = FusionPrefer::kMotion;
   ReconstructMethod method = ReconstructMethod::kPointcloud;
   ReconstructOptions reconstruct;
   TrackerOptions tracker;  // its fps is set from the recording when <= 0
