@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "aviary/util/testing.h"
+
 namespace aviary {
 namespace {
 
@@ -105,6 +107,32 @@ TEST(Fusion, CapsEveryMaskAfterFusion) {
   }
   EXPECT_EQ(fused.masks[0].source, kCnn);
   EXPECT_EQ(fused.masks[1].bbox().x, 100);
+}
+
+}  // namespace
+}  // namespace aviary
+
+namespace aviary {
+namespace {
+
+TEST(Fusion, PreferMotionKeepsTheMotionMaskOfABirdBothFound) {
+  // A bloated CNN mask around a flying bird's tight motion mask, and a perched bird that only
+  // the CNN finds.
+  const InstanceMask bloated = Rect(0, 0, 20, 20, InstanceMask::kCnn);
+  const InstanceMask tight = Rect(5, 5, 12, 12, InstanceMask::kMotion);
+  const InstanceMask perched = Rect(40, 40, 46, 44, InstanceMask::kCnn);
+  const FusionResult fused =
+      FuseMasks({bloated, perched}, {tight}, 2000, 0.5, FusionPrefer::kMotion);
+  ASSERT_EQ(fused.masks.size(), 2u);
+  EXPECT_EQ(fused.masks[0], tight);
+  EXPECT_EQ(fused.masks[1], perched);
+  EXPECT_EQ(fused.duplicates, 1);
+  const FusionResult design = FuseMasks({bloated, perched}, {tight}, 2000, 0.5, FusionPrefer::kCnn);
+  ASSERT_EQ(design.masks.size(), 2u);
+  EXPECT_EQ(design.masks[0], bloated);
+  EXPECT_EQ(ParseFusionPrefer("cnn"), FusionPrefer::kCnn);
+  EXPECT_NE(testing::ErrorOf([] { ParseFusionPrefer("both"); }).find("--fusion-prefer both"),
+            std::string::npos);
 }
 
 }  // namespace
