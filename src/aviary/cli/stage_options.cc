@@ -61,6 +61,7 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
   const bool learned = model.extension() == ".pt";
   LearnedSegmenterOptions learned_options;
   learned_options.threads = options.threads;
+  learned_options.min_score = options.score_threshold;
   const SegmenterFactory load = [model, options, learned, learned_options] {
     return learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options);
   };

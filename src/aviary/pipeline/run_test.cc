@@ -41,6 +41,21 @@ const fs::path& Scene() {
   return scene;
 }
 
+// 120 s without videos: enough motion sequences for the WILD protocol.
+const fs::path& LongScene() {
+  static TempDir dir;
+  static const fs::path scene = [] {
+    SimulateOptions o;
+    o.seed = 4;
+    o.duration_s = 120;
+    o.no_render = true;
+    o.out = dir.path() / "long";
+    RunSimulation(o, "");
+    return o.out;
+  }();
+  return scene;
+}
+
 RunOptions SmallSceneOptions() {
   RunOptions o;
   o.motion.open_size = 0;  // birds are small at 320x200 (docs/detect.md)
@@ -138,9 +153,9 @@ TEST(RunPipeline, BadInputNamesWhatIsWrongAndWritesNothing) {
 // follow almost every target from take-off to landing. The prediction is a body centre and
 // the truth an end head, about 8 cm apart, so AC0.3 is the measure here, not AC0.1.
 TEST(WildBenchmark, PerfectCandidatesAreFollowedToTheirLanding) {
-  const WildDataset dataset = WildDataset::Open(Scene());
-  const MotSequence truth =
-      ReadMotFile(Scene() / "truth" / "gt_mot3d.txt", MotFormat::kMot3d, MotRole::kGroundTruth);
+  const WildDataset dataset = WildDataset::Open(LongScene());
+  const MotSequence truth = ReadMotFile(LongScene() / "truth" / "gt_mot3d.txt",
+                                        MotFormat::kMot3d, MotRole::kGroundTruth);
   std::vector<CandidateFrame> frames(dataset.frames());
   for (long f = 0; f < dataset.frames(); ++f) frames[f].frame = frame_t(f);
   for (const auto& d : truth.detections) {
@@ -148,11 +163,26 @@ TEST(WildBenchmark, PerfectCandidatesAreFollowedToTheirLanding) {
   }
   WildBenchmarkOptions options;
   const WildBenchmarkResult result = RunWildBenchmark(dataset, frames, options, &truth);
-  ASSERT_GT(result.eval.overall.count, 0);
+  ASSERT_GE(result.eval.overall.count, 20);
   EXPECT_EQ(result.eval.missing, 0);
-  // Measured: 1.00 (seed 3, 6 s).
-  EXPECT_GE(result.eval.overall.Accuracy(1), 0.9);
+  // Measured: AC0.3 = 1.00 and no failure (seed 4, 120 s); the same on seed 1's 5 minutes.
+  EXPECT_GE(result.eval.overall.Accuracy(1), 0.95);
   EXPECT_TRUE(result.analysed);
+  long failures = 0;
+  for (const auto& [f, n] : result.failures) failures += n;
+  EXPECT_LE(failures, 1);
+
+  // Every candidate moved 0.6 m along x: hypotheses follow the birds 0.6 m off, so (but for a
+  // chance landing near another bird) nothing is within 0.3 m, and every failure is put in a
+  // category, nearly all "target missed at the first frame".
+  std::vector<CandidateFrame> shifted = frames;
+  for (auto& f : shifted) {
+    for (auto& c : f.candidates) c.position_in_world.x() += 0.6;
+  }
+  const WildBenchmarkResult off = RunWildBenchmark(dataset, shifted, options, &truth);
+  EXPECT_LE(off.eval.overall.Accuracy(1), 0.1);
+  EXPECT_EQ(off.failures.count(WildFailure::kNone), 0u);
+  EXPECT_GE(off.failures.at(WildFailure::kMissedAtStart), off.eval.overall.count * 8 / 10);
 
   // A candidate list that does not cover the sequences is refused, naming one.
   const std::vector<CandidateFrame> short_frames(frames.begin(), frames.begin() + 10);

@@ -275,14 +275,20 @@ class LearnedSegmenter : public InstanceSegmenter {
 
   std::vector<InstanceMask> Segment(const cv::Mat& bgr, camera_t camera, frame_t frame) override {
     const LearnedMaps maps = Maps(bgr);
-    return InstancesFromMaps(maps.bird, maps.core, info_, camera, frame);
+    std::vector<InstanceMask> found = InstancesFromMaps(maps.bird, maps.core, info_, camera, frame);
+    if (min_score_ > 0) {
+      std::erase_if(found, [&](const InstanceMask& m) { return m.score < min_score_; });
+    }
+    return found;
   }
+  void set_min_score(double min_score) { min_score_ = min_score; }
 
   const LearnedModelInfo& info() const { return info_; }
   SegNet& net() { return net_; }
 
  private:
   LearnedModelInfo info_;
+  double min_score_ = 0;
   SegNet net_;
   std::string description_;
 };
@@ -401,8 +407,10 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
   const learned::ParsedFile parsed = learned::ParseHeader(model, in);
   learned::SegNet net = learned::ReadPayload(model, parsed, in);
   if (options.threads > 0) at::set_num_threads(options.threads);
-  return learned::MakeLearnedSegmenter(parsed.info, std::move(net),
-                                       "learned " + model.string());
+  std::unique_ptr<InstanceSegmenter> segmenter =
+      learned::MakeLearnedSegmenter(parsed.info, std::move(net), "learned " + model.string());
+  static_cast<learned::LearnedSegmenter*>(segmenter.get())->set_min_score(options.min_score);
+  return segmenter;
 }
 
 LearnedMaps LearnedSegmenterMaps(InstanceSegmenter& segmenter, const cv::Mat& bgr) {

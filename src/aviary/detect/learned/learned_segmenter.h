@@ -42,6 +42,9 @@ struct LearnedModelInfo {
 
 struct LearnedSegmenterOptions {
   int threads = 0;  // libtorch intra-op threads for inference; 0: leave libtorch's default
+  // Instances whose score (mean bird probability) is below are dropped (`--score-threshold`);
+  // every instance's pixels are above the model's threshold, so only values above it filter.
+  double min_score = 0;
 };
 
 // Reads a model file's header only (InputError as for loading).
