@@ -92,7 +92,7 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model m.pt",
                                  (sim / "recording").string(), other.string()));
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("the learned (libtorch) segmenter is not built into this aviary"));
+  EXPECT_THAT(r.err, HasSubstr("m.pt: cannot open the model file"));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --no-motion",
                                  (sim / "recording").string(), other.string()));
   EXPECT_EQ(r.status, 2);
@@ -150,11 +150,11 @@ TEST(DetectCli, ModelFusedAndAlone) {
   const std::string model =
       (fs::path(AVIARY_SOURCE_DIR) / "src/aviary/detect/testdata/colour_blobs.onnx").string();
   RunResult r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
-                                           "--start 20 --preroll 20 --score-threshold 0.9",
+                                           "--start 20 --preroll 20 --score-threshold 0.9 --fusion-prefer cnn",
                                            rec.string(), (dir / "fused.rle").string(), model));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("CNN detection: onnx " + model + " (score >= 0.9, mask > 0.5), "
-                               "fused with background subtraction (overlap >= 0.5)"));
+                               "fused with background subtraction (overlap >= 0.5, cnn masks kept)"));
   EXPECT_THAT(r.out, HasSubstr("20 frames x 1 views, 40 masks"));
   EXPECT_THAT(r.out, HasSubstr("CNN: 20 masks; 0 motion masks dropped"));
   EXPECT_THAT(ReadTextFile(fs::path((dir / "fused.rle").string() + ".options.toml")),

@@ -128,6 +128,7 @@ TEST(DetectRecording, CnnAndMotionFused) {
   options.start = 30;
   options.frames = 10;
   options.motion.preroll = 30;
+  options.fusion_prefer = FusionPrefer::kCnn;  // DESIGN's rule (the default keeps motion masks)
   options.segmenter = [] {
     return LoadSegmenter(fs::path(AVIARY_DETECT_TESTDATA) / "colour_blobs.onnx", {});
   };
