@@ -87,9 +87,11 @@ struct TrackletRecord;
 }  // namespace track_internal
 
 // The streaming tracker. Memory: the active tracklets, the tracklets ended within the last
-// max_gap + 3 * smoothing_sigma + 2 frames (whose joins are undecided), and the points of the
-// tracks still alive or finished but waiting for an earlier-starting track's id; never the
-// whole input. Output: Push() the frames in increasing order (skipped frames count as frames
+// max_gap + M frames (M = max(floor(3 sigma) + 1, min_tracklet_points); their joins are
+// undecided; at most 3 (max_gap + M) frames where a dense flock keeps a join component open,
+// see docs/track.md "Decision horizon"), one record per track still alive holding its points
+// so far, and finished tracks waiting for an earlier-starting track's id; never the whole
+// input. Output: Push() the frames in increasing order (skipped frames count as frames
 // without candidates); the tracks of TakeFinished() calls and Finish(), put together and
 // sorted by id, equal TrackCandidates() on the same frames, however the calls interleave.
 // Ids: 0, 1, 2, ... in order of (first frame, first position x, y, z) of the kept tracks.
@@ -115,7 +117,8 @@ class Tracker {
   void AddEnded(std::vector<track_internal::ActiveTracklet> ended, bool finishing);
   void AddStartNode(long serial);
   void Decide(bool finishing);
-  void SolveComponent(const std::vector<long>& ends, const std::vector<long>& starts);
+  void SolveComponent(const std::vector<long>& ends, const std::vector<long>& starts,
+                      long long decide_before);
   void AdvanceChains(bool finishing);
   void AssignIds(bool finishing);
   long long NewStartBound(bool finishing) const;

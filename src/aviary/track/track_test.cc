@@ -239,7 +239,7 @@ TEST(Tracker, StreamingEqualsBatchWithBoundedMemoryAndIsDeterministic) {
             [](const Track& a, const Track& b) { return a.id < b.id; });
   EXPECT_EQ(streamed, batch);
   // 4 birds over 6000 frames: the held tracklets stay a handful, not growing with the input
-  // (measured: at most 19; the bound of 60 is 15 a bird, far below the tracklets made).
+  // (measured: at most 20; the bound of 60 is 15 a bird, far below the tracklets made).
   EXPECT_LT(most_held, 60u);
   ASSERT_GE(batch.size(), 4u);
   for (std::size_t i = 0; i < batch.size(); ++i) EXPECT_EQ(batch[i].id, track_t(i));

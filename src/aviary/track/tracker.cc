@@ -53,6 +53,10 @@ int StartMaturity(const TrackerOptions& o) {
   return std::max(track_internal::SmoothingHalfWidth(o.smoothing_sigma) + 1, o.min_tracklet_points);
 }
 
+// How long (frames) an end may wait, once its joins could be final, before it is decided
+// even though its component is still open (see Decide).
+long long DecisionHorizon(const TrackerOptions& o) { return 2LL * (o.max_gap + StartMaturity(o)); }
+
 void CheckFinite(double value, const char* flag) {
   if (!std::isfinite(value)) ThrowInput("{} must be a finite number (got {})", flag, value);
 }
@@ -215,37 +219,43 @@ long long Tracker::NewStartBound(bool finishing) const {
 
 void Tracker::Decide(bool finishing) {
   const long long bound = NewStartBound(finishing);
-  const auto settled = [&](long end_serial) {
-    return records_.at(end_serial)->end.frame + options_.max_gap + 1 < bound;
+  const long long horizon = DecisionHorizon(options_);
+  const auto settled = [&](long end_serial, long long lag) {
+    return records_.at(end_serial)->end.frame + options_.max_gap + 1 + lag < bound;
   };
   std::set<long> seen_ends, seen_starts;
-  std::vector<std::pair<std::vector<long>, std::vector<long>>> closed;
-  const auto explore = [&](bool from_end, long serial) {
+  struct Component {
     std::vector<long> ends, starts;
+    bool closed = true;     // every end settled: solve it and decide everything
+    bool overdue = false;   // open, but its oldest end waited past the horizon
+  };
+  std::vector<Component> todo;
+  const auto explore = [&](bool from_end, long serial) {
+    Component c;
     std::vector<std::pair<bool, long>> queue{{from_end, serial}};
     (from_end ? seen_ends : seen_starts).insert(serial);
-    bool all_settled = true;
     while (!queue.empty()) {
       const auto [is_end, s] = queue.back();
       queue.pop_back();
       const Record& r = *records_.at(s);
       if (is_end) {
-        ends.push_back(s);
-        all_settled = all_settled && settled(s);
+        c.ends.push_back(s);
+        c.closed = c.closed && settled(s, 0);
+        c.overdue = c.overdue || settled(s, horizon);
         for (long b : r.end_edges) {
-          if (seen_starts.insert(b).second) queue.emplace_back(false, b);
+          if (pending_starts_.count(b) && seen_starts.insert(b).second) queue.emplace_back(false, b);
         }
       } else {
-        starts.push_back(s);
+        c.starts.push_back(s);
         for (const auto& [a, cost] : r.start_edges) {
-          if (seen_ends.insert(a).second) queue.emplace_back(true, a);
+          if (pending_ends_.count(a) && seen_ends.insert(a).second) queue.emplace_back(true, a);
         }
       }
     }
-    if (all_settled) {
-      std::sort(ends.begin(), ends.end());
-      std::sort(starts.begin(), starts.end());
-      closed.emplace_back(std::move(ends), std::move(starts));
+    if (c.closed || c.overdue) {
+      std::sort(c.ends.begin(), c.ends.end());
+      std::sort(c.starts.begin(), c.starts.end());
+      todo.push_back(std::move(c));
     }
   };
   for (long s : pending_starts_) {
@@ -254,11 +264,23 @@ void Tracker::Decide(bool finishing) {
   for (long e : pending_ends_) {
     if (!seen_ends.count(e)) explore(true, e);
   }
-  for (const auto& [ends, starts] : closed) SolveComponent(ends, starts);
+  for (const Component& c : todo) {
+    if (c.closed) {
+      SolveComponent(c.ends, c.starts, std::numeric_limits<long long>::max());
+    } else {
+      // A component that keeps growing (dense flocks chain ambiguities end to start) would
+      // never close: its ends older than half the horizon are decided now, by the
+      // assignment over what is known, so that memory and latency stay bounded. The rule
+      // depends on frame numbers only, so batch and streaming still agree.
+      SolveComponent(c.ends, c.starts, bound - options_.max_gap - 1 - horizon / 2);
+    }
+  }
 }
 
-void Tracker::SolveComponent(const std::vector<long>& ends, const std::vector<long>& starts) {
+void Tracker::SolveComponent(const std::vector<long>& ends, const std::vector<long>& starts,
+                             long long decide_before) {
   const int rows = static_cast<int>(ends.size()), cols = static_cast<int>(starts.size());
+  std::vector<int> match(rows, -1);
   if (rows > 0 && cols > 0) {
     // Rows: ends; columns: the starts, then one "stays unjoined" column per end costing as
     // much as the dearest join the gates allow, so that two poor joins do not beat one good
@@ -268,25 +290,31 @@ void Tracker::SolveComponent(const std::vector<long>& ends, const std::vector<lo
     Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(rows, cols + rows, kInf);
     for (int c = 0; c < cols; ++c) {
       for (const auto& [a, edge_cost] : records_.at(starts[c])->start_edges) {
-        const auto row = std::lower_bound(ends.begin(), ends.end(), a) - ends.begin();
-        cost(row, c) = edge_cost;
+        const auto row = std::lower_bound(ends.begin(), ends.end(), a);
+        if (row != ends.end() && *row == a) cost(row - ends.begin(), c) = edge_cost;
       }
     }
     for (int r = 0; r < rows; ++r) cost(r, cols + r) = unjoined;
-    const std::vector<int> match = MaxCardinalityMinCostAssignment(cost);
-    for (int r = 0; r < rows; ++r) {
-      if (match[r] >= 0 && match[r] < cols) {
-        records_.at(ends[r])->succ = starts[match[r]];
-        records_.at(starts[match[r]])->pred = ends[r];
-      }
-    }
+    match = MaxCardinalityMinCostAssignment(cost);
   }
-  for (long e : ends) {
-    records_.at(e)->end_decided = true;
-    pending_ends_.erase(e);
+  std::set<long> taken;
+  for (int r = 0; r < rows; ++r) {
+    Record& a = *records_.at(ends[r]);
+    if (a.end.frame >= decide_before) continue;
+    if (match[r] >= 0 && match[r] < cols) {
+      a.succ = starts[match[r]];
+      records_.at(a.succ)->pred = ends[r];
+      taken.insert(a.succ);
+    }
+    a.end_decided = true;
+    pending_ends_.erase(ends[r]);
   }
   for (long s : starts) {
     Record& b = *records_.at(s);
+    // A start is decided when joined, or when no undecided end may still join it.
+    bool open = false;
+    for (const auto& [a, cost] : b.start_edges) open = open || pending_ends_.count(a);
+    if (!taken.count(s) && open) continue;
     b.start_decided = true;
     pending_starts_.erase(s);
     if (b.pred < 0) {
