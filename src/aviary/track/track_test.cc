@@ -245,6 +245,44 @@ TEST(Tracker, StreamingEqualsBatchWithBoundedMemoryAndIsDeterministic) {
   for (std::size_t i = 0; i < batch.size(); ++i) EXPECT_EQ(batch[i].id, track_t(i));
 }
 
+// 40 birds circling in a 1.2 m box: ambiguities chain so that join components stay open;
+// the decision horizon must keep memory bounded, and streaming must still equal batch.
+TEST(Tracker, ADenseFlockStaysBoundedAndStreamingStillEqualsBatch) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  auto frames = Empty(1500);
+  for (int b = 0; b < 40; ++b) {
+    const double w = 1 + 2 * u(rng), p = 6.28 * u(rng), q = 6.28 * u(rng);
+    for (int f = 0; f < 1500; ++f) {
+      if (u(rng) < 0.05) continue;
+      const double t = f / 40.0;
+      Add(frames, f,
+          Eigen::Vector3d(2 + 0.6 * std::sin(w * t + p), 1 + 0.6 * std::cos(0.7 * w * t + q),
+                          1 + 0.6 * std::sin(0.5 * w * t + p + q)) +
+              Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    }
+  }
+  TrackerOptions options;
+  const auto batch = TrackCandidates(frames, options);
+  Tracker tracker(options);
+  std::vector<Track> streamed;
+  std::size_t most_held = 0;
+  for (const auto& f : frames) {
+    tracker.Push(f);
+    most_held = std::max(most_held, tracker.held_tracklets());
+    for (auto& t : tracker.TakeFinished()) streamed.push_back(std::move(t));
+  }
+  for (auto& t : tracker.Finish()) streamed.push_back(std::move(t));
+  std::sort(streamed.begin(), streamed.end(),
+            [](const Track& a, const Track& b) { return a.id < b.id; });
+  EXPECT_EQ(streamed, batch);
+  // Bounded by the birds and the horizon, not by the 1500 frames: measured at most 356
+  // tracklet records (about 9 a bird); 600 leaves room for a different tuning.
+  EXPECT_LT(most_held, 600u);
+  RecordProperty("most_held", static_cast<int>(most_held));
+}
+
 TEST(Tracker, BadInputIsRefusedClearly) {
   TrackerOptions o;
   o.link_distance = -0.1;

@@ -226,8 +226,8 @@ void Tracker::Decide(bool finishing) {
   std::set<long> seen_ends, seen_starts;
   struct Component {
     std::vector<long> ends, starts;
-    bool closed = true;     // every end settled: solve it and decide everything
-    bool overdue = false;   // open, but its oldest end waited past the horizon
+    bool closed = true;    // every end settled: solve it and decide everything
+    bool overdue = false;  // open, but its oldest end waited past the horizon
   };
   std::vector<Component> todo;
   const auto explore = [&](bool from_end, long serial) {
@@ -243,7 +243,8 @@ void Tracker::Decide(bool finishing) {
         c.closed = c.closed && settled(s, 0);
         c.overdue = c.overdue || settled(s, horizon);
         for (long b : r.end_edges) {
-          if (pending_starts_.count(b) && seen_starts.insert(b).second) queue.emplace_back(false, b);
+          if (pending_starts_.count(b) && seen_starts.insert(b).second)
+            queue.emplace_back(false, b);
         }
       } else {
         c.starts.push_back(s);
