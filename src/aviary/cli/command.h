@@ -5,6 +5,7 @@
 // output goes through AtomicFile).
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -34,6 +35,9 @@ template <typename T>
 CommandSpec Spec(std::string path, std::string summary) {
   return {std::move(path), std::move(summary), [] { return std::make_unique<T>(); }};
 }
+
+// Whether two paths name the same file (an output that would overwrite an input).
+bool SameFile(const std::filesystem::path& a, const std::filesystem::path& b);
 
 // Every command, in the order `aviary --help` lists them: the groups below, concatenated.
 const std::vector<CommandSpec>& Commands();

@@ -19,11 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool SameFile(const fs::path& a, const fs::path& b) {
-  std::error_code error;
-  return fs::weakly_canonical(a, error) == fs::weakly_canonical(b, error);
-}
-
 class Detect : public Command {
  public:
   void Register(OptionRegistry& r) override {

@@ -27,11 +27,6 @@ bool OnCommandLine(const OptionRegistry& registry, std::string_view key) {
   return false;
 }
 
-bool SameFile(const fs::path& a, const fs::path& b) {
-  std::error_code error;
-  return fs::weakly_canonical(a, error) == fs::weakly_canonical(b, error);
-}
-
 class EvalMot : public Command {
  public:
   void Register(OptionRegistry& r) override {

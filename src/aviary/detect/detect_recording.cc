@@ -79,6 +79,30 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
   return out;
 }
 
+long FramesToProcess(const Recording& recording, long total, long start, long frames) {
+  if (start < 0 || start >= total) {
+    ThrowInput("--start {} is outside the recording's frames 0..{} ({})", start, total - 1,
+               recording.dir().string());
+  }
+  const long available = total - start;
+  if (frames == 0 || frames > available) {
+    ThrowInput("--frames {}: the recording has {} frames from --start {} ({})", frames,
+               available, start, recording.dir().string());
+  }
+  return frames < 0 ? available : frames;
+}
+
+std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording,
+                                                const std::vector<std::string>& names) {
+  std::vector<DetectionCamera> cameras;
+  for (const auto& name : names) {
+    const RecordingCamera* camera = recording.Find(name);
+    AVIARY_CHECK(camera != nullptr);
+    cameras.push_back({name, camera->width, camera->height});
+  }
+  return cameras;
+}
+
 DetectRecordingResult DetectRecording(const Recording& recording, const std::filesystem::path& out,
                                       const DetectRecordingOptions& options,
                                       const std::function<void(long, long)>& progress) {
@@ -91,25 +115,10 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
   }
   if (options.cnn_every < 1) ThrowInput("--cnn-every {}: expected >= 1", options.cnn_every);
   MultiViewReader reader(recording);
-  const long total_frames = reader.frame_count();
-  if (options.start < 0 || options.start >= total_frames) {
-    ThrowInput("--start {} is outside the recording's frames 0..{} ({})", options.start,
-               total_frames - 1, recording.dir().string());
-  }
-  const long available = total_frames - options.start;
-  if (options.frames == 0 || options.frames > available) {
-    ThrowInput("--frames {}: the recording has {} frames from --start {} ({})", options.frames,
-               available, options.start, recording.dir().string());
-  }
-  const long count = options.frames < 0 ? available : options.frames;
+  const long count =
+      FramesToProcess(recording, reader.frame_count(), options.start, options.frames);
   const int views = static_cast<int>(reader.camera_count());
-
-  std::vector<DetectionCamera> cameras;
-  for (const auto& name : reader.camera_names()) {
-    const RecordingCamera* camera = recording.Find(name);
-    AVIARY_CHECK(camera != nullptr);
-    cameras.push_back({name, camera->width, camera->height});
-  }
+  const std::vector<DetectionCamera> cameras = DetectionCamerasOf(recording, reader.camera_names());
   DetectionsWriter writer(out, cameras);
   FrameDetector detector(options, views);
   DetectRecordingResult result;

@@ -39,6 +39,13 @@ struct DetectRecordingResult {
   long duplicates = 0;       // motion masks dropped as duplicates of a CNN mask
 };
 
+// The number of frames to process from `start` (`frames` < 0: to the end) of a recording
+// whose videos have `total` frames; InputError naming --start or --frames when outside it.
+long FramesToProcess(const Recording& recording, long total, long start, long frames);
+// The cameras of `reader` (its order), with their sizes, as a detections file lists them.
+std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording,
+                                                const std::vector<std::string>& names);
+
 // The detectors of every view of one recording, frame by frame: background subtraction and/or
 // a CNN segmenter per view, fused, capped. Views run in parallel (TBB); each view's models are
 // touched by one task at a time and results land in their view's slot, so the output does

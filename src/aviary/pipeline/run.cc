@@ -145,25 +145,10 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
   const auto t_begin = Clock::now();
 
   MultiViewReader reader(recording);
-  const long total_frames = reader.frame_count();
-  if (options.start >= total_frames) {
-    ThrowInput("--start {} is outside the recording's frames 0..{} ({})", options.start,
-               total_frames - 1, recording.dir().string());
-  }
-  const long available = total_frames - options.start;
-  if (options.frames > available) {
-    ThrowInput("--frames {}: the recording has {} frames from --start {} ({})", options.frames,
-               available, options.start, recording.dir().string());
-  }
-  const long count = options.frames < 0 ? available : options.frames;
+  const long count =
+      FramesToProcess(recording, reader.frame_count(), options.start, options.frames);
   const int views = static_cast<int>(reader.camera_count());
-
-  std::vector<DetectionCamera> cameras;
-  for (const auto& name : reader.camera_names()) {
-    const RecordingCamera* camera = recording.Find(name);
-    AVIARY_CHECK(camera != nullptr);
-    cameras.push_back({name, camera->width, camera->height});
-  }
+  const std::vector<DetectionCamera> cameras = DetectionCamerasOf(recording, reader.camera_names());
   RunSummary summary;
   DetectRecordingOptions detect;
   detect.motion = options.motion;
