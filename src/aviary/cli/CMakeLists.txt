@@ -10,6 +10,7 @@ target_link_libraries(aviary PRIVATE aviary_cli)
 aviary_test(cli_test
   SOURCES cli_test.cc wild_commands_test.cc social_commands_test.cc detect_commands_test.cc
           reconstruct_commands_test.cc track_commands_test.cc train_commands_test.cc
+          pipeline_commands_test.cc
   DEPS aviary_cli aviary_wild_testing aviary_testing opencv_core opencv_imgproc opencv_videoio
        nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE AVIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
