@@ -10,6 +10,7 @@
 
 #include "aviary/calib/calibration_io.h"
 #include "aviary/cli/command.h"
+#include "aviary/cli/stage_options.h"
 #include "aviary/detect/detect_recording.h"
 #include "aviary/io/recording.h"
 #include "aviary/reconstruct/reconstructor.h"
@@ -59,34 +60,7 @@ class Reconstruct : public Command {
     r.Add("dump_points", &dump_points_,
           "write this frame's pointcloud (after the ghost filter) to --points-out (-1: none)");
     r.Add("points_out", &points_out_, "ASCII PLY file for --dump-points (x y z label)");
-    r.Add("volume", &o.volume, "aviary box xmin,ymin,zmin,xmax,ymax,zmax (m)");
-    r.Add("volume_margin", &o.volume_margin, "margin around --volume (m)");
-    r.Add("min_confirming_views", &o.min_confirming_views,
-          "third views (seeing the point) that must find it on an active pixel");
-    r.Add("max_vetoes", &o.max_vetoes,
-          "third views seeing the point on an inactive pixel that a point survives (pointcloud)");
-    r.Add("confirmations_per_veto", &o.confirmations_per_veto,
-          "pointcloud: extra confirmations a point needs for each veto");
-    r.Add("eps_epi", &o.eps_epi, "pointcloud: largest distance of q to p's epipolar line (px)");
-    r.Add("max_samples_per_mask", &o.max_samples_per_mask,
-          "pointcloud: pixels p of a mask tried per mask pair");
-    r.Add("max_matches_per_pixel", &o.max_matches_per_pixel,
-          "pointcloud: pixels q kept per p, evenly spaced along the epipolar line");
-    r.Add("ghost_radius", &o.ghost_radius,
-          "pointcloud: a point with no point of the previous or next frame this near is a ghost (m)");
-    r.Add("dbscan.eps", &o.dbscan.eps, "pointcloud: DBSCAN neighbourhood radius (m)", "--dbscan-eps");
-    r.Add("dbscan.min_samples", &o.dbscan.min_samples,
-          "pointcloud: DBSCAN points within eps (itself included) of a core point",
-          "--dbscan-min-samples");
-    r.Add("min_cluster_points", &o.min_cluster_points, "pointcloud: smallest cluster kept");
-    r.Add("split_extent", &o.split_extent,
-          "pointcloud: a cluster wider than this (m) is clustered again with half the eps");
-    r.Add("split_depth", &o.split_depth, "pointcloud: how many times a cluster may be split");
-    r.Add("stereo_eps_epi", &o.stereo_eps_epi,
-          "stereo: largest mean distance between centroids and each other's epipolar lines (px)");
-    r.Add("stereo_max_reprojection", &o.stereo_max_reprojection,
-          "stereo: a third view's centroid within this of the projection confirms (px)");
-    r.Add("threads", &o.threads, "threads over camera pairs within a frame (0: all cores)");
+    RegisterReconstructOptions(r, &o);
     r.Add("keep_detections", &keep_detections_,
           "keep the detections made first (without --detections) in this file");
     r.Add("max_pixels", &max_pixels_,

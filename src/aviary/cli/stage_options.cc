@@ -84,8 +84,9 @@ void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
   r.Add("fusion_prefer", &fusion_prefer_,
         "which mask stands for a bird both found: motion (outlines moving birds closely) or "
         "cnn (DESIGN's rule)");
-  RegisterReconstructOptions(r, &method_, &run->reconstruct);
-  RegisterTrackerOptions(r, &run->tracker);
+  r.Add("method", &method_, "pointcloud (the paper's) or stereo (mask centroids, Ling et al. 2018)");
+  RegisterReconstructOptions(r, &run->reconstruct, "reconstruct.");
+  RegisterTrackerOptions(r, &run->tracker, "track.");
 }
 
 void StageOptions::ApplyWithoutDetectors(RunOptions* run) {
@@ -114,36 +115,85 @@ void StageOptions::Apply(RunOptions* run) {
 
 namespace aviary::cli {
 
-void RegisterReconstructOptions(OptionRegistry& r, std::string* method, ReconstructOptions* o) {
-  r.Add("method", method, "reconstruction method: pointcloud or stereo");
-  r.Add("reconstruct.volume", &o->volume,
-        "the aviary box, world metres: xmin, ymin, zmin, xmax, ymax, zmax", "--volume");
-  r.Add("reconstruct.volume_margin", &o->volume_margin, "metres added on every side of --volume",
-        "--volume-margin");
-  r.Add("reconstruct.eps_epi", &o->eps_epi,
-        "pointcloud: pixels from a pixel's epipolar line for a match", "--eps-epi");
-  r.Add("reconstruct.ghost_radius", &o->ghost_radius,
-        "pointcloud: metres to the nearest point of the previous/next frame (ghost filter)",
-        "--ghost-radius");
-  r.Add("reconstruct.dbscan_eps", &o->dbscan.eps, "pointcloud: DBSCAN eps, metres", "--dbscan-eps");
-  r.Add("reconstruct.dbscan_min_samples", &o->dbscan.min_samples,
-        "pointcloud: DBSCAN min_samples", "--dbscan-min-samples");
-  r.Add("reconstruct.stereo_eps_epi", &o->stereo_eps_epi,
-        "stereo: pixels between a centroid and another view's epipolar line", "--stereo-eps-epi");
+namespace {
+
+// Adds `prefix + key` with the flag of `key` alone: the stage's own command uses bare keys,
+// commands running several stages prefix them (its --config sections), and the flags are
+// the same everywhere.
+template <typename T>
+void AddStage(OptionRegistry& r, const std::string& prefix, const std::string& key, T* field,
+              std::string help, std::string flag = "") {
+  if (flag.empty()) {
+    flag = "--" + key;
+    for (char& c : flag) {
+      if (c == '_' || c == '.') c = '-';
+    }
+  }
+  r.Add(prefix + key, field, std::move(help), prefix.empty() && flag == "--" + key ? "" : flag);
 }
 
-void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o) {
-  r.Add("track.link_distance", &o->link_distance,
-        "LPT: metres from a tracklet's prediction for a candidate to link", "--link-distance");
-  r.Add("track.first_link_distance", &o->first_link_distance,
-        "LPT: metres for a one-point tracklet's first link", "--first-link-distance");
-  r.Add("track.smoothing_sigma", &o->smoothing_sigma, "Gaussian smoothing sigma, frames",
-        "--smoothing-sigma");
-  r.Add("track.max_gap", &o->max_gap, "re-tracking: longest gap joined, frames", "--max-gap");
-  r.Add("track.join_distance", &o->join_distance, "re-tracking: join distance, metres",
-        "--join-distance");
-  r.Add("track.min_track_frames", &o->min_track_frames, "shorter tracks are dropped, frames",
-        "--min-track-frames");
+}  // namespace
+
+void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
+                                const std::string& prefix) {
+  const std::string& p = prefix;
+  AddStage(r, p, "volume", &o->volume, "aviary box xmin,ymin,zmin,xmax,ymax,zmax (m)");
+  AddStage(r, p, "volume_margin", &o->volume_margin, "margin around --volume (m)");
+  AddStage(r, p, "min_confirming_views", &o->min_confirming_views,
+           "third views (seeing the point) that must find it on an active pixel");
+  AddStage(r, p, "max_vetoes", &o->max_vetoes,
+           "third views seeing the point on an inactive pixel that a point survives (pointcloud)");
+  AddStage(r, p, "confirmations_per_veto", &o->confirmations_per_veto,
+           "pointcloud: extra confirmations a point needs for each veto");
+  AddStage(r, p, "eps_epi", &o->eps_epi,
+           "pointcloud: largest distance of q to p's epipolar line (px)");
+  AddStage(r, p, "max_samples_per_mask", &o->max_samples_per_mask,
+           "pointcloud: pixels p of a mask tried per mask pair");
+  AddStage(r, p, "max_matches_per_pixel", &o->max_matches_per_pixel,
+           "pointcloud: pixels q kept per p, evenly spaced along the epipolar line");
+  AddStage(r, p, "ghost_radius", &o->ghost_radius,
+           "pointcloud: a point with no point of the previous or next frame this near is a "
+           "ghost (m)");
+  AddStage(r, p, "dbscan.eps", &o->dbscan.eps, "pointcloud: DBSCAN neighbourhood radius (m)",
+           "--dbscan-eps");
+  AddStage(r, p, "dbscan.min_samples", &o->dbscan.min_samples,
+           "pointcloud: DBSCAN points within eps (itself included) of a core point",
+           "--dbscan-min-samples");
+  AddStage(r, p, "min_cluster_points", &o->min_cluster_points, "pointcloud: smallest cluster kept");
+  AddStage(r, p, "split_extent", &o->split_extent,
+           "pointcloud: a cluster wider than this (m) is clustered again with half the eps");
+  AddStage(r, p, "split_depth", &o->split_depth,
+           "pointcloud: how many times a cluster may be split");
+  AddStage(r, p, "stereo_eps_epi", &o->stereo_eps_epi,
+           "stereo: largest mean distance between centroids and each other's epipolar lines (px)");
+  AddStage(r, p, "stereo_max_reprojection", &o->stereo_max_reprojection,
+           "stereo: a third view's centroid within this of the projection confirms (px)");
+  AddStage(r, p, "threads", &o->threads,
+           "threads over camera pairs within a frame (0: all cores)",
+           prefix.empty() ? "" : "--reconstruct-threads");
+}
+
+void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::string& prefix) {
+  const std::string& p = prefix;
+  AddStage(r, p, "link_distance", &o->link_distance,
+           "LPT: largest distance (m) from a tracklet's predicted position to a candidate it "
+           "links");
+  AddStage(r, p, "first_link_distance", &o->first_link_distance,
+           "LPT: largest distance (m) for a one-point tracklet's Hungarian link");
+  AddStage(r, p, "smoothing_sigma", &o->smoothing_sigma,
+           "Gaussian smoothing of positions and velocities, sigma in frames");
+  AddStage(r, p, "min_tracklet_points", &o->min_tracklet_points,
+           "tracklets with fewer points are dropped before re-tracking");
+  AddStage(r, p, "max_gap", &o->max_gap,
+           "re-tracking: most missing frames between joined tracklets");
+  AddStage(r, p, "join_distance", &o->join_distance,
+           "re-tracking: largest distance (m) between the projections of a joined end and start");
+  AddStage(r, p, "join_distance_per_frame", &o->join_distance_per_frame,
+           "re-tracking: added to --join-distance per missing frame (m)");
+  AddStage(r, p, "join_max_speed_change", &o->join_max_speed_change,
+           "re-tracking: largest velocity difference (m/s) between a joined end and start");
+  AddStage(r, p, "min_track_frames", &o->min_track_frames,
+           "tracks spanning fewer frames are dropped");
 }
 
 }  // namespace aviary::cli

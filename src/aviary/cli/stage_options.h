@@ -20,10 +20,12 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no
 // The CNN: --model, --score-threshold, --mask-threshold (keys model, cnn.*).
 void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
                               SegmenterOptions* options);
-// Reconstruction: --method and the method's thresholds (keys method, reconstruct.*).
-void RegisterReconstructOptions(OptionRegistry& r, std::string* method, ReconstructOptions* o);
-// Tracking: LPT and re-tracking thresholds (keys track.*).
-void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o);
+// Reconstruction thresholds (both methods) and tracking thresholds (LPT, re-tracking), with
+// config keys `prefix + name` (`aviary reconstruct` and `aviary track`: no prefix; commands
+// running several stages: "reconstruct." and "track."); the flags are the same for all.
+void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
+                                const std::string& prefix = "");
+void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::string& prefix = "");
 
 // The segmenter for a model file, by extension: `.pt` the learned segmenter (libtorch),
 // `.onnx` / `.pb` OpenCV DNN. Loads one at once to check the file (InputError naming it) and

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "aviary/cli/command.h"
+#include "aviary/cli/stage_options.h"
 #include "aviary/reconstruct/candidates.h"
 #include "aviary/track/track.h"
 #include "aviary/track/tracks_io.h"
@@ -27,22 +28,7 @@ class TrackCommand : public Command {
     r.Required(r.Add("out", &out_, "tracks file to write (tracks.csv, docs/formats.md)"));
     r.Add("mot", &mot_, "also write the tracks as MOTChallenge-3D text (for aviary eval mot)");
     r.Add("fps", &o.fps, "frame rate of the candidates, Hz (velocities are in m/s)");
-    r.Add("link_distance", &o.link_distance,
-          "LPT: largest distance (m) from a tracklet's predicted position to a candidate it links");
-    r.Add("first_link_distance", &o.first_link_distance,
-          "LPT: largest distance (m) for a one-point tracklet's Hungarian link");
-    r.Add("smoothing_sigma", &o.smoothing_sigma,
-          "Gaussian smoothing of positions and velocities, sigma in frames");
-    r.Add("min_tracklet_points", &o.min_tracklet_points,
-          "tracklets with fewer points are dropped before re-tracking");
-    r.Add("max_gap", &o.max_gap, "re-tracking: most missing frames between joined tracklets");
-    r.Add("join_distance", &o.join_distance,
-          "re-tracking: largest distance (m) between the projections of a joined end and start");
-    r.Add("join_distance_per_frame", &o.join_distance_per_frame,
-          "re-tracking: added to --join-distance per missing frame (m)");
-    r.Add("join_max_speed_change", &o.join_max_speed_change,
-          "re-tracking: largest velocity difference (m/s) between a joined end and start");
-    r.Add("min_track_frames", &o.min_track_frames, "tracks spanning fewer frames are dropped");
+    RegisterTrackerOptions(r, &o);
   }
 
   void Run(const OptionRegistry& r) override {

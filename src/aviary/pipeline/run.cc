@@ -140,7 +140,8 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
                        const std::filesystem::path& out,
                        const std::function<void(const RunProgress&)>& progress) {
   RunOptions options = options_in;
-  if (!(options.tracker.fps > 0)) options.tracker.fps = recording.fps() > 0 ? recording.fps() : 40;
+  // Velocities are in m/s: the tracker works at the recording's rate when it is known.
+  if (recording.fps() > 0) options.tracker.fps = recording.fps();
   options.Check();
   const auto t_begin = Clock::now();
 
@@ -240,12 +241,11 @@ RunSummary RunFromDetections(const Rig& rig, const RunOptions& options_in, doubl
                              const std::filesystem::path& out,
                              const std::function<void(const RunProgress&)>& progress) {
   RunOptions options = options_in;
-  if (!(options.tracker.fps > 0)) options.tracker.fps = fps;
+  options.tracker.fps = fps;
   options.Check();
   const auto t_begin = Clock::now();
   DetectionsReader reader(options.detections);
   // The frame range: the file's frames from --start (its frame numbers are the recording's).
-  std::vector<DetectionFrame> pending;
   DetectionFrame frame;
   bool have = reader.Read(&frame);
   while (have && frame.frame.value() < options.start) have = reader.Read(&frame);

@@ -30,7 +30,7 @@ struct RunOptions {
   FusionPrefer fusion_prefer = FusionPrefer::kMotion;
   ReconstructMethod method = ReconstructMethod::kPointcloud;
   ReconstructOptions reconstruct;
-  TrackerOptions tracker;  // its fps is set from the recording when <= 0
+  TrackerOptions tracker;  // its fps is replaced by the recording's rate where known
   // Precomputed detections (detections.rle of `aviary detect` or of an earlier run): then
   // nothing is decoded or detected, and frames start..start+frames-1 of the file are
   // reconstructed and tracked. Empty: detect the recording.
