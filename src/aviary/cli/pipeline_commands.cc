@@ -149,7 +149,8 @@ class WildBenchmark : public Command {
   void Run(const OptionRegistry& r) override {
     const WildDataset dataset = WildDataset::Open(dir_);
     if (!bench_.tracks_dir.empty()) fs::create_directories(bench_.tracks_dir);
-    if (options_.detections.empty()) stages_.Apply(&options_);
+    // With given detections or candidates no detector runs: its model is not loaded.
+    if (options_.detections.empty() && candidates_.empty()) stages_.Apply(&options_);
     else stages_.ApplyWithoutDetectors(&options_);
     options_.tracker.fps = dataset.fps();
     bench_.tracker = options_.tracker;

@@ -91,7 +91,7 @@ void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
 
 void StageOptions::ApplyWithoutDetectors(RunOptions* run) {
   run->method = ParseReconstructMethod(method_);
-  if (!model_.empty()) spdlog::warn("--model {} is ignored: --detections are given", model_.string());
+  if (!model_.empty()) spdlog::warn("--model {} is ignored: detections or candidates are given", model_.string());
   run->segmenter = {};
 }
 
