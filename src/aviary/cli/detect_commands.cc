@@ -57,8 +57,8 @@ class Detect : public Command {
     if (model_.empty()) {
       spdlog::info("no --model given: CNN detection off, background subtraction only");
     } else {
-      options_.segmenter = MakeSegmenterFactory(model_, segmenter_);
-      const std::string backend = options_.segmenter()->Describe();
+      std::string backend;
+      options_.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend);
       spdlog::info("CNN detection: {} (score >= {}, mask > {}), {}", backend,
                    segmenter_.score_threshold, segmenter_.mask_threshold,
                    no_motion_ ? "alone (--no-motion)"

@@ -56,7 +56,7 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
 }
 
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
-                                      const SegmenterOptions& options) {
+                                      const SegmenterOptions& options, std::string* description) {
   options.Check();
   const bool learned = model.extension() == ".pt";
   LearnedSegmenterOptions learned_options;
@@ -65,20 +65,22 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
   const SegmenterFactory load = [model, options, learned, learned_options] {
     return learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options);
   };
-  load();  // a bad file fails here, with its name, before any frame is decoded
+  // A bad file fails here, with its name, before any frame is decoded.
+  const std::unique_ptr<InstanceSegmenter> probe = load();
+  if (description != nullptr) *description = probe->Describe();
   return load;
 }
 
 void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
-  RegisterMotionOptions(r, &run->motion, &no_shadow_detection_);
+  RegisterMotionOptions(r, &run->detect.motion, &no_shadow_detection_);
   RegisterSegmenterOptions(r, &model_, &segmenter_);
   r.Add("no_motion", &no_motion_,
         "CNN only: no background subtraction (needs --model; to score the two apart)",
         "--no-motion");
-  r.Add("cnn_every", &run->cnn_every,
+  r.Add("cnn_every", &run->detect.cnn_every,
         "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
         "still; background subtraction runs on every frame)");
-  r.Add("fusion_overlap", &run->fusion_overlap,
+  r.Add("fusion_overlap", &run->detect.fusion_overlap,
         "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
         "same bird");
   r.Add("fusion_prefer", &fusion_prefer_,
@@ -92,21 +94,21 @@ void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
 void StageOptions::ApplyWithoutDetectors(RunOptions* run) {
   run->method = ParseReconstructMethod(method_);
   if (!model_.empty()) spdlog::warn("--model {} is ignored: detections or candidates are given", model_.string());
-  run->segmenter = {};
+  run->detect.segmenter = {};
 }
 
 void StageOptions::Apply(RunOptions* run) {
-  run->motion.detect_shadows = !no_shadow_detection_;
-  run->use_motion = !no_motion_;
-  run->fusion_prefer = ParseFusionPrefer(fusion_prefer_);
+  run->detect.motion.detect_shadows = !no_shadow_detection_;
+  run->detect.use_motion = !no_motion_;
+  run->detect.fusion_prefer = ParseFusionPrefer(fusion_prefer_);
   run->method = ParseReconstructMethod(method_);
   if (model_.empty()) {
-    if (no_motion_) ThrowInput("--no-motion needs --model: without either detector nothing is found");
     spdlog::info("no --model given: CNN detection off, background subtraction only");
-    run->segmenter = {};
+    run->detect.segmenter = {};
   } else {
-    run->segmenter = MakeSegmenterFactory(model_, segmenter_);
-    spdlog::info("CNN detection: {}, {}", run->segmenter()->Describe(),
+    std::string backend;
+    run->detect.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend);
+    spdlog::info("CNN detection: {}, {}", backend,
                  no_motion_ ? "alone (--no-motion)" : "fused with background subtraction");
   }
 }

@@ -28,10 +28,11 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
 void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::string& prefix = "");
 
 // The segmenter for a model file, by extension: `.pt` the learned segmenter (libtorch),
-// `.onnx` / `.pb` OpenCV DNN. Loads one at once to check the file (InputError naming it) and
-// returns a factory making one per view. Logs the backend once.
+// `.onnx` / `.pb` OpenCV DNN. Loads one at once to check the file (InputError naming it),
+// sets `description` to its Describe() when given, and returns a factory making one per view.
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
-                                      const SegmenterOptions& options);
+                                      const SegmenterOptions& options,
+                                      std::string* description = nullptr);
 
 // Every stage's options for a command that runs the whole pipeline.
 class StageOptions {

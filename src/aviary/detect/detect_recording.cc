@@ -14,7 +14,7 @@ namespace aviary {
 namespace {
 
 // Motion masks are capped after fusion when a CNN is on, so that fusion compares full masks.
-MotionDetectorOptions MotionOptionsFor(const DetectRecordingOptions& options) {
+MotionDetectorOptions MotionOptionsFor(const DetectorOptions& options) {
   MotionDetectorOptions motion = options.motion;
   if (options.segmenter) motion.max_pixels = std::numeric_limits<int>::max();
   return motion;
@@ -22,11 +22,22 @@ MotionDetectorOptions MotionOptionsFor(const DetectRecordingOptions& options) {
 
 }  // namespace
 
-FrameDetector::FrameDetector(const DetectRecordingOptions& options, int views)
+void DetectorOptions::Check() const {
+  motion.Check();
+  if (!use_motion && !segmenter) {
+    ThrowInput("--no-motion needs --model: without either detector nothing would be found");
+  }
+  if (!(fusion_overlap > 0 && fusion_overlap <= 1)) {
+    ThrowInput("--fusion-overlap must be in (0, 1] (got {})", fusion_overlap);
+  }
+  if (cnn_every < 1) ThrowInput("--cnn-every {}: expected >= 1", cnn_every);
+}
+
+FrameDetector::FrameDetector(const DetectorOptions& options, int views)
     : options_(options),
       views_(views),
       motion_(MotionOptionsFor(options), options.use_motion ? views : 0) {
-  if (options.cnn_every < 1) ThrowInput("--cnn-every {}: expected >= 1", options.cnn_every);
+  options.Check();
   // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
   // (they are not thread-safe). Made here, in view order, before the parallel loops.
   if (options.segmenter) {
@@ -106,14 +117,7 @@ std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording,
 DetectRecordingResult DetectRecording(const Recording& recording, const std::filesystem::path& out,
                                       const DetectRecordingOptions& options,
                                       const std::function<void(long, long)>& progress) {
-  options.motion.Check();
-  if (!options.use_motion && !options.segmenter) {
-    ThrowInput("--no-motion needs --model: without either detector nothing would be found");
-  }
-  if (!(options.fusion_overlap > 0 && options.fusion_overlap <= 1)) {
-    ThrowInput("--fusion-overlap must be in (0, 1] (got {})", options.fusion_overlap);
-  }
-  if (options.cnn_every < 1) ThrowInput("--cnn-every {}: expected >= 1", options.cnn_every);
+  options.Check();
   MultiViewReader reader(recording);
   const long count =
       FramesToProcess(recording, reader.frame_count(), options.start, options.frames);

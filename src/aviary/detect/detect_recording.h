@@ -13,7 +13,9 @@
 
 namespace aviary {
 
-struct DetectRecordingOptions {
+// The detectors of one recording's views: background subtraction and/or a CNN, fused.
+// Shared by DetectRecording and the streaming pipeline (`aviary run`).
+struct DetectorOptions {
   MotionDetectorOptions motion;  // its max_pixels caps every mask, after fusion
   // Makes the CNN segmenter of one view (called once per view, in view order, before any
   // frame); empty: no CNN, background subtraction only.
@@ -26,6 +28,12 @@ struct DetectRecordingOptions {
   // between its runs, while background subtraction, run on every frame, follows the moving
   // ones. 1: every frame. A CNN costs 100x background subtraction on a CPU (docs/detect.md).
   int cnn_every = 1;
+  // InputError naming the option: a motion option out of range, no detector at all
+  // (use_motion false without a segmenter), fusion_overlap outside (0, 1], cnn_every < 1.
+  void Check() const;
+};
+
+struct DetectRecordingOptions : DetectorOptions {
   long start = 0;    // first frame of interest
   long frames = -1;  // frames to detect from `start`; negative: to the end of the recording
 };
@@ -53,7 +61,7 @@ std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording,
 class FrameDetector {
  public:
   // Checks the options (InputError naming one); makes the segmenters, one per view.
-  FrameDetector(const DetectRecordingOptions& options, int views);
+  FrameDetector(const DetectorOptions& options, int views);
   // Pre-roll: the background models learn the frame (nothing when use_motion is false).
   void Learn(const std::vector<cv::Mat>& images);
   // The fused masks of every view. `duplicates`: motion masks dropped as CNN duplicates.
@@ -63,7 +71,7 @@ class FrameDetector {
   std::string segmenter() const;
 
  private:
-  DetectRecordingOptions options_;
+  DetectorOptions options_;
   int views_;
   MotionDetector motion_;
   std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;

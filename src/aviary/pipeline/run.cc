@@ -122,15 +122,8 @@ class BackEnd {
 }  // namespace
 
 void RunOptions::Check() const {
-  motion.Check();
   reconstruct.Check();
   tracker.Check();
-  if (!use_motion && !segmenter) {
-    ThrowInput("--no-motion needs --model: without either detector nothing would be found");
-  }
-  if (!(fusion_overlap > 0 && fusion_overlap <= 1)) {
-    ThrowInput("--fusion-overlap {}: expected a fraction in (0, 1]", fusion_overlap);
-  }
   if (start < 0) ThrowInput("--start {}: expected a frame >= 0", start);
   if (frames == 0) ThrowInput("--frames 0: nothing to do (use -1 for the whole recording)");
   if (tokens < 0) ThrowInput("--tokens {}: expected >= 0", tokens);
@@ -151,14 +144,7 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
   const int views = static_cast<int>(reader.camera_count());
   const std::vector<DetectionCamera> cameras = DetectionCamerasOf(recording, reader.camera_names());
   RunSummary summary;
-  DetectRecordingOptions detect;
-  detect.motion = options.motion;
-  detect.segmenter = options.segmenter;
-  detect.use_motion = options.use_motion;
-  detect.fusion_overlap = options.fusion_overlap;
-  detect.cnn_every = options.cnn_every;
-  detect.fusion_prefer = options.fusion_prefer;
-  FrameDetector detector(detect, views);
+  FrameDetector detector(options.detect, views);
   summary.segmenter = detector.segmenter();
 
   AtomicDirectory dir(out);
@@ -169,7 +155,8 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
   DetectionsWriter detections_writer(dir.path() / "detections.rle", cameras);
 
   const long preroll_first =
-      options.use_motion ? std::max(0L, options.start - options.motion.preroll) : options.start;
+      options.detect.use_motion ? std::max(0L, options.start - options.detect.motion.preroll)
+                                : options.start;
   reader.Seek(frame_t(preroll_first));
   summary.preroll = options.start - preroll_first;
 

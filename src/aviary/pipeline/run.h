@@ -11,9 +11,7 @@
 #include <functional>
 #include <string>
 
-#include "aviary/detect/fusion.h"
-#include "aviary/detect/motion_detector.h"
-#include "aviary/detect/segmenter.h"
+#include "aviary/detect/detect_recording.h"
 #include "aviary/geometry/rig.h"
 #include "aviary/io/recording.h"
 #include "aviary/reconstruct/reconstructor.h"
@@ -22,12 +20,7 @@
 namespace aviary {
 
 struct RunOptions {
-  MotionDetectorOptions motion;  // its preroll and max_pixels apply to the whole detector
-  SegmenterFactory segmenter;    // empty: no CNN, background subtraction only
-  bool use_motion = true;        // false: the CNN alone
-  double fusion_overlap = 0.5;   // FuseMasks' min_overlap
-  int cnn_every = 1;             // DetectRecordingOptions::cnn_every
-  FusionPrefer fusion_prefer = FusionPrefer::kMotion;
+  DetectorOptions detect;  // motion.preroll and motion.max_pixels apply to the whole detector
   ReconstructMethod method = ReconstructMethod::kPointcloud;
   ReconstructOptions reconstruct;
   TrackerOptions tracker;  // its fps is replaced by the recording's rate where known

@@ -58,8 +58,8 @@ const fs::path& LongScene() {
 
 RunOptions SmallSceneOptions() {
   RunOptions o;
-  o.motion.open_size = 0;  // birds are small at 320x200 (docs/detect.md)
-  o.motion.preroll = 40;
+  o.detect.motion.open_size = 0;  // birds are small at 320x200 (docs/detect.md)
+  o.detect.motion.preroll = 40;
   o.start = 40;
   o.frames = 120;
   return o;
@@ -130,7 +130,7 @@ TEST(RunPipeline, BadInputNamesWhatIsWrongAndWritesNothing) {
                 .find("--frames 100000"),
             std::string::npos);
   o = SmallSceneOptions();
-  o.use_motion = false;
+  o.detect.use_motion = false;
   EXPECT_NE(ErrorOf([&] { RunPipeline(dataset.recording(), dataset.rig(), o, out / "x"); })
                 .find("--no-motion needs --model"),
             std::string::npos);
