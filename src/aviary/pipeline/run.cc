@@ -19,6 +19,7 @@
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/csv.h"
 #include "aviary/util/error.h"
+#include "aviary/wild/mot_io.h"
 
 namespace aviary {
 namespace {
@@ -36,9 +37,12 @@ class Mot3dStream {
   explicit Mot3dStream(const std::filesystem::path& path) : file_(path) {}
   void Write(const Track& track) {
     for (const TrackPoint& p : track.points) {
-      file_.stream() << p.frame.value() << ',' << track.id.value() << ",-1,-1,-1,-1,"
-                     << (p.filled ? "0.5" : "1") << ',' << CsvNumber(p.position.x()) << ','
-                     << CsvNumber(p.position.y()) << ',' << CsvNumber(p.position.z()) << '\n';
+      MotDetection d;
+      d.frame = p.frame;
+      d.id = track.id;
+      d.conf = p.filled ? 0.5 : 1;
+      d.position_in_world = p.position;
+      file_.stream() << Mot3dRow(d);
     }
   }
   void Commit() { file_.Commit(); }

@@ -152,6 +152,14 @@ MotSequence ReadMotFile(const std::filesystem::path& path, MotFormat format, Mot
   return ParseMotText(ReadTextFile(path), path.string(), format, role);
 }
 
+std::string Mot3dRow(const MotDetection& d) {
+  AVIARY_CHECK(d.position_in_world.allFinite() && std::isfinite(d.conf));
+  AVIARY_CHECK(d.frame.value() >= 0 && d.id.value() >= 0);
+  return fmt::format("{},{},-1,-1,-1,-1,{},{},{},{}\n", d.frame.value(), d.id.value(),
+                     CsvNumber(d.conf), CsvNumber(d.position_in_world.x()),
+                     CsvNumber(d.position_in_world.y()), CsvNumber(d.position_in_world.z()));
+}
+
 void WriteMot3d(const std::filesystem::path& path, std::vector<MotDetection> detections) {
   std::sort(detections.begin(), detections.end(), [](const MotDetection& a, const MotDetection& b) {
     return std::tie(a.frame, a.id) < std::tie(b.frame, b.id);
@@ -159,12 +167,8 @@ void WriteMot3d(const std::filesystem::path& path, std::vector<MotDetection> det
   std::string text;
   for (std::size_t i = 0; i < detections.size(); ++i) {
     const MotDetection& d = detections[i];
-    AVIARY_CHECK(d.position_in_world.allFinite() && std::isfinite(d.conf));
-    AVIARY_CHECK(d.frame.value() >= 0 && d.id.value() >= 0);
     AVIARY_CHECK(i == 0 || d.frame != detections[i - 1].frame || d.id != detections[i - 1].id);
-    text += fmt::format("{},{},-1,-1,-1,-1,{},{},{},{}\n", d.frame.value(), d.id.value(),
-                        CsvNumber(d.conf), CsvNumber(d.position_in_world.x()),
-                        CsvNumber(d.position_in_world.y()), CsvNumber(d.position_in_world.z()));
+    text += Mot3dRow(d);
   }
   WriteFileAtomically(path, text);
 }

@@ -60,5 +60,7 @@ MotSequence ParseMotText(std::string_view text, std::string source, MotFormat fo
 // The detections must have finite positions and unique (frame, id) pairs (InternalError
 // otherwise: they come from our own tracker).
 void WriteMot3d(const std::filesystem::path& path, std::vector<MotDetection> detections);
+// One MOT3D row, "frame,id,-1,-1,-1,-1,conf,x,y,z\n" (for writers that stream rows).
+std::string Mot3dRow(const MotDetection& detection);
 
 }  // namespace aviary
