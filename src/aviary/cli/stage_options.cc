@@ -166,6 +166,20 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
            "pointcloud: a cluster wider than this (m) is clustered again with half the eps");
   AddStage(r, p, "split_depth", &o->split_depth,
            "pointcloud: how many times a cluster may be split");
+  AddStage(r, p, "pair_share", &o->pair_share,
+           "pointcloud: a mask pair's points must be this share of the most either mask shares "
+           "with a mask of the other view (0: off)");
+  AddStage(r, p, "mask_split_views", &o->mask_split_views,
+           "pointcloud: views that must see a cluster's parts as different masks to split it "
+           "by them (0: never)");
+  AddStage(r, p, "mask_merge_distance", &o->mask_merge_distance,
+           "pointcloud: clusters this near (m) made of the same masks are merged (0: never)");
+  AddStage(r, p, "min_own_views", &o->min_own_views,
+           "pointcloud: views in which a cluster must hold the most points of some mask to be "
+           "kept (0: off)");
+  AddStage(r, p, "own_share", &o->own_share,
+           "pointcloud: a cluster owns a mask when it holds this share of the points of the "
+           "mask's largest cluster");
   AddStage(r, p, "stereo_eps_epi", &o->stereo_eps_epi,
            "stereo: largest mean distance between centroids and each other's epipolar lines (px)");
   AddStage(r, p, "stereo_max_reprojection", &o->stereo_max_reprojection,

@@ -51,4 +51,61 @@ std::vector<char> GhostFilter(const std::vector<Eigen::Vector3f>& points, const 
 std::vector<Candidate> CandidatesFromClusters(const std::vector<Eigen::Vector3f>& points,
                                               const std::vector<int>& labels);
 
+// Where a point of the cloud came from: the mask pair (view_a, mask_a), (view_b, mask_b) whose
+// pixels it triangulates (indices into the frame's views and their mask lists).
+struct PointSource {
+  std::uint8_t view_a = 0, view_b = 0;
+  std::uint16_t mask_a = 0, mask_b = 0;
+};
+
+struct SourcedCloud {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<PointSource> sources;  // one per point
+  void clear() {
+    points.clear();
+    sources.clear();
+  }
+};
+
+// Within one camera pair, the points of a mask pair (a, b) of two birds' masks are rays that
+// happen to cross (two birds on one epipolar band, confirmed by a third view that sees some
+// bird there); the pair of the same bird's masks gives many more, from all its pixels. A
+// mask pair is kept when its points are at least `share` of the most that mask a
+// shares with any mask of view j, and of the most that b shares with any mask of view i.
+void KeepStrongMaskPairs(double share, SourcedCloud* cloud);
+
+// Clusters under `min_points` points are fragments at a cloud's edge: noise. Every function
+// below leaves the labels numbered 0..n-1 by first appearance (-1: noise).
+void DropSmallClusters(int min_points, std::vector<int>* labels);
+
+// Two birds perched side by side make one cloud, but most views see them as two masks. A
+// cluster is split by the masks of one view v when two or more of v's masks each gave it
+// `min_points` points, and `agree_views - 1` other views agree: among the
+// points of pair (v, w), the parts' most used masks of w are not all the same (a bird that
+// v's detector cut in two is one mask in the other views, and stays whole). v is the view
+// whose second-largest mask share is largest. Points whose pair did not use one of those
+// masks of v join the part with the nearest mean.
+void SplitByMasks(const std::vector<Eigen::Vector3f>& points,
+                  const std::vector<PointSource>& sources, int views, int min_points,
+                  int agree_views, std::vector<int>* labels);
+
+// A bird's cloud cut in pieces (by DBSCAN's density, or by the split of wide clusters) gives
+// pieces made of the same masks: two clusters whose means lie within `distance` are one bird
+// when every view in which both have points gives both the same most used mask (and there
+// is such a view). Two neighbours whose rays cross in a mixed cloud between them differ in
+// some view and stay apart. Merged transitively (union-find over the close pairs).
+void MergeByMasks(const std::vector<Eigen::Vector3f>& points,
+                  const std::vector<PointSource>& sources, int views, double distance,
+                  std::vector<int>* labels);
+
+// Every mask is one bird (or a few that overlap in that view), so its pixels belong to one
+// cluster, the one they gave the most points, or to a few with comparable shares: a cluster
+// "owns" a mask when it holds at least `own_share` of the points of the mask's largest
+// cluster. Rays of two birds crossing where a third view happens to see a bird, and
+// fragments split off a bird's cloud, are made of masks whose own cloud is elsewhere: a
+// cluster is kept when it owns a mask in at least `min_own_views` views. (The stereo
+// baseline gets such an exclusion by using each mask once.)
+void DropUnownedClusters(const std::vector<PointSource>& sources, int min_own_views,
+                         double own_share, std::vector<int>* labels);
+
 }  // namespace aviary::reconstruct_internal

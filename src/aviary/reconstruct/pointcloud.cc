@@ -11,6 +11,7 @@
 // within eps_epi pixels of its epipolar line, then checks that distance exactly.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include <Eigen/LU>
@@ -68,6 +69,7 @@ class Pointcloud : public Reconstructor {
       : options_(options), cameras_(std::move(cameras)) {
     for (const Camera& c : cameras_) views_.emplace_back(c);
     const int n = static_cast<int>(views_.size());
+    if (n > 255) ThrowInput("the pointcloud method takes at most 255 views; the detections have {}", n);
     for (int i = 0; i < n; ++i) {
       for (int j = i + 1; j < n; ++j) {
         PairGeometry g;
@@ -94,8 +96,14 @@ class Pointcloud : public Reconstructor {
   std::optional<CandidateFrame> Push(const DetectionFrame& frame) override {
     AVIARY_CHECK(frame.views.size() == views_.size());
     AVIARY_CHECK(!have_current_ || frame.frame > current_.frame);
+    for (std::size_t v = 0; v < frame.views.size(); ++v) {
+      if (frame.views[v].size() > 65535) {
+        ThrowInput("frame {}, view {}: {} masks; the pointcloud method takes at most 65535 per view",
+                   frame.frame.value(), v, frame.views[v].size());
+      }
+    }
     Held next{frame.frame, Cloud(frame), nullptr};
-    next.grid = std::make_unique<PointGrid>(next.points, options_.ghost_radius);
+    next.grid = std::make_unique<PointGrid>(next.cloud.points, options_.ghost_radius);
     std::optional<CandidateFrame> out;
     if (have_current_) {
       const bool consecutive = next.frame.value() == current_.frame.value() + 1;
@@ -119,7 +127,7 @@ class Pointcloud : public Reconstructor {
  private:
   struct Held {
     frame_t frame{-1};
-    std::vector<Eigen::Vector3f> points;
+    SourcedCloud cloud;
     std::unique_ptr<PointGrid> grid;
   };
 
@@ -127,20 +135,33 @@ class Pointcloud : public Reconstructor {
   CandidateFrame Finish(const PointGrid* next_grid) {
     const bool previous_ok =
         previous_.grid && previous_.frame.value() == current_.frame.value() - 1;
-    const std::vector<char> keep =
-        GhostFilter(current_.points, previous_ok ? previous_.grid.get() : nullptr, next_grid);
+    const std::vector<char> keep = GhostFilter(
+        current_.cloud.points, previous_ok ? previous_.grid.get() : nullptr, next_grid);
     FramePoints kept;
     kept.frame = current_.frame;
+    std::vector<PointSource> sources;
     for (std::size_t k = 0; k < keep.size(); ++k) {
-      if (keep[k]) kept.points.push_back(current_.points[k]);
+      if (!keep[k]) continue;
+      kept.points.push_back(current_.cloud.points[k]);
+      sources.push_back(current_.cloud.sources[k]);
     }
     kept.labels = Dbscan(kept.points, options_.dbscan);
     SplitLargeClusters(kept.points, &kept.labels);
+    DropSmallClusters(options_.min_cluster_points, &kept.labels);
+    const int views = static_cast<int>(views_.size());
+    if (options_.mask_split_views > 0) {
+      SplitByMasks(kept.points, sources, views, options_.min_cluster_points,
+                   options_.mask_split_views, &kept.labels);
+    }
+    if (options_.mask_merge_distance > 0) {
+      MergeByMasks(kept.points, sources, views, options_.mask_merge_distance, &kept.labels);
+    }
+    if (options_.min_own_views > 0) {
+      DropUnownedClusters(sources, options_.min_own_views, options_.own_share, &kept.labels);
+    }
     CandidateFrame out;
     out.frame = current_.frame;
-    for (Candidate& c : CandidatesFromClusters(kept.points, kept.labels)) {
-      if (c.n_points >= options_.min_cluster_points) out.candidates.push_back(c);
-    }
+    out.candidates = CandidatesFromClusters(kept.points, kept.labels);
     if (points_callback_) points_callback_(kept);
     return out;
   }
@@ -203,10 +224,14 @@ class Pointcloud : public Reconstructor {
   }
 
   // The raw cloud of one frame: every kept pixel pair's point, pair by pair in (i, j) order.
-  std::vector<Eigen::Vector3f> Cloud(const DetectionFrame& frame) {
+  SourcedCloud Cloud(const DetectionFrame& frame) {
     const int n = static_cast<int>(views_.size());
     const auto fill = [&](int v) { pixels_[v].Fill(views_[v], frame.views[v]); };
-    const auto pair = [&](int k) { per_pair_[k].clear(); MatchPair(pairs_[k], &per_pair_[k]); };
+    const auto pair = [&](int k) {
+      per_pair_[k].clear();
+      MatchPair(pairs_[k], &per_pair_[k]);
+      if (options_.pair_share > 0) KeepStrongMaskPairs(options_.pair_share, &per_pair_[k]);
+    };
     per_pair_.resize(pairs_.size());
     if (options_.threads == 1) {
       for (int v = 0; v < n; ++v) fill(v);
@@ -219,12 +244,15 @@ class Pointcloud : public Reconstructor {
         tbb::parallel_for(0, static_cast<int>(pairs_.size()), pair);
       });
     }
-    std::vector<Eigen::Vector3f> cloud;
-    for (const auto& p : per_pair_) cloud.insert(cloud.end(), p.begin(), p.end());
+    SourcedCloud cloud;
+    for (const auto& p : per_pair_) {
+      cloud.points.insert(cloud.points.end(), p.points.begin(), p.points.end());
+      cloud.sources.insert(cloud.sources.end(), p.sources.begin(), p.sources.end());
+    }
     return cloud;
   }
 
-  void MatchPair(const PairGeometry& g, std::vector<Eigen::Vector3f>* out) const {
+  void MatchPair(const PairGeometry& g, SourcedCloud* out) const {
     const ViewPixels& a = pixels_[g.i];
     const ViewPixels& b = pixels_[g.j];
     if (a.masks.empty() || b.masks.empty()) return;
@@ -310,7 +338,9 @@ class Pointcloud : public Reconstructor {
             }
             if (confirming >= options_.min_confirming_views + options_.confirmations_per_veto * vetoes &&
                 vetoes <= options_.max_vetoes) {
-              out->push_back(x.cast<float>());
+              out->points.push_back(x.cast<float>());
+              out->sources.push_back({static_cast<std::uint8_t>(g.i), static_cast<std::uint8_t>(g.j),
+                                      static_cast<std::uint16_t>(ma), static_cast<std::uint16_t>(mb)});
             }
           }
         }
@@ -323,7 +353,7 @@ class Pointcloud : public Reconstructor {
   std::vector<ViewGeometry> views_;
   std::vector<PairGeometry> pairs_;
   std::vector<ViewPixels> pixels_;
-  std::vector<std::vector<Eigen::Vector3f>> per_pair_;
+  std::vector<SourcedCloud> per_pair_;
   Eigen::Vector3d lo_, hi_;
   Held previous_, current_;
   bool have_current_ = false;

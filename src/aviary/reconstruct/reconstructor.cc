@@ -43,6 +43,13 @@ void ReconstructOptions::Check() const {
   positive(ghost_radius, "--ghost-radius");
   positive(split_extent, "--split-extent");
   if (split_depth < 0) ThrowInput("--split-depth is {}; expected >= 0", split_depth);
+  if (mask_split_views < 0) ThrowInput("--mask-split-views is {}; expected >= 0", mask_split_views);
+  if (!(own_share > 0 && own_share <= 1)) ThrowInput("--own-share is {}; expected in (0, 1]", own_share);
+  if (!(mask_merge_distance >= 0) || !std::isfinite(mask_merge_distance)) {
+    ThrowInput("--mask-merge-distance is {}; expected a finite number >= 0", mask_merge_distance);
+  }
+  if (!(pair_share >= 0 && pair_share <= 1)) ThrowInput("--pair-share is {}; expected in [0, 1]", pair_share);
+  if (min_own_views < 0) ThrowInput("--min-own-views is {}; expected >= 0", min_own_views);
   positive(stereo_eps_epi, "--stereo-eps-epi");
   positive(stereo_max_reprojection, "--stereo-max-reprojection");
   if (min_confirming_views < 0) ThrowInput("--min-confirming-views is {}; expected >= 0", min_confirming_views);

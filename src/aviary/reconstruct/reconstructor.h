@@ -58,6 +58,22 @@ struct ReconstructOptions {
   int min_cluster_points = 20;  // smaller clusters are dropped (fragments at a cloud's edge)
   double split_extent = 0.22;   // metres: a wider cluster is clustered again, finer
   int split_depth = 2;          // how many times (0: never)
+  // Every point knows the two masks it came from. A cluster is split by one view's masks
+  // when this many views see its parts as different masks (0: never).
+  // Per camera pair, a mask pair's points must be at least this share of the most either
+  // mask shares with any mask of the other view (crossing rays of two birds give few; 0: off).
+  double pair_share = 0.5;
+  int mask_split_views = 2;
+  // Clusters whose means are this near (m) are merged unless mask_split_views views see
+  // them as different masks: pieces of one bird's cloud (0: never).
+  double mask_merge_distance = 0.25;
+  // A cluster is kept when, in at least this many views, it holds the most points of some
+  // mask (it "owns" the mask); crossings of two birds' rays and fragments own none (0: off).
+  int min_own_views = 2;
+  // A cluster owns a mask when it holds at least this share of the points of the mask's
+  // largest cluster (1: only the largest; below 1 a mask over two birds that overlap in the
+  // view can be owned by both).
+  double own_share = 0.5;
   // Stereo method.
   double stereo_eps_epi = 4.0;       // pixels between a centroid and the other's epipolar line
   double stereo_max_reprojection = 6.0;  // pixels: a third view's centroid confirms within this

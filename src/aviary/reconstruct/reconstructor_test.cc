@@ -23,6 +23,11 @@ Rig TestRig() {
   return MakeBoxRig(o);
 }
 
+const Rig& rig_for_pairs() {
+  static const Rig rig = TestRig();
+  return rig;
+}
+
 std::vector<DetectionCamera> CamerasOf(const Rig& rig) {
   std::vector<DetectionCamera> out;
   for (const Camera& c : rig.cameras()) out.push_back({c.name(), c.width(), c.height()});
@@ -110,6 +115,30 @@ TEST(Pointcloud, ExactSpheresGiveCandidatesWithinOneCentimetre) {
   options.threads = 2;
   auto parallel = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
   EXPECT_EQ(RunAll(*parallel, frames), out);
+}
+
+TEST(Pointcloud, NeighboursOnAPerchStayTwoBirds) {
+  // Two birds 12 cm apart (3 cm between the spheres), as on a perch; their clouds touch.
+  const std::vector<Eigen::Vector3d> pair = {{3.0, 1.2, 1.5}, {3.12, 1.2, 1.5}};
+  std::vector<DetectionFrame> frames;
+  for (long f = 0; f < 3; ++f) frames.push_back(SphereFrame(rig_for_pairs(), f, pair, kRadius));
+  ReconstructOptions options;
+  options.threads = 1;
+  auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig_for_pairs(), CamerasOf(rig_for_pairs()), options);
+  const auto out = RunAll(*r, frames);
+  ASSERT_EQ(out.size(), 3u);
+  for (const auto& f : out) {
+    ASSERT_EQ(f.candidates.size(), 2u) << "frame " << f.frame.value();
+    for (const auto& b : pair) EXPECT_LT(NearestDistance(f, b), 0.03) << b.transpose();
+  }
+  ReconstructOptions off = options;
+  off.pair_share = 0;
+  off.mask_split_views = 0;
+  off.mask_merge_distance = 0;
+  off.min_own_views = 0;
+  auto plain = MakeReconstructor(ReconstructMethod::kPointcloud, rig_for_pairs(), CamerasOf(rig_for_pairs()), off);
+  // What the mask rules are for: without them the two clouds are one candidate between the birds.
+  for (const auto& f : RunAll(*plain, frames)) EXPECT_EQ(f.candidates.size(), 1u);
 }
 
 TEST(Stereo, ExactSpheresGiveCandidatesWithinOneCentimetre) {
