@@ -6,3 +6,5 @@ aviary_library(reconstruct
 aviary_test(reconstruct_test
   SOURCES candidates_test.cc dbscan_test.cc reconstructor_test.cc
   DEPS aviary_reconstruct aviary_testing opencv_core)
+# DBSCAN's distances must round as scikit-learn's do (no fused multiply-add): dbscan.cc.
+set_source_files_properties(dbscan.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

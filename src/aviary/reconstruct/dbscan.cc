@@ -1,61 +1,98 @@
 #include "aviary/reconstruct/dbscan.h"
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
-#include <utility>
-
-#include <nanoflann.hpp>
+#include <cstdint>
+#include <cstdlib>
 
 #include "aviary/util/error.h"
+
+// Why a hand-written grid: no Debian-packaged C++ library offers DBSCAN, and the k-d tree
+// (nanoflann) radius search that this file used before spent most of the time in generic
+// per-point queries that return whole neighbourhoods (3-6x scikit-learn's speed only). DBSCAN
+// needs less than that: whether a point has min_samples neighbours (stop counting there), and
+// whether two groups of core points touch (stop at the first pair). A uniform grid gives both
+// with a bounded set of cells to look at, and a cell of side eps/sqrt(3) lets a cell with
+// min_samples points make all its points core, and all its core points one cluster, with no
+// distance computed (Gunawan 2013; de Berg, Gunawan and Roeloffzen 2017).
+//
+// Exactness. Distances are scikit-learn's: float64 from the float32 coordinates,
+// (dx^2 + dy^2) + dz^2 compared with eps^2 by <= (its euclidean rdist; this file is compiled
+// with -ffp-contract=off so that no FMA changes the rounding). The grid only decides which
+// pairs are looked at; every decision that is not implied by the cell geometry is that
+// distance test. The geometry carries margins far above the rounding of the cell
+// coordinates (relative 1e-5 on the side, with at most 2^20 cells per axis, i.e. a rounding
+// of < 1e-9 cells): two points of one cell are then < eps apart, and two points whose cells
+// differ by more than `reach` on an axis are > eps apart. When the cloud spans more than 2^20
+// fine cells on an axis (kilometres at eps 3 cm), the cells grow to >= eps, `reach` is 1 and
+// cells no longer imply anything, so every pair is tested: slower, still exact.
 
 namespace aviary {
 namespace {
 
-struct CloudAdaptor {
-  const std::vector<Eigen::Vector3f>* points;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i][dim]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
+// scikit-learn's float64 euclidean rdist of two float32 points.
+double SquaredDistance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const double dx = static_cast<double>(a.x()) - static_cast<double>(b.x());
+  const double dy = static_cast<double>(a.y()) - static_cast<double>(b.y());
+  const double dz = static_cast<double>(a.z()) - static_cast<double>(b.z());
+  return dx * dx + dy * dy + dz * dz;
+}
+
+bool Finite(const Eigen::Vector3f& p) {
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+}
+
+// Stable LSD radix sort of (key, value) pairs by key, 11 bits a pass, as many passes as
+// max_key needs.
+void RadixSort(std::vector<std::uint64_t>* keys, std::vector<unsigned>* values,
+               std::uint64_t max_key) {
+  constexpr int kBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+  const std::size_t n = keys->size();
+  std::vector<std::uint64_t> keys2(n);
+  std::vector<unsigned> values2(n);
+  std::vector<unsigned> count(kBuckets);
+  for (int shift = 0; shift < 64 && (max_key >> shift) != 0; shift += kBits) {
+    std::fill(count.begin(), count.end(), 0u);
+    for (std::uint64_t k : *keys) ++count[(k >> shift) & (kBuckets - 1)];
+    unsigned sum = 0;
+    for (unsigned& c : count) {
+      const unsigned here = c;
+      c = sum;
+      sum += here;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const unsigned to = count[((*keys)[i] >> shift) & (kBuckets - 1)]++;
+      keys2[to] = (*keys)[i];
+      values2[to] = (*values)[i];
+    }
+    keys->swap(keys2);
+    values->swap(values2);
+  }
+}
+
+// Union-find over sorted positions; roots are the smallest position of their set (any rule
+// would do: only the partition is used).
+struct DisjointSets {
+  std::vector<unsigned> parent;
+  explicit DisjointSets(std::size_t n) : parent(n) {
+    for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<unsigned>(i);
+  }
+  unsigned Find(unsigned i) {
+    while (parent[i] != i) {
+      parent[i] = parent[parent[i]];
+      i = parent[i];
+    }
+    return i;
+  }
+  void Union(unsigned a, unsigned b) {
+    a = Find(a);
+    b = Find(b);
+    if (a < b) parent[b] = a;
+    if (b < a) parent[a] = b;
   }
 };
-
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
-    nanoflann::L2_Simple_Adaptor<float, CloudAdaptor, float>, CloudAdaptor, 3, unsigned>;
-
-float SquaredDistance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-  return (a - b).squaredNorm();
-}
-
-// The shared expansion: `neighbours(i, out)` fills the eps-neighbourhood of point i.
-template <typename Neighbours>
-std::vector<int> Expand(std::size_t n, int min_samples, Neighbours&& neighbours) {
-  std::vector<int> labels(n, -1);
-  std::vector<char> core(n, 0);
-  std::vector<std::vector<unsigned>> hoods(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    neighbours(i, &hoods[i]);
-    core[i] = static_cast<int>(hoods[i].size()) >= min_samples;
-  }
-  int next = 0;
-  std::vector<unsigned> stack;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!core[i] || labels[i] >= 0) continue;
-    const int label = next++;
-    labels[i] = label;
-    stack.assign(1, static_cast<unsigned>(i));
-    while (!stack.empty()) {
-      const unsigned p = stack.back();
-      stack.pop_back();
-      for (unsigned q : hoods[p]) {
-        if (labels[q] >= 0) continue;
-        labels[q] = label;
-        if (core[q]) stack.push_back(q);
-      }
-    }
-  }
-  return labels;
-}
 
 }  // namespace
 
@@ -66,32 +103,249 @@ void DbscanOptions::Check() const {
 
 std::vector<int> Dbscan(const std::vector<Eigen::Vector3f>& points, const DbscanOptions& options) {
   options.Check();
-  if (points.empty()) return {};
-  const CloudAdaptor cloud{&points};
-  KdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
-  const float eps2 = static_cast<float>(options.eps * options.eps);
-  // nanoflann's radius test is strict (d^2 < r^2); search slightly wider, then keep d <= eps
-  // exactly as scikit-learn does.
-  const float search2 = std::nextafter(eps2, 2 * eps2);
-  std::vector<std::pair<unsigned, float>> found;
-  nanoflann::SearchParams params(32, 0, /*sorted=*/false);
-  return Expand(points.size(), options.min_samples, [&](std::size_t i, std::vector<unsigned>* out) {
-    found.clear();
-    tree.radiusSearch(points[i].data(), search2, found, params);
-    out->clear();
-    for (const auto& [j, d2] : found) {
-      if (SquaredDistance(points[i], points[j]) <= eps2) out->push_back(j);
+  const std::size_t n = points.size();
+  std::vector<int> labels(n, -1);
+  const double eps2 = options.eps * options.eps;
+  const int min_samples = options.min_samples;
+
+  // Points with a NaN or infinite coordinate are at no distance <= eps of anything, themselves
+  // included (as in DbscanBruteForce): noise, left out of the grid.
+  std::vector<unsigned> order;
+  order.reserve(n);
+  Eigen::Array3d lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!Finite(points[i])) continue;
+    order.push_back(static_cast<unsigned>(i));
+    const Eigen::Array3d p = points[i].cast<double>().array();
+    lo = lo.min(p);
+    hi = hi.max(p);
+  }
+  const std::size_t m = order.size();
+  if (m == 0) return labels;
+
+  // The grid (see the top of the file).
+  constexpr double kMaxCells = 1 << 20;
+  const double range = (hi - lo).maxCoeff();
+  double side = options.eps / std::sqrt(3.0) * (1 - 1e-5);
+  int reach = 2;
+  bool dense = true;  // two points of one cell are within eps
+  if (!(range / side <= kMaxCells)) {
+    side = std::max(range / kMaxCells * (1 + 1e-6), options.eps * (1 + 1e-5));
+    reach = 1;
+    dense = false;
+  }
+  const double inv_side = 1 / side;
+  std::vector<std::uint64_t> keys(m);
+  std::vector<std::int64_t> cell_xyz(3 * m);
+  std::int64_t dims[3] = {1, 1, 1};
+  for (std::size_t k = 0; k < m; ++k) {
+    const Eigen::Vector3f& p = points[order[k]];
+    for (int a = 0; a < 3; ++a) {
+      const auto c = static_cast<std::int64_t>(std::floor((double{p[a]} - lo[a]) * inv_side));
+      cell_xyz[3 * k + a] = c;
+      dims[a] = std::max(dims[a], c + 1);
     }
-  });
+  }
+  // Keys with `reach` empty cells of margin on every side, so that a neighbour's key is the
+  // key plus a constant offset, and key order is (x, y, z) order.
+  const std::uint64_t ny = dims[1] + 2 * reach, nz = dims[2] + 2 * reach;
+  const std::uint64_t stride_x = ny * nz, stride_y = nz;
+  std::uint64_t max_key = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    keys[k] = (cell_xyz[3 * k] + reach) * stride_x + (cell_xyz[3 * k + 1] + reach) * stride_y +
+              (cell_xyz[3 * k + 2] + reach);
+    max_key = std::max(max_key, keys[k]);
+  }
+  RadixSort(&keys, &order, max_key);  // stable: within a cell, the original order
+
+  // Cells: runs of one key.
+  std::vector<std::uint64_t> cell_key;
+  std::vector<unsigned> cell_start;
+  for (std::size_t k = 0; k < m; ++k) {
+    if (k == 0 || keys[k] != keys[k - 1]) {
+      cell_key.push_back(keys[k]);
+      cell_start.push_back(static_cast<unsigned>(k));
+    }
+  }
+  const std::size_t cells = cell_key.size();
+  cell_start.push_back(static_cast<unsigned>(m));
+
+  // Neighbour cells of each cell (within `reach` on every axis), the cell itself first, then
+  // the 26 adjacent ones, then the rest: the order in which counting is most likely to reach
+  // min_samples early. One sweep: for each (dx, dy) row the wanted keys grow with the cell's
+  // key, so a cursor per row only moves forward.
+  std::vector<unsigned> hood_start(cells + 1), hood;
+  hood.reserve(cells * 16);
+  {
+    const int rows_per_axis = 2 * reach + 1;
+    std::vector<std::size_t> cursor(rows_per_axis * rows_per_axis, 0);
+    std::vector<unsigned> far;
+    for (std::size_t c = 0; c < cells; ++c) {
+      hood_start[c] = static_cast<unsigned>(hood.size());
+      hood.push_back(static_cast<unsigned>(c));
+      far.clear();
+      int row = 0;
+      for (int dx = -reach; dx <= reach; ++dx) {
+        for (int dy = -reach; dy <= reach; ++dy, ++row) {
+          const std::uint64_t centre = cell_key[c] + dx * static_cast<std::int64_t>(stride_x) +
+                                       dy * static_cast<std::int64_t>(stride_y);
+          std::size_t q = cursor[row];
+          while (q < cells && cell_key[q] < centre - reach) ++q;
+          cursor[row] = q;
+          for (; q < cells && cell_key[q] <= centre + reach; ++q) {
+            if (q == c) continue;
+            const auto dz = static_cast<std::int64_t>(cell_key[q] - centre);
+            const bool adjacent = std::abs(dx) <= 1 && std::abs(dy) <= 1 && std::abs(dz) <= 1;
+            (adjacent ? hood : far).push_back(static_cast<unsigned>(q));
+          }
+        }
+      }
+      hood.insert(hood.end(), far.begin(), far.end());
+    }
+    hood_start[cells] = static_cast<unsigned>(hood.size());
+  }
+
+  // Coordinates in sorted order, as scikit-learn sees them (float64 of the float32).
+  std::vector<double> xs(m), ys(m), zs(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const Eigen::Vector3f& p = points[order[k]];
+    xs[k] = p.x();
+    ys[k] = p.y();
+    zs[k] = p.z();
+  }
+  const auto within = [&](std::size_t i, std::size_t j) {
+    const double dx = xs[i] - xs[j], dy = ys[i] - ys[j], dz = zs[i] - zs[j];
+    return dx * dx + dy * dy + dz * dz <= eps2;
+  };
+
+  // Core points: count the neighbourhood (itself included) until min_samples.
+  std::vector<char> core(m, 0);
+  for (std::size_t c = 0; c < cells; ++c) {
+    const unsigned begin = cell_start[c], end = cell_start[c + 1];
+    const int own = static_cast<int>(end - begin);
+    if (dense && own >= min_samples) {
+      std::fill(core.begin() + begin, core.begin() + end, 1);
+      continue;
+    }
+    for (unsigned i = begin; i < end; ++i) {
+      int count = dense ? own : 0;
+      for (unsigned h = hood_start[c] + (dense ? 1 : 0); h < hood_start[c + 1] && count < min_samples;
+           ++h) {
+        const unsigned nc = hood[h];
+        for (unsigned j = cell_start[nc]; j < cell_start[nc + 1]; ++j) count += within(i, j);
+      }
+      core[i] = count >= min_samples;
+    }
+  }
+
+  // Core points first in every cell (stable), so that the cluster and border passes look at
+  // core points only.
+  std::vector<unsigned> core_end(cells);
+  {
+    std::vector<unsigned> moved(m);
+    std::vector<char> moved_core(m);
+    for (std::size_t c = 0; c < cells; ++c) {
+      unsigned to = cell_start[c];
+      for (int pass = 1; pass >= 0; --pass) {
+        for (unsigned k = cell_start[c]; k < cell_start[c + 1]; ++k) {
+          if (core[k] != pass) continue;
+          moved[to] = order[k];
+          moved_core[to] = core[k];
+          ++to;
+        }
+        if (pass == 1) core_end[c] = to;
+      }
+    }
+    order.swap(moved);
+    core.swap(moved_core);
+    for (std::size_t k = 0; k < m; ++k) {
+      const Eigen::Vector3f& p = points[order[k]];
+      xs[k] = p.x();
+      ys[k] = p.y();
+      zs[k] = p.z();
+    }
+  }
+
+  // Clusters: connected components of core points at distance <= eps.
+  DisjointSets sets(m);
+  for (std::size_t c = 0; c < cells; ++c) {
+    const unsigned begin = cell_start[c], end = core_end[c];
+    if (dense) {  // one cell's core points are one cluster
+      for (unsigned i = begin + 1; i < end; ++i) sets.parent[i] = begin;
+    } else {
+      for (unsigned i = begin; i < end; ++i) {
+        for (unsigned j = i + 1; j < end; ++j) {
+          if (sets.Find(i) != sets.Find(j) && within(i, j)) sets.Union(i, j);
+        }
+      }
+    }
+  }
+  for (std::size_t c = 0; c < cells; ++c) {
+    const unsigned begin = cell_start[c], end = core_end[c];
+    if (begin == end) continue;
+    for (unsigned h = hood_start[c] + 1; h < hood_start[c + 1]; ++h) {
+      const unsigned nc = hood[h];
+      if (nc < c || cell_start[nc] == core_end[nc]) continue;  // each pair of cells once
+      if (dense) {  // two cells are linked by any one pair within eps
+        if (sets.Find(begin) == sets.Find(cell_start[nc])) continue;
+        bool linked = false;
+        for (unsigned i = begin; i < end && !linked; ++i) {
+          for (unsigned j = cell_start[nc]; j < core_end[nc] && !linked; ++j) linked = within(i, j);
+        }
+        if (linked) sets.Union(begin, cell_start[nc]);
+      } else {
+        for (unsigned i = begin; i < end; ++i) {
+          for (unsigned j = cell_start[nc]; j < core_end[nc]; ++j) {
+            if (sets.Find(i) != sets.Find(j) && within(i, j)) sets.Union(i, j);
+          }
+        }
+      }
+    }
+  }
+
+  // Clusters numbered in the order of their lowest-index core point.
+  std::vector<unsigned> position(n, UINT_MAX);
+  for (std::size_t k = 0; k < m; ++k) position[order[k]] = static_cast<unsigned>(k);
+  std::vector<int> root_label(m, -1), label(m, -1);
+  int next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned k = position[i];
+    if (k == UINT_MAX || !core[k]) continue;
+    int& l = root_label[sets.Find(k)];
+    if (l < 0) l = next++;
+    label[k] = labels[i] = l;
+  }
+
+  // Borders: the lowest-numbered cluster among the core points within eps.
+  std::vector<int> cell_min_label(cells, INT_MAX);
+  for (std::size_t c = 0; c < cells; ++c) {
+    for (unsigned k = cell_start[c]; k < core_end[c]; ++k) {
+      cell_min_label[c] = std::min(cell_min_label[c], label[k]);
+    }
+  }
+  for (std::size_t c = 0; c < cells; ++c) {
+    for (unsigned i = core_end[c]; i < cell_start[c + 1]; ++i) {
+      int best = INT_MAX;
+      for (unsigned h = hood_start[c]; h < hood_start[c + 1]; ++h) {
+        const unsigned nc = hood[h];
+        if (cell_min_label[nc] >= best) continue;
+        for (unsigned j = cell_start[nc]; j < core_end[nc]; ++j) {
+          if (label[j] < best && within(i, j)) best = label[j];
+        }
+      }
+      if (best != INT_MAX) labels[order[i]] = best;
+    }
+  }
+  return labels;
 }
 
 std::vector<int> DbscanBruteForce(const std::vector<Eigen::Vector3f>& points,
                                   const DbscanOptions& options) {
   options.Check();
-  const float eps2 = static_cast<float>(options.eps * options.eps);
-  // Independent of Expand(): cores first, then clusters as connected components of cores
-  // numbered by their lowest index, then borders to the lowest-numbered cluster in reach.
+  const double eps2 = options.eps * options.eps;
+  // Independent of Dbscan()'s grid: cores first, then clusters as connected components of
+  // cores numbered by their lowest index, then borders to the lowest-numbered cluster in
+  // reach. Only the distance (scikit-learn's float64 rdist) is shared.
   const std::size_t n = points.size();
   std::vector<char> core(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
