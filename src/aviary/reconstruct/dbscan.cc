@@ -44,41 +44,38 @@ bool Finite(const Eigen::Vector3f& p) {
 }
 
 // Stable LSD radix sort of (key, value) pairs by key, 11 bits a pass, as many passes as
-// max_key needs.
-void RadixSort(std::vector<std::uint64_t>* keys, std::vector<unsigned>* values,
-               std::uint64_t max_key) {
+// max_key needs. The sorted pairs end in *keys, *values (pointers swapped with the buffers).
+void RadixSort(std::size_t n, std::uint64_t max_key, std::uint64_t** keys, unsigned** values,
+               std::uint64_t* keys2, unsigned* values2, unsigned* count) {
   constexpr int kBits = 11;
   constexpr std::size_t kBuckets = std::size_t{1} << kBits;
-  const std::size_t n = keys->size();
-  std::vector<std::uint64_t> keys2(n);
-  std::vector<unsigned> values2(n);
-  std::vector<unsigned> count(kBuckets);
+  std::uint64_t* k1 = *keys;
+  unsigned* v1 = *values;
   for (int shift = 0; shift < 64 && (max_key >> shift) != 0; shift += kBits) {
-    std::fill(count.begin(), count.end(), 0u);
-    for (std::uint64_t k : *keys) ++count[(k >> shift) & (kBuckets - 1)];
+    std::fill(count, count + kBuckets, 0u);
+    for (std::size_t i = 0; i < n; ++i) ++count[(k1[i] >> shift) & (kBuckets - 1)];
     unsigned sum = 0;
-    for (unsigned& c : count) {
-      const unsigned here = c;
-      c = sum;
+    for (std::size_t b = 0; b < kBuckets; ++b) {
+      const unsigned here = count[b];
+      count[b] = sum;
       sum += here;
     }
     for (std::size_t i = 0; i < n; ++i) {
-      const unsigned to = count[((*keys)[i] >> shift) & (kBuckets - 1)]++;
-      keys2[to] = (*keys)[i];
-      values2[to] = (*values)[i];
+      const unsigned to = count[(k1[i] >> shift) & (kBuckets - 1)]++;
+      keys2[to] = k1[i];
+      values2[to] = v1[i];
     }
-    keys->swap(keys2);
-    values->swap(values2);
+    std::swap(k1, keys2);
+    std::swap(v1, values2);
   }
+  *keys = k1;
+  *values = v1;
 }
 
 // Union-find over sorted positions; roots are the smallest position of their set (any rule
 // would do: only the partition is used).
 struct DisjointSets {
-  std::vector<unsigned> parent;
-  explicit DisjointSets(std::size_t n) : parent(n) {
-    for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<unsigned>(i);
-  }
+  unsigned* parent;
   unsigned Find(unsigned i) {
     while (parent[i] != i) {
       parent[i] = parent[parent[i]];
@@ -94,6 +91,27 @@ struct DisjointSets {
   }
 };
 
+// The buffers of one call, kept for the next call on the same thread: a frame's clustering
+// allocated a few MB afresh, and the page faults of that memory cost more than the clustering
+// itself (measured: 70% of the time at 25,000 points). Only capacity is kept, never content,
+// so results do not depend on the thread or on earlier calls.
+struct Workspace {
+  std::vector<unsigned> order, moved, cell_start, hood_start, hood, far, cursor, core_end,
+      parent, position;
+  std::vector<std::uint64_t> keys, keys2, cell_key;
+  std::vector<unsigned> values2, count;
+  std::vector<double> xs, ys, zs;
+  std::vector<char> core, moved_core;
+  std::vector<int> root_label, label, cell_min_label;
+};
+
+// v's storage for n elements; what is in it is unspecified.
+template <typename T>
+T* Scratch(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+  return v.data();
+}
+
 }  // namespace
 
 void DbscanOptions::Check() const {
@@ -107,20 +125,20 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3f>& points, const Dbscan
   std::vector<int> labels(n, -1);
   const double eps2 = options.eps * options.eps;
   const int min_samples = options.min_samples;
+  thread_local Workspace w;
 
   // Points with a NaN or infinite coordinate are at no distance <= eps of anything, themselves
   // included (as in DbscanBruteForce): noise, left out of the grid.
-  std::vector<unsigned> order;
-  order.reserve(n);
+  unsigned* order = Scratch(w.order, n);
+  std::size_t m = 0;
   Eigen::Array3d lo(INFINITY, INFINITY, INFINITY), hi(-INFINITY, -INFINITY, -INFINITY);
   for (std::size_t i = 0; i < n; ++i) {
     if (!Finite(points[i])) continue;
-    order.push_back(static_cast<unsigned>(i));
+    order[m++] = static_cast<unsigned>(i);
     const Eigen::Array3d p = points[i].cast<double>().array();
     lo = lo.min(p);
     hi = hi.max(p);
   }
-  const std::size_t m = order.size();
   if (m == 0) return labels;
 
   // The grid (see the top of the file).
@@ -135,102 +153,128 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3f>& points, const Dbscan
     dense = false;
   }
   const double inv_side = 1 / side;
-  std::vector<std::uint64_t> keys(m);
-  std::vector<std::int64_t> cell_xyz(3 * m);
-  std::int64_t dims[3] = {1, 1, 1};
-  for (std::size_t k = 0; k < m; ++k) {
-    const Eigen::Vector3f& p = points[order[k]];
-    for (int a = 0; a < 3; ++a) {
-      const auto c = static_cast<std::int64_t>(std::floor((double{p[a]} - lo[a]) * inv_side));
-      cell_xyz[3 * k + a] = c;
-      dims[a] = std::max(dims[a], c + 1);
-    }
-  }
+  const auto cell_of = [&](double v, int a) {
+    return static_cast<std::uint64_t>(std::floor((v - lo[a]) * inv_side));
+  };
   // Keys with `reach` empty cells of margin on every side, so that a neighbour's key is the
-  // key plus a constant offset, and key order is (x, y, z) order.
-  const std::uint64_t ny = dims[1] + 2 * reach, nz = dims[2] + 2 * reach;
+  // key plus a constant offset, and key order is (x, y, z) order. The largest cell coordinate
+  // is the bounding box's: the same arithmetic, and it is monotonic.
+  const std::uint64_t ny = cell_of(hi[1], 1) + 1 + 2 * reach;
+  const std::uint64_t nz = cell_of(hi[2], 2) + 1 + 2 * reach;
   const std::uint64_t stride_x = ny * nz, stride_y = nz;
+  std::uint64_t* keys = Scratch(w.keys, m);
   std::uint64_t max_key = 0;
   for (std::size_t k = 0; k < m; ++k) {
-    keys[k] = (cell_xyz[3 * k] + reach) * stride_x + (cell_xyz[3 * k + 1] + reach) * stride_y +
-              (cell_xyz[3 * k + 2] + reach);
+    const Eigen::Vector3f& p = points[order[k]];
+    keys[k] = (cell_of(p.x(), 0) + reach) * stride_x + (cell_of(p.y(), 1) + reach) * stride_y +
+              (cell_of(p.z(), 2) + reach);
     max_key = std::max(max_key, keys[k]);
   }
-  RadixSort(&keys, &order, max_key);  // stable: within a cell, the original order
+  // Stable: within a cell, the original order.
+  RadixSort(m, max_key, &keys, &order, Scratch(w.keys2, m), Scratch(w.values2, m),
+            Scratch(w.count, 1 << 11));
 
   // Cells: runs of one key.
-  std::vector<std::uint64_t> cell_key;
-  std::vector<unsigned> cell_start;
+  w.cell_key.clear();
+  w.cell_start.clear();
   for (std::size_t k = 0; k < m; ++k) {
     if (k == 0 || keys[k] != keys[k - 1]) {
-      cell_key.push_back(keys[k]);
-      cell_start.push_back(static_cast<unsigned>(k));
+      w.cell_key.push_back(keys[k]);
+      w.cell_start.push_back(static_cast<unsigned>(k));
     }
   }
-  const std::size_t cells = cell_key.size();
-  cell_start.push_back(static_cast<unsigned>(m));
+  const std::size_t cells = w.cell_key.size();
+  w.cell_start.push_back(static_cast<unsigned>(m));
+  const std::uint64_t* cell_key = w.cell_key.data();
+  const unsigned* cell_start = w.cell_start.data();
 
   // Neighbour cells of each cell (within `reach` on every axis), the cell itself first, then
   // the 26 adjacent ones, then the rest: the order in which counting is most likely to reach
   // min_samples early. One sweep: for each (dx, dy) row the wanted keys grow with the cell's
-  // key, so a cursor per row only moves forward.
-  std::vector<unsigned> hood_start(cells + 1), hood;
-  hood.reserve(cells * 16);
+  // key, so a cursor per row only moves forward (the rows next to the cell's own come first).
+  w.cell_key.push_back(UINT64_MAX);  // a sentinel for the cursors
+  cell_key = w.cell_key.data();
+  unsigned* hood_start = Scratch(w.hood_start, cells + 1);
   {
-    const int rows_per_axis = 2 * reach + 1;
-    std::vector<std::size_t> cursor(rows_per_axis * rows_per_axis, 0);
-    std::vector<unsigned> far;
-    for (std::size_t c = 0; c < cells; ++c) {
-      hood_start[c] = static_cast<unsigned>(hood.size());
-      hood.push_back(static_cast<unsigned>(c));
-      far.clear();
-      int row = 0;
+    const int rows_per_axis = 2 * reach + 1, rows = rows_per_axis * rows_per_axis;
+    const int max_hood = rows * rows_per_axis;
+    std::int64_t row_offset[25];
+    bool row_adjacent[25];
+    int row = 0;
+    for (int pass = 0; pass < 2; ++pass) {
       for (int dx = -reach; dx <= reach; ++dx) {
-        for (int dy = -reach; dy <= reach; ++dy, ++row) {
-          const std::uint64_t centre = cell_key[c] + dx * static_cast<std::int64_t>(stride_x) +
-                                       dy * static_cast<std::int64_t>(stride_y);
-          std::size_t q = cursor[row];
-          while (q < cells && cell_key[q] < centre - reach) ++q;
-          cursor[row] = q;
-          for (; q < cells && cell_key[q] <= centre + reach; ++q) {
-            if (q == c) continue;
-            const auto dz = static_cast<std::int64_t>(cell_key[q] - centre);
-            const bool adjacent = std::abs(dx) <= 1 && std::abs(dy) <= 1 && std::abs(dz) <= 1;
-            (adjacent ? hood : far).push_back(static_cast<unsigned>(q));
+        for (int dy = -reach; dy <= reach; ++dy) {
+          const bool adjacent = std::abs(dx) <= 1 && std::abs(dy) <= 1;
+          if (adjacent != (pass == 0)) continue;
+          row_offset[row] = dx * static_cast<std::int64_t>(stride_x) +
+                            dy * static_cast<std::int64_t>(stride_y);
+          row_adjacent[row++] = adjacent;
+        }
+      }
+    }
+    unsigned* cursor = Scratch(w.cursor, rows);
+    std::fill(cursor, cursor + rows, 0u);
+    unsigned* far = Scratch(w.far, max_hood);
+    std::size_t used = 0;
+    for (std::size_t c = 0; c < cells; ++c) {
+      if (w.hood.size() < used + max_hood) w.hood.resize(2 * (used + max_hood));
+      unsigned* out = w.hood.data() + used;
+      unsigned* far_end = far;
+      hood_start[c] = static_cast<unsigned>(used);
+      *out++ = static_cast<unsigned>(c);
+      for (int r = 0; r < rows; ++r) {
+        const std::uint64_t centre = cell_key[c] + row_offset[r];
+        unsigned q = cursor[r];
+        while (cell_key[q] < centre - reach) ++q;
+        cursor[r] = q;
+        for (; cell_key[q] <= centre + reach; ++q) {
+          if (q == c) continue;
+          const auto dz = static_cast<std::int64_t>(cell_key[q] - centre);
+          if (row_adjacent[r] && std::abs(dz) <= 1) {
+            *out++ = q;
+          } else {
+            *far_end++ = q;
           }
         }
       }
-      hood.insert(hood.end(), far.begin(), far.end());
+      out = std::copy(far, far_end, out);
+      used = out - w.hood.data();
     }
-    hood_start[cells] = static_cast<unsigned>(hood.size());
+    hood_start[cells] = static_cast<unsigned>(used);
   }
+  const unsigned* hood = w.hood.data();
 
   // Coordinates in sorted order, as scikit-learn sees them (float64 of the float32).
-  std::vector<double> xs(m), ys(m), zs(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    const Eigen::Vector3f& p = points[order[k]];
-    xs[k] = p.x();
-    ys[k] = p.y();
-    zs[k] = p.z();
-  }
+  double* xs = Scratch(w.xs, m);
+  double* ys = Scratch(w.ys, m);
+  double* zs = Scratch(w.zs, m);
+  const auto load = [&] {
+    for (std::size_t k = 0; k < m; ++k) {
+      const Eigen::Vector3f& p = points[order[k]];
+      xs[k] = p.x();
+      ys[k] = p.y();
+      zs[k] = p.z();
+    }
+  };
+  load();
   const auto within = [&](std::size_t i, std::size_t j) {
     const double dx = xs[i] - xs[j], dy = ys[i] - ys[j], dz = zs[i] - zs[j];
     return dx * dx + dy * dy + dz * dz <= eps2;
   };
 
   // Core points: count the neighbourhood (itself included) until min_samples.
-  std::vector<char> core(m, 0);
+  char* core = Scratch(w.core, m);
   for (std::size_t c = 0; c < cells; ++c) {
     const unsigned begin = cell_start[c], end = cell_start[c + 1];
     const int own = static_cast<int>(end - begin);
     if (dense && own >= min_samples) {
-      std::fill(core.begin() + begin, core.begin() + end, 1);
+      std::fill(core + begin, core + end, 1);
       continue;
     }
     for (unsigned i = begin; i < end; ++i) {
       int count = dense ? own : 0;
-      for (unsigned h = hood_start[c] + (dense ? 1 : 0); h < hood_start[c + 1] && count < min_samples;
-           ++h) {
+      for (unsigned h = hood_start[c] + (dense ? 1 : 0);
+           h < hood_start[c + 1] && count < min_samples; ++h) {
         const unsigned nc = hood[h];
         for (unsigned j = cell_start[nc]; j < cell_start[nc + 1]; ++j) count += within(i, j);
       }
@@ -240,10 +284,10 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3f>& points, const Dbscan
 
   // Core points first in every cell (stable), so that the cluster and border passes look at
   // core points only.
-  std::vector<unsigned> core_end(cells);
+  unsigned* core_end = Scratch(w.core_end, cells);
   {
-    std::vector<unsigned> moved(m);
-    std::vector<char> moved_core(m);
+    unsigned* moved = Scratch(w.moved, m);
+    char* moved_core = Scratch(w.moved_core, m);
     for (std::size_t c = 0; c < cells; ++c) {
       unsigned to = cell_start[c];
       for (int pass = 1; pass >= 0; --pass) {
@@ -256,18 +300,14 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3f>& points, const Dbscan
         if (pass == 1) core_end[c] = to;
       }
     }
-    order.swap(moved);
-    core.swap(moved_core);
-    for (std::size_t k = 0; k < m; ++k) {
-      const Eigen::Vector3f& p = points[order[k]];
-      xs[k] = p.x();
-      ys[k] = p.y();
-      zs[k] = p.z();
-    }
+    std::copy(moved, moved + m, order);
+    std::copy(moved_core, moved_core + m, core);
+    load();
   }
 
   // Clusters: connected components of core points at distance <= eps.
-  DisjointSets sets(m);
+  DisjointSets sets{Scratch(w.parent, m)};
+  for (std::size_t k = 0; k < m; ++k) sets.parent[k] = static_cast<unsigned>(k);
   for (std::size_t c = 0; c < cells; ++c) {
     const unsigned begin = cell_start[c], end = core_end[c];
     if (dense) {  // one cell's core points are one cluster
@@ -304,9 +344,12 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3f>& points, const Dbscan
   }
 
   // Clusters numbered in the order of their lowest-index core point.
-  std::vector<unsigned> position(n, UINT_MAX);
+  unsigned* position = Scratch(w.position, n);
+  std::fill(position, position + n, UINT_MAX);
   for (std::size_t k = 0; k < m; ++k) position[order[k]] = static_cast<unsigned>(k);
-  std::vector<int> root_label(m, -1), label(m, -1);
+  int* root_label = Scratch(w.root_label, m);
+  int* label = Scratch(w.label, m);
+  std::fill(root_label, root_label + m, -1);
   int next = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const unsigned k = position[i];
@@ -317,8 +360,9 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3f>& points, const Dbscan
   }
 
   // Borders: the lowest-numbered cluster among the core points within eps.
-  std::vector<int> cell_min_label(cells, INT_MAX);
+  int* cell_min_label = Scratch(w.cell_min_label, cells);
   for (std::size_t c = 0; c < cells; ++c) {
+    cell_min_label[c] = INT_MAX;
     for (unsigned k = cell_start[c]; k < core_end[c]; ++k) {
       cell_min_label[c] = std::min(cell_min_label[c], label[k]);
     }
