@@ -9,7 +9,6 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libopencv-dev            # video I/O, MOG2, calib3d, dnn
   libeigen3-dev            # linear algebra (geometry, triangulation)
-  libnanoflann-dev         # k-d trees (DBSCAN, neighbour queries)
   libcli11-dev             # command-line parsing
   libtomlplusplus-dev      # TOML (anipose calibration, config files, manifests)
   libyaml-cpp-dev          # YAML (Kalibr camchain files)
