@@ -5,7 +5,8 @@ Usage: bench/dbscan_vs_sklearn.py BUILD_DIR CLOUD.ply [EPS MIN_SAMPLES]
 CLOUD.ply comes from `aviary reconstruct ... --dump-points FRAME --points-out CLOUD.ply`
 (bench/run_all.sh makes one from a small simulated scene). Both run with the same eps and
 min_samples on the same float32 coordinates; the labels must be the same partition (up to
-renaming the clusters), and the script prints both times and their ratio. Needs Debian's
+renaming the clusters; Aviary numbers them as scikit-learn does, so the labels are also compared
+one by one), and the script prints both times and their ratio. Needs Debian's
 python3-sklearn (scripts/install-deps.sh), hence /usr/bin/python3.
 """
 import subprocess
@@ -47,7 +48,9 @@ def main():
     clusters = len(set(sk_labels.tolist()) - {-1})
     print(f"{len(points)} points, eps {eps}, min_samples {min_samples}: {clusters} clusters, "
           f"{int((sk_labels == -1).sum())} noise points")
-    print(f"identical clusters: {'yes' if same else 'NO'}")
+    same_labels = same and bool((aviary_labels == sk_labels).all())
+    print(f"identical clusters: {'yes' if same else 'NO'} "
+          f"(the same labels one by one: {'yes' if same_labels else 'no'})")
     print(f"aviary {aviary_ms:.2f} ms, scikit-learn {best * 1e3:.2f} ms (kd_tree, 1 job): "
           f"aviary is {best * 1e3 / aviary_ms:.1f}x faster")
     return 0 if same else 1
