@@ -10,7 +10,8 @@
 
 // Why a hand-written grid: no Debian-packaged C++ library offers DBSCAN, and the k-d tree
 // (nanoflann) radius search that this file used before spent most of the time in generic
-// per-point queries that return whole neighbourhoods (3-6x scikit-learn's speed only). DBSCAN
+// per-point queries that return whole neighbourhoods (1.7-4.5x scikit-learn's speed only, on
+// real frames; the grid: 18-230x, docs/reconstruct.md). DBSCAN
 // needs less than that: whether a point has min_samples neighbours (stop counting there), and
 // whether two groups of core points touch (stop at the first pair). A uniform grid gives both
 // with a bounded set of cells to look at, and a cell of side eps/sqrt(3) lets a cell with
