@@ -258,6 +258,23 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("axis z"), std::string::npos);
   EXPECT_NE(testing::ErrorOf([] { ParseReconstructMethod("voxels"); }).find("pointcloud or stereo"),
             std::string::npos);
+  bad = {};
+  bad.own_share = 0;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--own-share is 0; expected in (0, 1]"),
+            std::string::npos);
+  bad = {};
+  bad.pair_share = 1.5;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--pair-share is 1.5"), std::string::npos);
+  bad = {};
+  bad.mask_merge_distance = std::nan("");
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--mask-merge-distance is nan"),
+            std::string::npos);
+  bad = {};
+  bad.min_own_views = -1;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--min-own-views is -1"), std::string::npos);
+  bad = {};
+  bad.mask_split_views = -2;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--mask-split-views is -2"), std::string::npos);
 }
 
 }  // namespace
