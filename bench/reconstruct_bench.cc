@@ -53,11 +53,17 @@ const Scene& BenchScene() {
   return scene;
 }
 
-void RunMethod(benchmark::State& state, ReconstructMethod method) {
+void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rules = true) {
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const Scene& scene = BenchScene();
   ReconstructOptions options;
   options.threads = 1;
+  if (!mask_rules) {
+    options.pair_share = 0;
+    options.mask_split_views = 0;
+    options.mask_merge_distance = 0;
+    options.min_own_views = 0;
+  }
   auto r = MakeReconstructor(method, scene.rig, scene.cameras, options);
   long frame = 0, candidates = 0, masks = 0;
   for (auto _ : state) {
@@ -73,7 +79,12 @@ void RunMethod(benchmark::State& state, ReconstructMethod method) {
 
 void BM_Pointcloud(benchmark::State& state) { RunMethod(state, ReconstructMethod::kPointcloud); }
 void BM_Stereo(benchmark::State& state) { RunMethod(state, ReconstructMethod::kStereo); }
+// The same without the mask rules (docs/reconstruct.md step 6): what they cost, as a ratio.
+void BM_PointcloudNoMaskRules(benchmark::State& state) {
+  RunMethod(state, ReconstructMethod::kPointcloud, false);
+}
 BENCHMARK(BM_Pointcloud)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointcloudNoMaskRules)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stereo)->Unit(benchmark::kMillisecond);
 
 // 15 birds of 1,800 points (3 cm spread) and 3,000 uniform noise points: 30,000 points.
