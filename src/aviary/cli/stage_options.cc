@@ -147,6 +147,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
            "third views seeing the point on an inactive pixel that a point survives (pointcloud)");
   AddStage(r, p, "confirmations_per_veto", &o->confirmations_per_veto,
            "pointcloud: extra confirmations a point needs for each veto");
+  AddStage(r, p, "veto_margin", &o->veto_margin,
+           "pointcloud: a third view inactive at the point but this near (px) an active pixel "
+           "abstains instead of vetoing (0: off)");
   AddStage(r, p, "eps_epi", &o->eps_epi,
            "pointcloud: largest distance of q to p's epipolar line (px)");
   AddStage(r, p, "max_samples_per_mask", &o->max_samples_per_mask,

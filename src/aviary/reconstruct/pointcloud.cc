@@ -226,7 +226,7 @@ class Pointcloud : public Reconstructor {
   // The raw cloud of one frame: every kept pixel pair's point, pair by pair in (i, j) order.
   SourcedCloud Cloud(const DetectionFrame& frame) {
     const int n = static_cast<int>(views_.size());
-    const auto fill = [&](int v) { pixels_[v].Fill(views_[v], frame.views[v]); };
+    const auto fill = [&](int v) { pixels_[v].Fill(views_[v], frame.views[v], options_.veto_margin); };
     const auto pair = [&](int k) {
       per_pair_[k].clear();
       MatchPair(pairs_[k], &per_pair_[k]);
@@ -332,7 +332,7 @@ class Pointcloud : public Reconstructor {
               const auto pixel = cv.Project(x);
               if (pixel && pixels_[v].IsActive(views_[v], *pixel)) {
                 ++confirming;
-              } else {
+              } else if (!pixel || !pixels_[v].IsNear(views_[v], *pixel)) {
                 ++vetoes;
               }
             }

@@ -55,6 +55,7 @@ void ReconstructOptions::Check() const {
   if (min_confirming_views < 0) ThrowInput("--min-confirming-views is {}; expected >= 0", min_confirming_views);
   if (min_cluster_points < 1) ThrowInput("--min-cluster-points is {}; expected >= 1", min_cluster_points);
   if (confirmations_per_veto < 0) ThrowInput("--confirmations-per-veto is {}; expected >= 0", confirmations_per_veto);
+  if (veto_margin < 0 || veto_margin > 1000) ThrowInput("--veto-margin is {}; expected 0..1000 pixels", veto_margin);
   if (max_vetoes < 0) ThrowInput("--max-vetoes is {}; expected >= 0", max_vetoes);
   if (max_matches_per_pixel < 1) ThrowInput("--max-matches-per-pixel is {}; expected >= 1", max_matches_per_pixel);
   if (max_samples_per_mask < 1) ThrowInput("--max-samples-per-mask is {}; expected >= 1", max_samples_per_mask);

@@ -49,6 +49,9 @@ struct ReconstructOptions {
   // Each veto must be outweighed by this many more confirmations (pointcloud; 0: vetoes
   // only count against max_vetoes).
   int confirmations_per_veto = 1;
+  // Pointcloud: a third view whose pixel is inactive but within this many pixels of an
+  // active one abstains instead of vetoing (a perch or pole cutting the bird's mask; 0: off).
+  int veto_margin = 0;
   // Pointcloud method.
   double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
   int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)

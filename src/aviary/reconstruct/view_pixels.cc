@@ -47,9 +47,27 @@ Eigen::Vector3d ViewGeometry::RayOfIdeal(const Eigen::Vector2d& ideal) const {
   return (world_from_ideal_ * Eigen::Vector3d(ideal.x(), ideal.y(), 1)).normalized();
 }
 
-void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>& in) {
+void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>& in, int margin) {
   const int w = view.width(), h = view.height();
   active.assign(static_cast<std::size_t>(w) * h, 0);
+  if (margin > 0) {
+    // Each run's block grown by the margin on every side: a square dilation of the active
+    // pixels, run by run (a few hundred runs per view instead of a pass over the image).
+    near.assign(static_cast<std::size_t>(w) * h, 0);
+    for (const InstanceMask& mask : in) {
+      const int step = std::max(1, mask.step);
+      for (const MaskRun& run : mask.runs) {
+        const int c0 = std::max(0, run.col_begin - margin);
+        const int c1 = std::min(w, run.col_end - 1 + step + margin);
+        if (c1 <= c0) continue;
+        for (int r = std::max(0, run.row - margin); r < std::min(h, run.row + step + margin); ++r) {
+          std::memset(&near[static_cast<std::size_t>(r) * w + c0], 1, c1 - c0);
+        }
+      }
+    }
+  } else {
+    near.clear();
+  }
   pixels.clear();
   masks.clear();
   for (const InstanceMask& mask : in) {
@@ -87,6 +105,13 @@ void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>&
     }
     masks.push_back(m);
   }
+}
+
+bool ViewPixels::IsNear(const ViewGeometry& view, const Eigen::Vector2d& raw) const {
+  if (near.empty()) return false;
+  const int col = static_cast<int>(std::lround(raw.x())), row = static_cast<int>(std::lround(raw.y()));
+  if (col < 0 || row < 0 || col >= view.width() || row >= view.height()) return false;
+  return near[static_cast<std::size_t>(row) * view.width() + col] != 0;
 }
 
 bool ViewPixels::IsActive(const ViewGeometry& view, const Eigen::Vector2d& raw) const {

@@ -55,8 +55,12 @@ struct ViewPixels {
   std::vector<ActivePixel> pixels;
   std::vector<MaskPixels> masks;
   std::vector<std::uint8_t> active;  // width * height
-  void Fill(const ViewGeometry& view, const std::vector<InstanceMask>& masks);
+  // With a margin m > 0: the pixels within m (Chebyshev distance) of an active pixel, for the
+  // veto rule (a point that falls just beside a mask, where a perch cuts the bird, abstains).
+  std::vector<std::uint8_t> near;
+  void Fill(const ViewGeometry& view, const std::vector<InstanceMask>& masks, int margin = 0);
   bool IsActive(const ViewGeometry& view, const Eigen::Vector2d& raw_pixel) const;
+  bool IsNear(const ViewGeometry& view, const Eigen::Vector2d& raw_pixel) const;
 };
 
 }  // namespace aviary::reconstruct_internal
