@@ -53,6 +53,16 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
         "height frames are resized to for the CNN (0: as they are)", "--cnn-height");
   r.Add("cnn.class_id", &c->class_id, "Mask R-CNN: keep only this class id (-1: every class)",
         "--cnn-class");
+  r.Add("cnn.segnet_threshold", &c->segnet_threshold,
+        "learned segmenter (.pt): bird-pixel probability threshold (0: the model's own)",
+        "--segnet-threshold");
+  r.Add("cnn.segnet_core_threshold", &c->segnet_core_threshold,
+        "learned segmenter (.pt): core (instance seed) probability threshold (0: the model's "
+        "own)",
+        "--segnet-core-threshold");
+  r.Add("cnn.segnet_min_area", &c->segnet_min_area,
+        "learned segmenter (.pt): smallest instance kept, pixels (0: the model's own)",
+        "--segnet-min-area");
 }
 
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
@@ -62,6 +72,9 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
   LearnedSegmenterOptions learned_options;
   learned_options.threads = options.threads;
   learned_options.min_score = options.score_threshold;
+  learned_options.threshold = options.segnet_threshold;
+  learned_options.core_threshold = options.segnet_core_threshold;
+  learned_options.min_area = options.segnet_min_area;
   const SegmenterFactory load = [model, options, learned, learned_options] {
     return learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options);
   };

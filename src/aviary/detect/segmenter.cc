@@ -164,6 +164,16 @@ void SegmenterOptions::Check() const {
                input_width, input_height);
   }
   if (class_id < -1) ThrowInput("--cnn-class must be -1 (all) or a class id (got {})", class_id);
+  if (!(segnet_threshold >= 0 && segnet_threshold < 1)) {
+    ThrowInput("--segnet-threshold must be in [0, 1) (0: the model's; got {})", segnet_threshold);
+  }
+  if (!(segnet_core_threshold >= 0 && segnet_core_threshold < 1)) {
+    ThrowInput("--segnet-core-threshold must be in [0, 1) (0: the model's; got {})",
+               segnet_core_threshold);
+  }
+  if (segnet_min_area < 0) {
+    ThrowInput("--segnet-min-area must be >= 0 (0: the model's; got {})", segnet_min_area);
+  }
 }
 
 void AppendRuns(const cv::Mat& binary, cv::Point offset, std::vector<MaskRun>* runs) {

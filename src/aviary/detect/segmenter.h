@@ -32,6 +32,11 @@ struct SegmenterOptions {
   std::filesystem::path pbtxt;
   // TensorFlow Mask R-CNN: keep only this class (detection_out_final's class field); -1: all.
   int class_id = -1;
+  // The learned segmenter (`.pt`): overrides of the thresholds and minimum area stored in the
+  // model file (docs/detect.md "Learned segmenter"); 0: the model's own values.
+  double segnet_threshold = 0;
+  double segnet_core_threshold = 0;
+  int segnet_min_area = 0;
 
   // InputError naming the option ("--score-threshold ...") when a value is out of range.
   void Check() const;

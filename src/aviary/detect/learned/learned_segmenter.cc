@@ -407,8 +407,28 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
   const learned::ParsedFile parsed = learned::ParseHeader(model, in);
   learned::SegNet net = learned::ReadPayload(model, parsed, in);
   if (options.threads > 0) at::set_num_threads(options.threads);
+  if (!(options.threshold >= 0 && options.threshold < 1) ||
+      !(options.core_threshold >= 0 && options.core_threshold < 1) || options.min_area < 0) {
+    ThrowInput("learned segmenter overrides: thresholds in [0, 1), min area >= 0 (0: the model's)");
+  }
+  LearnedModelInfo info = parsed.info;
+  std::string description = "learned " + model.string();
+  std::vector<std::string> overridden;
+  if (options.threshold > 0) {
+    info.threshold = options.threshold;
+    overridden.push_back(fmt::format("threshold {}", info.threshold));
+  }
+  if (options.core_threshold > 0) {
+    info.core_threshold = options.core_threshold;
+    overridden.push_back(fmt::format("core threshold {}", info.core_threshold));
+  }
+  if (options.min_area > 0) {
+    info.min_area = options.min_area;
+    overridden.push_back(fmt::format("min area {}", info.min_area));
+  }
+  if (!overridden.empty()) description += fmt::format(" ({})", fmt::join(overridden, ", "));
   std::unique_ptr<InstanceSegmenter> segmenter =
-      learned::MakeLearnedSegmenter(parsed.info, std::move(net), "learned " + model.string());
+      learned::MakeLearnedSegmenter(info, std::move(net), std::move(description));
   static_cast<learned::LearnedSegmenter*>(segmenter.get())->set_min_score(options.min_score);
   return segmenter;
 }

@@ -45,6 +45,13 @@ struct LearnedSegmenterOptions {
   // Instances whose score (mean bird probability) is below are dropped (`--score-threshold`);
   // every instance's pixels are above the model's threshold, so only values above it filter.
   double min_score = 0;
+  // Inference-time overrides of the model file's values (`--segnet-threshold`,
+  // `--segnet-core-threshold`, `--segnet-min-area`); 0: the model's own. The class-balanced
+  // training loss puts too many pixels above 0.5 (bloated masks), so a higher bird threshold
+  // tightens the masks without retraining.
+  double threshold = 0;
+  double core_threshold = 0;
+  int min_area = 0;
 };
 
 // Reads a model file's header only (InputError as for loading).

@@ -88,6 +88,33 @@ TEST(LearnedSegmenter, TrainsSavesLoadsAndFindsBirds) {
   }
   // Loading again gives the same masks.
   EXPECT_EQ(LoadLearnedSegmenter(model)->Segment(held[0].bgr, camera_t(0), frame_t(3)), masks);
+  // Inference-time overrides of the stored thresholds and min area (--segnet-*): a higher
+  // bird threshold keeps a subset of the pixels; 0 keeps the model's values; a huge min area
+  // keeps nothing.
+  auto pixels = [](const std::vector<InstanceMask>& found) {
+    long long n = 0;
+    for (const auto& m : found) n += m.area();
+    return n;
+  };
+  LearnedSegmenterOptions tight;
+  tight.threshold = 0.9;
+  auto strict = LoadLearnedSegmenter(model, tight);
+  EXPECT_THAT(strict->Describe(), HasSubstr("threshold 0.9"));
+  const auto strict_masks = strict->Segment(held[0].bgr, camera_t(0), frame_t(3));
+  EXPECT_LT(pixels(strict_masks), pixels(masks));
+  const PixelCounts strict_counts = EvaluatePixels(*strict, held);
+  EXPECT_LT(strict_counts.true_positive + strict_counts.false_positive,
+            again.true_positive + again.false_positive);
+  EXPECT_EQ(LoadLearnedSegmenter(model, LearnedSegmenterOptions{})
+                ->Segment(held[0].bgr, camera_t(0), frame_t(3)),
+            masks);
+  LearnedSegmenterOptions huge;
+  huge.min_area = 64 * 96 + 1;
+  EXPECT_TRUE(LoadLearnedSegmenter(model, huge)->Segment(held[0].bgr, camera_t(0), frame_t(3)).empty());
+  LearnedSegmenterOptions bad;
+  bad.core_threshold = 1;
+  EXPECT_THAT(ErrorOf([&] { LoadLearnedSegmenter(model, bad); }), HasSubstr("overrides"));
+
   const LearnedModelInfo info = ReadLearnedModelInfo(model);
   EXPECT_EQ(info.widths, (std::vector<int>{8, 16}));
   EXPECT_EQ(info.version, 1);
