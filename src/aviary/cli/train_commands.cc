@@ -37,6 +37,8 @@ class DetectTrain : public Command {
     r.Add("bird_crops", &t.bird_crop_fraction, "share of crops centred on a bird",
           "--bird-crops");
     r.Add("lr", &t.lr, "Adam learning rate (halved for the last third of the epochs)");
+    r.Add("dice", &t.dice_weight,
+          "weight of a soft Dice term added to each output's class-balanced loss (0: none)");
     r.Add("seed", &seed_, "random seed (weights, crops): same seed, same model on the CPU");
     r.Add("threads", &t.threads, "libtorch threads (0: every core)");
     r.Add("device", &t.device, "auto (CUDA when libtorch sees a GPU), cpu or cuda");

@@ -156,8 +156,33 @@ TEST(LearnedSegmenter, TrainsSavesLoadsAndFindsBirds) {
               HasSubstr("missing.pt: cannot open"));
 }
 
+// The soft Dice term (--dice): training still converges and finds the ellipses, the masks are
+// tighter than without it (Dice penalises every pixel put outside a bird; measured held-out
+// pixel precision 0.60 plain, 0.71 with --dice 1, recall 0.98 and 0.94), and it is as
+// deterministic as the plain loss.
+TEST(LearnedSegmenter, DiceTermTrainsTighterMasks) {
+  testing::TempDir dir;
+  const auto train = SyntheticImages(12, 1), held = SyntheticImages(3, 2);
+  const TrainReport plain = TrainLearnedSegmenter(train, held, SmallOptions(), dir / "plain.pt");
+  TrainOptions o = SmallOptions();
+  o.dice_weight = 1;
+  const TrainReport dice = TrainLearnedSegmenter(train, held, o, dir / "dice.pt");
+  std::cerr << "held-out pixel precision / recall: plain " << plain.held_out.precision() << " / "
+            << plain.held_out.recall() << ", dice " << dice.held_out.precision() << " / "
+            << dice.held_out.recall() << "\n";
+  EXPECT_LT(dice.epoch_loss.back(), 0.7 * dice.epoch_loss.front());
+  EXPECT_GT(dice.held_out.recall(), 0.6);
+  EXPECT_GT(dice.held_out.precision(), plain.held_out.precision() + 0.03);
+  TrainLearnedSegmenter(train, held, o, dir / "dice2.pt");
+  EXPECT_EQ(Bytes(dir / "dice.pt"), Bytes(dir / "dice2.pt"));
+  EXPECT_NE(Bytes(dir / "dice.pt"), Bytes(dir / "plain.pt"));
+}
+
 TEST(LearnedSegmenter, OptionsAreChecked) {
   TrainOptions o = SmallOptions();
+  o.dice_weight = -1;
+  EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--dice -1"));
+  o = SmallOptions();
   o.crop = 33;
   EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--crop 33"));
   o = SmallOptions();

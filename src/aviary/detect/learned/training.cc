@@ -36,6 +36,15 @@ torch::Tensor BalancedLoss(const torch::Tensor& logits, const torch::Tensor& tar
   return 0.5 * (pos + neg);
 }
 
+// Soft Dice loss over the whole batch: 1 - 2|P∩T| / (|P| + |T|) with P the probabilities.
+// It scores the mask's overlap as a whole, so every pixel put above a bird's outline costs as
+// much as one missed inside it: it counters the bloat the class-balanced BCE causes (that
+// weighs each missed bird pixel like ~100 background pixels).
+torch::Tensor DiceLoss(const torch::Tensor& logits, const torch::Tensor& target) {
+  const torch::Tensor p = torch::sigmoid(logits);
+  return 1 - (2 * (p * target).sum() + 1) / (p.sum() + target.sum() + 1);
+}
+
 }  // namespace
 
 void TrainOptions::Check() const {
@@ -50,6 +59,7 @@ void TrainOptions::Check() const {
     ThrowInput("--bird-crops {}: a fraction in [0, 1]", bird_crop_fraction);
   }
   if (!(lr > 0 && lr < 1)) ThrowInput("--lr {}: in (0, 1)", lr);
+  if (!(dice_weight >= 0 && dice_weight <= 100)) ThrowInput("--dice {}: in [0, 100]", dice_weight);
   if (threads < 0) ThrowInput("--threads {}: 0 (every core) or more", threads);
   if (device != "auto" && device != "cpu" && device != "cuda") {
     ThrowInput("--device {}: auto, cpu or cuda", device);
@@ -156,8 +166,12 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
       const torch::Tensor goal = target.to(device);
       optimizer.zero_grad();
       const torch::Tensor logits = net->forward(input);
-      const torch::Tensor loss = BalancedLoss(logits.select(1, 0), goal.select(1, 0)) +
-                                 BalancedLoss(logits.select(1, 1), goal.select(1, 1));
+      torch::Tensor loss = BalancedLoss(logits.select(1, 0), goal.select(1, 0)) +
+                           BalancedLoss(logits.select(1, 1), goal.select(1, 1));
+      if (options.dice_weight > 0) {
+        loss = loss + options.dice_weight * (DiceLoss(logits.select(1, 0), goal.select(1, 0)) +
+                                             DiceLoss(logits.select(1, 1), goal.select(1, 1)));
+      }
       loss.backward();
       optimizer.step();
       loss_sum += loss.item<double>();

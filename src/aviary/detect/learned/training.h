@@ -65,6 +65,9 @@ struct TrainOptions {
   int crop = 96;              // square training crops, pixels at input scale
   double bird_crop_fraction = 0.5;  // share of crops centred on a bird pixel (the rest uniform)
   double lr = 2e-3;           // Adam learning rate (halved for the last third of the epochs)
+  // Weight of a soft Dice term added to each channel's class-balanced BCE (0: none): tighter
+  // masks (docs/detect.md "Learned segmenter").
+  double dice_weight = 0;
   unsigned seed = 1;
   int threads = 0;            // libtorch intra-op threads; 0: every core
   std::string device = "auto";  // auto, cpu or cuda
