@@ -28,7 +28,8 @@ step "3. Train the learned bird segmenter (libtorch, CPU) on the second scene (a
 
 step "4. aviary run: detect (background subtraction + the segmenter every 20th frame) -> reconstruct (pointcloud) -> track"
 "$aviary" run --recording "$out/scene/recording" --calibration "$out/scene/calibration.toml" \
-  --model "$out/segnet.pt" --score-threshold 0.7 --cnn-every 20 --open-size 0 --out "$out/run" 2>&1 \
+  --model "$out/segnet.pt" --score-threshold 0.7 --segnet-threshold 0.85 --segnet-core-threshold 0.85 \
+  --cnn-every 20 --open-size 0 --out "$out/run" 2>&1 \
   | grep -v "^\[I\] run: " || true
 
 step "5. How each stage did against the simulator's truth"
