@@ -1,5 +1,6 @@
 // The pointcloud method (docs/reconstruct.md): epipolar pixel pairs, trifocal check, linear
-// triangulation, temporal ghost filter, DBSCAN.
+// triangulation, temporal ghost filter, DBSCAN, then the mask rules of mask_consistency.cc
+// (every point knows the two masks it came from).
 //
 // Pairs are searched per pair of masks, never all pixels against all pixels. Every epipolar
 // plane of cameras (i, j) contains their baseline; a pixel's plane is given by its ray's
