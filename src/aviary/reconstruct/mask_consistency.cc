@@ -12,26 +12,6 @@
 namespace aviary::reconstruct_internal {
 namespace {
 
-// The members of each cluster label 0..n-1, in point order.
-std::vector<std::vector<int>> Members(const std::vector<int>& labels) {
-  int clusters = 0;
-  for (int l : labels) clusters = std::max(clusters, l + 1);
-  std::vector<std::vector<int>> members(clusters);
-  for (std::size_t k = 0; k < labels.size(); ++k) {
-    if (labels[k] >= 0) members[labels[k]].push_back(static_cast<int>(k));
-  }
-  return members;
-}
-
-// Renumbers labels by first appearance, so they stay 0..n-1 in a deterministic order.
-void Renumber(std::vector<int>* labels) {
-  std::unordered_map<int, int> map;
-  for (int& l : *labels) {
-    if (l < 0) continue;
-    l = map.try_emplace(l, static_cast<int>(map.size())).first->second;
-  }
-}
-
 constexpr std::uint32_t MaskKey(int view, int mask) {
   return (static_cast<std::uint32_t>(view) << 16) | static_cast<std::uint32_t>(mask);
 }
@@ -54,7 +34,40 @@ std::vector<std::pair<std::uint32_t, int>> MaskCounts(const std::vector<PointSou
   return counts;
 }
 
+// Per view, the mask that gave `member` the most points (the first of equal counts, in mask
+// order); -1 where no point of `member` used that view.
+std::vector<int> DominantMasks(const std::vector<PointSource>& sources,
+                               const std::vector<int>& member, int views) {
+  std::vector<int> dominant(views, -1), best(views, 0);
+  for (const auto& [key, count] : MaskCounts(sources, member)) {
+    const int v = static_cast<int>(key >> 16);
+    if (count > best[v]) {
+      best[v] = count;
+      dominant[v] = static_cast<int>(key & 0xFFFF);
+    }
+  }
+  return dominant;
+}
+
 }  // namespace
+
+std::vector<std::vector<int>> ClusterMembers(const std::vector<int>& labels) {
+  int clusters = 0;
+  for (int l : labels) clusters = std::max(clusters, l + 1);
+  std::vector<std::vector<int>> members(clusters);
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    if (labels[k] >= 0) members[labels[k]].push_back(static_cast<int>(k));
+  }
+  return members;
+}
+
+void RenumberLabels(std::vector<int>* labels) {
+  std::unordered_map<int, int> map;
+  for (int& l : *labels) {
+    if (l < 0) continue;
+    l = map.try_emplace(l, static_cast<int>(map.size())).first->second;
+  }
+}
 
 void KeepStrongMaskPairs(double share, SourcedCloud* cloud) {
   const std::size_t n = cloud->points.size();
@@ -85,19 +98,18 @@ void KeepStrongMaskPairs(double share, SourcedCloud* cloud) {
 }
 
 void DropSmallClusters(int min_points, std::vector<int>* labels) {
-  for (const auto& m : Members(*labels)) {
+  for (const auto& m : ClusterMembers(*labels)) {
     if (static_cast<int>(m.size()) >= min_points) continue;
     for (int k : m) (*labels)[k] = -1;
   }
-  Renumber(labels);
+  RenumberLabels(labels);
 }
 
 void SplitByMasks(const std::vector<Eigen::Vector3f>& points,
                   const std::vector<PointSource>& sources, int views, int min_points,
                   int agree_views, std::vector<int>* labels) {
-  const auto members = Members(*labels);
+  const auto members = ClusterMembers(*labels);
   int next = static_cast<int>(members.size());
-  const int minimum = min_points;
   for (const auto& m : members) {
     const auto counts = MaskCounts(sources, m);
     int best_view = -1, best_second = 0;
@@ -114,17 +126,17 @@ void SplitByMasks(const std::vector<Eigen::Vector3f>& points,
           second = c;
         }
       }
-      if (second >= minimum && second > best_second) {
+      if (second >= min_points && second > best_second) {
         best_second = second;
         best_view = view;
       }
       a = b;
     }
     if (best_view < 0) continue;
-    // The parts: v's masks with at least `minimum` points.
+    // The parts: v's masks with at least `min_points` points.
     std::vector<int> part_masks;
     for (const auto& [key, c] : counts) {
-      if (static_cast<int>(key >> 16) == best_view && c >= minimum) {
+      if (static_cast<int>(key >> 16) == best_view && c >= min_points) {
         part_masks.push_back(static_cast<int>(key & 0xFFFF));
       }
     }
@@ -143,19 +155,16 @@ void SplitByMasks(const std::vector<Eigen::Vector3f>& points,
     for (std::size_t i = 0; i < m.size(); ++i) {
       if (part[i] >= 0) of_part[part[i]].push_back(m[i]);
     }
+    std::vector<std::vector<int>> part_dominant;
+    for (const auto& members_of_part : of_part) {
+      part_dominant.push_back(DominantMasks(sources, members_of_part, views));
+    }
     int agreeing = 1;
     for (int w = 0; w < views && agreeing < agree_views; ++w) {
       if (w == best_view) continue;
       std::vector<int> dominant;
-      for (const auto& members_of_part : of_part) {
-        int best_mask = -1, best_count = 0;
-        for (const auto& [key, c] : MaskCounts(sources, members_of_part)) {
-          if (static_cast<int>(key >> 16) == w && c > best_count) {
-            best_count = c;
-            best_mask = static_cast<int>(key & 0xFFFF);
-          }
-        }
-        if (best_mask >= 0) dominant.push_back(best_mask);
+      for (const auto& d : part_dominant) {
+        if (d[w] >= 0) dominant.push_back(d[w]);
       }
       std::sort(dominant.begin(), dominant.end());
       if (std::unique(dominant.begin(), dominant.end()) - dominant.begin() >= 2) ++agreeing;
@@ -182,28 +191,21 @@ void SplitByMasks(const std::vector<Eigen::Vector3f>& points,
     }
     next += parts;
   }
-  Renumber(labels);
+  RenumberLabels(labels);
 }
 
 void MergeByMasks(const std::vector<Eigen::Vector3f>& points,
                   const std::vector<PointSource>& sources, int views, double distance,
                   std::vector<int>* labels) {
-  const auto members = Members(*labels);
+  const auto members = ClusterMembers(*labels);
   const int n = static_cast<int>(members.size());
   if (n < 2) return;
   std::vector<Eigen::Vector3f> mean(n, Eigen::Vector3f::Zero());
-  std::vector<std::vector<int>> dominant(n, std::vector<int>(views, -1));
+  std::vector<std::vector<int>> dominant(n);
   for (int c = 0; c < n; ++c) {
     for (int k : members[c]) mean[c] += points[k];
     mean[c] /= static_cast<float>(members[c].size());
-    std::vector<int> best(views, 0);
-    for (const auto& [key, count] : MaskCounts(sources, members[c])) {
-      const int v = static_cast<int>(key >> 16);
-      if (count > best[v]) {
-        best[v] = count;
-        dominant[c][v] = static_cast<int>(key & 0xFFFF);
-      }
-    }
+    dominant[c] = DominantMasks(sources, members[c], views);
   }
   std::vector<int> root(n);
   for (int c = 0; c < n; ++c) root[c] = c;
@@ -234,12 +236,12 @@ void MergeByMasks(const std::vector<Eigen::Vector3f>& points,
   for (int& l : *labels) {
     if (l >= 0) l = find(l);
   }
-  Renumber(labels);
+  RenumberLabels(labels);
 }
 
 void DropUnownedClusters(const std::vector<PointSource>& sources, int min_own_views,
                          double own_share, std::vector<int>* labels) {
-  const auto members = Members(*labels);
+  const auto members = ClusterMembers(*labels);
   // (mask key, cluster, count) for every cluster, then the owner of each mask.
   std::vector<std::tuple<std::uint32_t, int, int>> all;
   for (std::size_t c = 0; c < members.size(); ++c) {
@@ -269,7 +271,7 @@ void DropUnownedClusters(const std::vector<PointSource>& sources, int min_own_vi
     if (views >= min_own_views) continue;
     for (int k : members[c]) (*labels)[k] = -1;
   }
-  Renumber(labels);
+  RenumberLabels(labels);
 }
 
 }  // namespace aviary::reconstruct_internal

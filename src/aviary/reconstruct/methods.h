@@ -19,6 +19,27 @@ std::unique_ptr<Reconstructor> MakePointcloud(std::vector<Camera> cameras,
 std::unique_ptr<Reconstructor> MakeStereo(std::vector<Camera> cameras,
                                           const ReconstructOptions& options);
 
+// The aviary box (`volume`) grown by `volume_margin` on every side: both methods keep only the
+// points inside it.
+class GrownVolume {
+ public:
+  explicit GrownVolume(const ReconstructOptions& o)
+      : lo_(Eigen::Vector3d(o.volume[0], o.volume[1], o.volume[2]).array() - o.volume_margin),
+        hi_(Eigen::Vector3d(o.volume[3], o.volume[4], o.volume[5]).array() + o.volume_margin) {}
+  bool Contains(const Eigen::Vector3d& x) const {
+    return (x.array() >= lo_.array()).all() && (x.array() <= hi_.array()).all();
+  }
+
+ private:
+  Eigen::Vector3d lo_, hi_;
+};
+
+// The point indices of each cluster label 0..n-1, in point order (-1: noise, in none).
+std::vector<std::vector<int>> ClusterMembers(const std::vector<int>& labels);
+
+// Renumbers cluster labels by first appearance, so they are 0..n-1 in a deterministic order.
+void RenumberLabels(std::vector<int>* labels);
+
 // Linear two-view triangulation from world rays: the DLT equations of both views with
 // X_4 = 1, solved by least squares (3x3 normal equations). With exact rays it gives the DLT
 // point; nanoseconds instead of the SVD's microseconds, for the ~10^5 pairs of a frame.

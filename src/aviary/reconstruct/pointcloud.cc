@@ -67,7 +67,7 @@ Interval ConeInterval(const PairGeometry& g, const MaskPixels& m) {
 class Pointcloud : public Reconstructor {
  public:
   Pointcloud(std::vector<Camera> cameras, const ReconstructOptions& options)
-      : options_(options), cameras_(std::move(cameras)) {
+      : options_(options), volume_(options), cameras_(std::move(cameras)) {
     for (const Camera& c : cameras_) views_.emplace_back(c);
     const int n = static_cast<int>(views_.size());
     if (n > 255) ThrowInput("the pointcloud method takes at most 255 views; the detections have {}", n);
@@ -88,10 +88,6 @@ class Pointcloud : public Reconstructor {
       }
     }
     pixels_.resize(views_.size());
-    lo_ = Eigen::Vector3d(options.volume[0], options.volume[1], options.volume[2]).array() -
-          options.volume_margin;
-    hi_ = Eigen::Vector3d(options.volume[3], options.volume[4], options.volume[5]).array() +
-          options.volume_margin;
   }
 
   std::optional<CandidateFrame> Push(const DetectionFrame& frame) override {
@@ -176,13 +172,8 @@ class Pointcloud : public Reconstructor {
     for (int depth = 0; depth < options_.split_depth; ++depth) {
       d.eps *= 0.5;
       // min_samples stays: halving eps alone already asks for 8x the density.
-      int clusters = 0;
-      for (int l : *labels) clusters = std::max(clusters, l + 1);
-      std::vector<std::vector<int>> members(clusters);
-      for (std::size_t k = 0; k < labels->size(); ++k) {
-        if ((*labels)[k] >= 0) members[(*labels)[k]].push_back(static_cast<int>(k));
-      }
-      int next = clusters;
+      const std::vector<std::vector<int>> members = ClusterMembers(*labels);
+      int next = static_cast<int>(members.size());
       bool changed = false;
       for (const auto& m : members) {
         if (m.empty()) continue;
@@ -209,19 +200,8 @@ class Pointcloud : public Reconstructor {
         changed = true;
       }
       if (!changed) break;
-      // Renumber by first appearance, so labels stay 0..n-1 in a deterministic order.
-      std::vector<int> map(next, -1);
-      int count = 0;
-      for (int& l : *labels) {
-        if (l < 0) continue;
-        if (map[l] < 0) map[l] = count++;
-        l = map[l];
-      }
+      RenumberLabels(labels);
     }
-  }
-
-  bool Inside(const Eigen::Vector3d& x) const {
-    return (x.array() >= lo_.array()).all() && (x.array() <= hi_.array()).all();
   }
 
   // The raw cloud of one frame: every kept pixel pair's point, pair by pair in (i, j) order.
@@ -321,7 +301,7 @@ class Pointcloud : public Reconstructor {
           for (int k = 0; k < keep; ++k) {
             const ActivePixel& pb = b.pixels[matched[(2 * k + 1) * m / (2 * keep)]];
             Eigen::Vector3d x;
-            if (!TriangulateRays(cam_a, pa.ray, cam_b, pb.ray, &x) || !Inside(x)) continue;
+            if (!TriangulateRays(cam_a, pa.ray, cam_b, pb.ray, &x) || !volume_.Contains(x)) continue;
             if (!(cam_a.Depth(x) > 0) || !(cam_b.Depth(x) > 0)) continue;
             // Trifocal check: views that see X vote, active (confirm) or not (veto); a view
             // that does not see X does not vote.
@@ -350,12 +330,12 @@ class Pointcloud : public Reconstructor {
   }
 
   ReconstructOptions options_;
+  GrownVolume volume_;
   std::vector<Camera> cameras_;  // views_ point into it
   std::vector<ViewGeometry> views_;
   std::vector<PairGeometry> pairs_;
   std::vector<ViewPixels> pixels_;
   std::vector<SourcedCloud> per_pair_;
-  Eigen::Vector3d lo_, hi_;
   Held previous_, current_;
   bool have_current_ = false;
 };
@@ -448,12 +428,7 @@ std::vector<char> GhostFilter(const std::vector<Eigen::Vector3f>& points, const 
 std::vector<Candidate> CandidatesFromClusters(const std::vector<Eigen::Vector3f>& points,
                                               const std::vector<int>& labels) {
   AVIARY_CHECK(points.size() == labels.size());
-  int clusters = 0;
-  for (int l : labels) clusters = std::max(clusters, l + 1);
-  std::vector<std::vector<int>> members(clusters);
-  for (std::size_t k = 0; k < labels.size(); ++k) {
-    if (labels[k] >= 0) members[labels[k]].push_back(static_cast<int>(k));
-  }
+  const std::vector<std::vector<int>> members = ClusterMembers(labels);
   std::vector<Candidate> out;
   std::vector<double> values;
   for (const auto& m : members) {

@@ -47,7 +47,7 @@ double LineDistance(const Eigen::Matrix3d& f, const Eigen::Vector2d& from, const
 class Stereo : public Reconstructor {
  public:
   Stereo(std::vector<Camera> cameras, const ReconstructOptions& options)
-      : cameras_(std::move(cameras)), options_(options) {
+      : cameras_(std::move(cameras)), options_(options), volume_(options) {
     const std::size_t n = cameras_.size();
     f_.assign(n * n, Eigen::Matrix3d::Zero());
     for (std::size_t i = 0; i < n; ++i) {
@@ -55,10 +55,6 @@ class Stereo : public Reconstructor {
         if (i != j) f_[i * n + j] = FundamentalMatrix(cameras_[i], cameras_[j]);
       }
     }
-    lo_ = Eigen::Vector3d(options.volume[0], options.volume[1], options.volume[2]).array() -
-          options.volume_margin;
-    hi_ = Eigen::Vector3d(options.volume[3], options.volume[4], options.volume[5]).array() +
-          options.volume_margin;
   }
 
   std::optional<CandidateFrame> Push(const DetectionFrame& frame) override {
@@ -90,7 +86,7 @@ class Stereo : public Reconstructor {
                                     LineDistance(fji, cb.ideal, ca.ideal));
             if (d > options_.stereo_eps_epi) continue;
             const auto two = TriangulateDlt(cameras_[i], ca.raw, cameras_[j], cb.raw);
-            if (!two.ok() || !Inside(two.point_in_world)) continue;
+            if (!two.ok() || !volume_.Contains(two.point_in_world)) continue;
             Match m;
             m.members = {{i, a}, {j, b}};
             int confirming = 0;
@@ -117,7 +113,7 @@ class Stereo : public Reconstructor {
             std::vector<TriangulationView> views;
             for (const auto& [v, c] : m.members) views.push_back({&cameras_[v], centroids[v][c].raw});
             const auto all = TriangulateDlt(views);
-            if (!all.ok() || !Inside(all.point_in_world)) continue;
+            if (!all.ok() || !volume_.Contains(all.point_in_world)) continue;
             m.point = all.point_in_world;
             m.rms = all.rms_reprojection_error;
             std::sort(m.members.begin(), m.members.end());
@@ -155,14 +151,10 @@ class Stereo : public Reconstructor {
   }
 
  private:
-  bool Inside(const Eigen::Vector3d& x) const {
-    return (x.array() >= lo_.array()).all() && (x.array() <= hi_.array()).all();
-  }
-
   std::vector<Camera> cameras_;
   ReconstructOptions options_;
+  GrownVolume volume_;
   std::vector<Eigen::Matrix3d> f_;
-  Eigen::Vector3d lo_, hi_;
   long long last_frame_ = -1;
 };
 

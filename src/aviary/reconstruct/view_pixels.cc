@@ -107,17 +107,25 @@ void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>&
   }
 }
 
-bool ViewPixels::IsNear(const ViewGeometry& view, const Eigen::Vector2d& raw) const {
-  if (near.empty()) return false;
+namespace {
+
+// The bitmap's value at the raw pixel nearest `raw`; false outside the image (or no bitmap).
+bool At(const std::vector<std::uint8_t>& bitmap, const ViewGeometry& view,
+        const Eigen::Vector2d& raw) {
+  if (bitmap.empty()) return false;
   const int col = static_cast<int>(std::lround(raw.x())), row = static_cast<int>(std::lround(raw.y()));
   if (col < 0 || row < 0 || col >= view.width() || row >= view.height()) return false;
-  return near[static_cast<std::size_t>(row) * view.width() + col] != 0;
+  return bitmap[static_cast<std::size_t>(row) * view.width() + col] != 0;
+}
+
+}  // namespace
+
+bool ViewPixels::IsNear(const ViewGeometry& view, const Eigen::Vector2d& raw) const {
+  return At(near, view, raw);
 }
 
 bool ViewPixels::IsActive(const ViewGeometry& view, const Eigen::Vector2d& raw) const {
-  const int col = static_cast<int>(std::lround(raw.x())), row = static_cast<int>(std::lround(raw.y()));
-  if (col < 0 || row < 0 || col >= view.width() || row >= view.height()) return false;
-  return active[static_cast<std::size_t>(row) * view.width() + col] != 0;
+  return At(active, view, raw);
 }
 
 }  // namespace aviary::reconstruct_internal
