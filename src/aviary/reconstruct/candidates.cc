@@ -18,12 +18,6 @@ constexpr std::string_view kMagic = "# aviary-candidates 1";
 constexpr std::string_view kHeader = "frame,x,y,z,n_points,extent_x,extent_y,extent_z";
 constexpr std::string_view kTrailer = "# end";
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) s.remove_suffix(1);
-  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
-  return s;
-}
-
 }  // namespace
 
 CandidatesWriter::CandidatesWriter(const std::filesystem::path& path, frame_t first, frame_t last)
@@ -61,7 +55,7 @@ CandidatesReader::CandidatesReader(const std::filesystem::path& path) : path_(pa
   std::string line;
   if (!std::getline(in_, line)) Fail("empty file; expected a candidates file");
   ++line_number_;
-  std::string_view first = Trim(line);
+  std::string_view first = TrimSpace(line);
   if (!first.starts_with(kMagic.substr(0, kMagic.size() - 1))) {
     Fail(fmt::format("not a candidates file: expected a first line '{} frames FIRST LAST'", kMagic));
   }
@@ -77,7 +71,7 @@ CandidatesReader::CandidatesReader(const std::filesystem::path& path) : path_(pa
   first_ = frame_t(a);
   last_ = frame_t(b);
   next_frame_ = a;
-  if (!std::getline(in_, line) || Trim(line) != kHeader) {
+  if (!std::getline(in_, line) || TrimSpace(line) != kHeader) {
     ++line_number_;
     Fail(fmt::format("expected the header '{}'", kHeader));
   }
@@ -93,7 +87,7 @@ bool CandidatesReader::NextRow() {
   std::string line;
   while (std::getline(in_, line)) {
     ++line_number_;
-    std::string_view s = Trim(line);
+    std::string_view s = TrimSpace(line);
     if (s.empty()) continue;
     if (s == kTrailer) {
       done_ = true;
@@ -104,7 +98,7 @@ bool CandidatesReader::NextRow() {
     std::size_t start = 0;
     while (true) {
       std::size_t comma = s.find(',', start);
-      fields.push_back(Trim(s.substr(start, comma - start)));
+      fields.push_back(TrimSpace(s.substr(start, comma - start)));
       if (comma == std::string_view::npos) break;
       start = comma + 1;
     }

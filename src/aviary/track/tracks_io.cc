@@ -17,13 +17,6 @@ constexpr std::string_view kMagic = "# aviary-tracks 1";
 constexpr std::string_view kHeader = "frame,time,track_id,x,y,z,vx,vy,vz,n_points,extent";
 constexpr std::string_view kTrailer = "# end";
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\n'))
-    s.remove_suffix(1);
-  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
-  return s;
-}
-
 }  // namespace
 
 TracksWriter::TracksWriter(const std::filesystem::path& path, double fps) : file_(path), fps_(fps) {
@@ -57,7 +50,7 @@ void TracksWriter::Commit() {
 TracksFile ReadTracks(const std::filesystem::path& path) {
   std::string text = ReadTextFile(path);
   const std::string name = path.string();
-  const std::string_view first = Trim(std::string_view(text).substr(0, text.find('\n')));
+  const std::string_view first = TrimSpace(std::string_view(text).substr(0, text.find('\n')));
   if (!first.starts_with("# aviary-tracks ")) {
     ThrowInput("{}:1: not a tracks file: expected a first line '{} fps FPS'", name, kMagic);
   }
@@ -69,9 +62,9 @@ TracksFile ReadTracks(const std::filesystem::path& path) {
       !(file.fps > 0) || !std::isfinite(file.fps)) {
     ThrowInput("{}:1: expected 'fps FPS' with FPS > 0 after '{}'", name, kMagic);
   }
-  std::string_view rest = Trim(text);
+  std::string_view rest = TrimSpace(text);
   const std::size_t last_line = rest.rfind('\n');
-  if (Trim(rest.substr(last_line == rest.npos ? 0 : last_line + 1)) != kTrailer) {
+  if (TrimSpace(rest.substr(last_line == rest.npos ? 0 : last_line + 1)) != kTrailer) {
     ThrowInput("{}: missing trailer '{}': the file is truncated", name, kTrailer);
   }
   CsvReader csv = CsvReader::FromText(

@@ -12,18 +12,12 @@
 namespace aviary {
 namespace {
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
 void Split(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(Trim(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start)));
+    out.push_back(TrimSpace(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -82,7 +76,7 @@ bool CsvReader::Next() {
     std::string_view line(text_.data() + pos_, end - pos_);
     pos_ = end + 1;
     ++line_number_;
-    const std::string_view trimmed = Trim(line);
+    const std::string_view trimmed = TrimSpace(line);
     if (trimmed.empty() || trimmed.front() == '#') continue;
     Split(trimmed, fields_);
     if (!header_.empty() && fields_.size() != header_.size()) {
@@ -123,6 +117,12 @@ long CsvReader::Int(int column) const {
 }
 
 std::string CsvReader::Where() const { return fmt::format("{}:{}: ", source_, line_number_); }
+
+std::string_view TrimSpace(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(" \t\r\n") - first + 1);
+}
 
 std::string CsvNumber(double value) { return fmt::format("{}", value); }
 

@@ -51,6 +51,10 @@ class CsvReader {
   std::vector<std::string_view> fields_;
 };
 
+// `s` without its leading and trailing spaces, tabs, carriage returns and newlines: the one
+// trimming rule of every text format the project reads.
+std::string_view TrimSpace(std::string_view s);
+
 // Formats a double for CSV output: shortest text that reads back to the same value.
 std::string CsvNumber(double value);
 

@@ -18,13 +18,6 @@ namespace {
 constexpr const char* kFieldNames[] = {"frame",     "id",   "bb_left", "bb_top", "bb_width",
                                        "bb_height", "conf", "x",       "y",      "z"};
 
-std::string_view Trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t");
-  return s.substr(first, last - first + 1);
-}
-
 // One row's fields, with the location for messages.
 class MotRow {
  public:
@@ -33,7 +26,7 @@ class MotRow {
     std::size_t start = 0;
     while (true) {
       const auto comma = text.find(',', start);
-      fields_.push_back(Trim(text.substr(start, comma - start)));
+      fields_.push_back(TrimSpace(text.substr(start, comma - start)));
       if (comma == std::string_view::npos) break;
       start = comma + 1;
     }
@@ -97,7 +90,7 @@ MotSequence ParseMotText(std::string_view text, std::string source, MotFormat fo
     pos = end + 1;
     ++line;
     if (!raw.empty() && raw.back() == '\r') raw.remove_suffix(1);
-    if (Trim(raw).empty()) continue;
+    if (TrimSpace(raw).empty()) continue;
     const MotRow row(sequence.source, line, raw);
     if (row.size() < min_fields || row.size() > 10) {
       ThrowInput("{}{} fields, expected {} (frame,id,bb_left,bb_top,bb_width,bb_height,conf,x,y,z)",
