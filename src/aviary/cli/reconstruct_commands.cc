@@ -101,11 +101,7 @@ class Reconstruct : public Command {
                      "--no-render has no instance maps)",
                      dir.string());
         }
-        std::vector<std::string> names;
-        for (const auto& e : fs::directory_iterator(dir)) {
-          if (e.path().extension() == ".inst") names.push_back(e.path().stem().string());
-        }
-        std::sort(names.begin(), names.end());
+        const std::vector<std::string> names = InstanceFileCameras(dir);
         TruthDetectionOptions t;
         t.max_pixels = max_pixels_;
         const long frames =

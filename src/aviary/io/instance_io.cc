@@ -1,5 +1,6 @@
 #include "aviary/io/instance_io.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -26,6 +27,15 @@ std::uint32_t GetU32(const std::uint8_t* p) {
 std::filesystem::path InstanceFilePath(const std::filesystem::path& instances_dir,
                                        const std::string& camera) {
   return instances_dir / (camera + ".inst");
+}
+
+std::vector<std::string> InstanceFileCameras(const std::filesystem::path& instances_dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(instances_dir)) {
+    if (e.path().extension() == ".inst") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 InstanceWriter::InstanceWriter(const std::filesystem::path& path, int width, int height)

@@ -18,6 +18,10 @@ namespace aviary {
 std::filesystem::path InstanceFilePath(const std::filesystem::path& instances_dir,
                                        const std::string& camera);
 
+// The cameras that have a `<camera>.inst` file in `instances_dir`, sorted by name (the
+// directory must exist; the caller names it in its own message when it does not).
+std::vector<std::string> InstanceFileCameras(const std::filesystem::path& instances_dir);
+
 class InstanceWriter {
  public:
   // Creates (truncates) `path`; throws InputError if it cannot. The file is complete only

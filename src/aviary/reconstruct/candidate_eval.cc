@@ -72,14 +72,10 @@ CandidateEvalReport EvaluateCandidates(const fs::path& dataset, const fs::path& 
                "--no-render?)",
                instances.string());
   }
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(instances)) {
-    if (e.path().extension() == ".inst") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) ThrowInput("{}: no .inst files", instances.string());
+  const std::vector<std::string> cameras = InstanceFileCameras(instances);
+  if (cameras.empty()) ThrowInput("{}: no .inst files", instances.string());
   std::vector<InstanceReader> readers;
-  for (const auto& f : files) readers.emplace_back(f);
+  for (const auto& c : cameras) readers.emplace_back(InstanceFilePath(instances, c));
   const auto truth = ReadTruth(dataset / "truth" / "trajectories.csv");
 
   CandidatesReader reader(candidates);
@@ -95,7 +91,7 @@ CandidateEvalReport EvaluateCandidates(const fs::path& dataset, const fs::path& 
     for (std::size_t v = 0; v < readers.size(); ++v) {
       if (f >= readers[v].frame_count()) {
         ThrowInput("{}: frame {} is beyond the {} frames of {}", candidates.string(), f,
-                   readers[v].frame_count(), files[v].string());
+                   readers[v].frame_count(), InstanceFilePath(instances, cameras[v]).string());
       }
       while (next[v] <= f) {
         AVIARY_CHECK(readers[v].Read(&ids));
