@@ -23,15 +23,7 @@ OracleForest OracleForest::Build(const std::vector<CandidateFrame>& frames,
   std::vector<track_internal::TrackletLinker::Active> all;
   long long previous = -1;
   for (const CandidateFrame& f : frames) {
-    if (previous >= 0 && f.frame.value() <= previous) {
-      ThrowInput("frame {} comes after frame {}: frames must be in increasing order",
-                 f.frame.value(), previous);
-    }
-    for (const Candidate& c : f.candidates) {
-      if (!c.position_in_world.allFinite()) {
-        ThrowInput("frame {}: a candidate's position is not finite", f.frame.value());
-      }
-    }
+    track_internal::CheckCandidateFrame(f, previous);
     while (previous >= 0 && previous + 1 < f.frame.value()) {
       ++previous;
       for (auto& a : linker.Push(frame_t(previous), {})) all.push_back(std::move(a));

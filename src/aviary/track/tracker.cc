@@ -115,15 +115,7 @@ std::size_t Tracker::held_tracklets() const {
 void Tracker::Push(const CandidateFrame& frame) {
   AVIARY_CHECK(!spent_);
   if (frame.frame.value() < 0) ThrowInput("frame {} is negative", frame.frame.value());
-  if (now_ >= 0 && frame.frame.value() <= now_) {
-    ThrowInput("frame {} comes after frame {}: frames must be pushed in increasing order",
-               frame.frame.value(), now_);
-  }
-  for (const Candidate& c : frame.candidates) {
-    if (!c.position_in_world.allFinite()) {
-      ThrowInput("frame {}: a candidate's position is not finite", frame.frame.value());
-    }
-  }
+  track_internal::CheckCandidateFrame(frame, now_);
   // Skipped frames are frames without candidates; once no tracklet is active more of them
   // change nothing but the clock.
   while (now_ >= 0 && now_ + 1 < frame.frame.value() && !linker_->active().empty()) {

@@ -181,4 +181,16 @@ std::vector<TrackletLinker::Active> TrackletLinker::Flush() {
   return ended;
 }
 
+void CheckCandidateFrame(const CandidateFrame& frame, long long previous) {
+  if (previous >= 0 && frame.frame.value() <= previous) {
+    ThrowInput("frame {} comes after frame {}: frames must be in increasing order",
+               frame.frame.value(), previous);
+  }
+  for (const Candidate& c : frame.candidates) {
+    if (!c.position_in_world.allFinite()) {
+      ThrowInput("frame {}: a candidate's position is not finite", frame.frame.value());
+    }
+  }
+}
+
 }  // namespace aviary::track_internal

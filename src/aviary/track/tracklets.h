@@ -74,4 +74,8 @@ class TrackletLinker {
 // A candidate as a raw tracklet point.
 TrackPoint RawPoint(frame_t frame, const Candidate& candidate);
 
+// InputError unless `frame` comes after `previous` (-1: the first frame) and every candidate's
+// position is finite: the checks of every input of the trackers.
+void CheckCandidateFrame(const CandidateFrame& frame, long long previous);
+
 }  // namespace aviary::track_internal
