@@ -29,6 +29,9 @@ class DetectTrain : public Command {
           "--held-out");
     r.Add("input_scale", &scale_, "the network sees frames resized by this factor (0.25..1)",
           "--input-scale");
+    r.Add("core_erosion", &sim_.core_erosion,
+          "core target: each bird's mask eroded by this many pixels at the input scale (1..8)",
+          "--core-erosion");
     r.Add("widths", &widths_, "channels per resolution level (2 to 5 levels)");
     r.Add("epochs", &t.epochs, "training epochs");
     r.Add("steps", &t.steps_per_epoch, "batches per epoch", "--steps");
@@ -75,7 +78,10 @@ class DetectTrain : public Command {
       sets = LoadSimulatedTrainingSets(dataset_, sim_);
       train_.model.reference_width = sets.frame_width;
     } else {
-      auto images = LoadCocoTrainingImages(coco_, images_, scale_);
+      if (!(sim_.core_erosion >= 1 && sim_.core_erosion <= 8)) {
+        ThrowInput("--core-erosion {}: outside 1..8 pixels", sim_.core_erosion);
+      }
+      auto images = LoadCocoTrainingImages(coco_, images_, scale_, sim_.core_erosion);
       // Hold out the last images (by id order) when there are enough.
       const std::size_t held = images.size() >= 4
           ? std::max<std::size_t>(1, std::lround(images.size() * sim_.held_out_fraction))

@@ -15,9 +15,10 @@
 namespace aviary {
 
 // One training image at the network's input scale, with its targets: `bird` (CV_8UC1, 1 on
-// every bird pixel) and `core` (CV_8UC1, 1 on each bird's pixels whose 8 neighbours belong to
-// the same bird; a bird too small to have any keeps all its pixels), so that birds that touch
-// have separate cores.
+// every bird pixel) and `core` (CV_8UC1, 1 on each bird's pixels at least `core_erosion` pixels,
+// chessboard distance, inside its own outline: the default 1 keeps the pixels whose 8
+// neighbours belong to the same bird; a bird too small for that keeps its deepest pixels), so
+// that birds that touch have separate cores.
 struct TrainingImage {
   cv::Mat bgr;   // CV_8UC3
   cv::Mat bird;  // CV_8UC1, 0/1
@@ -26,12 +27,13 @@ struct TrainingImage {
 };
 
 // Targets from an instance map (CV_8UC1 or CV_32S, 0 = background, k > 0 = instance k).
-void TargetsFromInstances(const cv::Mat& ids, cv::Mat* bird, cv::Mat* core);
+void TargetsFromInstances(const cv::Mat& ids, cv::Mat* bird, cv::Mat* core, int core_erosion = 1);
 
 struct SimulatedSetOptions {
   int frames = 48;              // frames sampled evenly over the recording (every view each)
   double held_out_fraction = 0.15;  // the last share of the sampled frames is held out
   double input_scale = 1.0;     // images are resized by this factor (the model's input scale)
+  int core_erosion = 1;         // core target: each bird eroded by this many pixels (input scale)
 };
 
 struct TrainingSets {
@@ -53,7 +55,7 @@ TrainingSets LoadSimulatedTrainingSets(const std::filesystem::path& dataset,
 // missing image, a size that disagrees, or a compressed (string) RLE.
 std::vector<TrainingImage> LoadCocoTrainingImages(const std::filesystem::path& annotations,
                                                   const std::filesystem::path& images_dir,
-                                                  double input_scale);
+                                                  double input_scale, int core_erosion = 1);
 // The instance map (CV_32S) of one COCO image's annotations, for tests.
 cv::Mat CocoInstanceMap(const std::filesystem::path& annotations, const std::string& file_name);
 

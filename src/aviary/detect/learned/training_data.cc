@@ -22,7 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-TrainingImage MakeImage(const cv::Mat& bgr, const cv::Mat& ids, double scale, std::string name) {
+TrainingImage MakeImage(const cv::Mat& bgr, const cv::Mat& ids, double scale, int core_erosion,
+                        std::string name) {
   TrainingImage image;
   image.name = std::move(name);
   cv::Mat scaled_ids = ids;
@@ -32,21 +33,25 @@ TrainingImage MakeImage(const cv::Mat& bgr, const cv::Mat& ids, double scale, st
   } else {
     image.bgr = bgr.clone();
   }
-  TargetsFromInstances(scaled_ids, &image.bird, &image.core);
+  TargetsFromInstances(scaled_ids, &image.bird, &image.core, core_erosion);
   return image;
 }
 
 }  // namespace
 
-void TargetsFromInstances(const cv::Mat& ids_in, cv::Mat* bird, cv::Mat* core) {
+void TargetsFromInstances(const cv::Mat& ids_in, cv::Mat* bird, cv::Mat* core, int core_erosion) {
   AVIARY_CHECK(ids_in.type() == CV_8UC1 || ids_in.type() == CV_32S);
+  AVIARY_CHECK(core_erosion >= 1);
   cv::Mat ids;
   ids_in.convertTo(ids, CV_32S);
   *bird = cv::Mat::zeros(ids.size(), CV_8UC1);
   *core = cv::Mat::zeros(ids.size(), CV_8UC1);
-  std::map<int, bool> has_core;
-  // A pixel is core when its whole 3x3 neighbourhood (inside the image) is the same bird: a
-  // one-pixel erosion of each bird on its own, so that two birds that touch are two cores.
+  // A bird pixel is on its bird's edge when a pixel of its 3x3 neighbourhood (inside the
+  // image) is another bird or background. Its depth is the chessboard distance to the nearest
+  // edge pixel (OpenCV's distanceTransform, DIST_C; edges 0): a pixel is core when its depth
+  // is at least `core_erosion`, i.e. each bird eroded on its own by that many pixels, so that
+  // two birds that touch are two cores.
+  cv::Mat not_edge(ids.size(), CV_8UC1, cv::Scalar(1));
   for (int r = 0; r < ids.rows; ++r) {
     const int* row = ids.ptr<int>(r);
     for (int c = 0; c < ids.cols; ++c) {
@@ -64,15 +69,34 @@ void TargetsFromInstances(const cv::Mat& ids_in, cv::Mat* bird, cv::Mat* core) {
           }
         }
       }
-      if (inner) core->at<uchar>(r, c) = 1;
-      has_core[id] = has_core[id] || inner;
+      if (!inner) not_edge.at<uchar>(r, c) = 0;
     }
   }
-  // Birds too small to keep a core after the erosion keep all their pixels as core.
+  cv::Mat depth;
+  if (static_cast<std::size_t>(cv::countNonZero(not_edge)) == not_edge.total()) {
+    depth = cv::Mat(ids.size(), CV_32F, cv::Scalar(1e9));  // no edge at all: every bird is inner
+  } else {
+    cv::distanceTransform(not_edge, depth, cv::DIST_C, 3, CV_32F);
+  }
+  // Birds too small to keep a core at that depth keep their deepest pixels (all of them when
+  // even a one-pixel erosion leaves nothing).
+  std::map<int, float> deepest;
   for (int r = 0; r < ids.rows; ++r) {
     const int* row = ids.ptr<int>(r);
+    const float* d = depth.ptr<float>(r);
     for (int c = 0; c < ids.cols; ++c) {
-      if (row[c] != 0 && !has_core[row[c]]) core->at<uchar>(r, c) = 1;
+      if (row[c] == 0) continue;
+      auto [it, added] = deepest.emplace(row[c], d[c]);
+      if (!added) it->second = std::max(it->second, d[c]);
+    }
+  }
+  for (int r = 0; r < ids.rows; ++r) {
+    const int* row = ids.ptr<int>(r);
+    const float* d = depth.ptr<float>(r);
+    for (int c = 0; c < ids.cols; ++c) {
+      if (row[c] == 0) continue;
+      const float need = std::min(static_cast<float>(core_erosion), deepest[row[c]]);
+      if (d[c] >= need) core->at<uchar>(r, c) = 1;
     }
   }
 }
@@ -84,6 +108,9 @@ TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedS
   }
   if (!(options.input_scale >= 0.25 && options.input_scale <= 1)) {
     ThrowInput("--input-scale {}: outside 0.25..1", options.input_scale);
+  }
+  if (!(options.core_erosion >= 1 && options.core_erosion <= 8)) {
+    ThrowInput("--core-erosion {}: outside 1..8 pixels", options.core_erosion);
   }
   if (!fs::is_directory(dataset)) ThrowInput("{}: dataset directory does not exist", dataset.string());
   const fs::path instances_dir = dataset / "truth" / "instances";
@@ -134,7 +161,7 @@ TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedS
         ++next[v];
       }
       auto& set = i < options.frames - held_out ? sets.train : sets.held_out;
-      set.push_back(MakeImage(views[v], ids, options.input_scale,
+      set.push_back(MakeImage(views[v], ids, options.input_scale, options.core_erosion,
                               fmt::format("{}@{}", reader.camera_names()[v], f)));
     }
   }
@@ -270,7 +297,8 @@ cv::Mat CocoInstanceMap(const fs::path& annotations, const std::string& file_nam
 }
 
 std::vector<TrainingImage> LoadCocoTrainingImages(const fs::path& annotations,
-                                                  const fs::path& images_dir, double input_scale) {
+                                                  const fs::path& images_dir, double input_scale,
+                                                  int core_erosion) {
   const json doc = ReadCoco(annotations);
   std::vector<TrainingImage> out;
   for (const auto& [id, image] : CocoImages(annotations, doc)) {
@@ -284,7 +312,8 @@ std::vector<TrainingImage> LoadCocoTrainingImages(const fs::path& annotations,
       ThrowInput("{}: {}x{} pixels, but {} says {}x{}", file.string(), bgr.cols, bgr.rows,
                  annotations.string(), image.width, image.height);
     }
-    out.push_back(MakeImage(bgr, InstanceMap(annotations, image), input_scale, image.file_name));
+    out.push_back(MakeImage(bgr, InstanceMap(annotations, image), input_scale, core_erosion,
+                              image.file_name));
   }
   if (out.empty()) ThrowInput("{}: no images", annotations.string());
   return out;

@@ -32,6 +32,27 @@ TEST(TargetsFromInstances, TouchingBirdsGetSeparateCoresAndTinyBirdsKeepTheirPix
   EXPECT_EQ(core.at<uchar>(15, 25), 1);
 }
 
+TEST(TargetsFromInstances, DeeperErosionShrinksCoresAndSmallBirdsKeepTheirDeepestPixels) {
+  cv::Mat ids = cv::Mat::zeros(30, 40, CV_8UC1);
+  ids(cv::Rect(2, 2, 9, 7)).setTo(1);    // 9x7: eroded by 2 -> 5x3
+  ids(cv::Rect(11, 2, 9, 7)).setTo(2);   // touching bird 1 along a column
+  ids(cv::Rect(25, 20, 4, 4)).setTo(3);  // 4x4: depth at most 1 -> its 2x2 centre
+  cv::Mat bird, core;
+  TargetsFromInstances(ids, &bird, &core, 2);
+  EXPECT_EQ(cv::countNonZero(bird), 63 + 63 + 16);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(2, 2, 9, 7))), 15);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(4, 4, 5, 3))), 15);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(11, 2, 9, 7))), 15);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(25, 20, 4, 4))), 4);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(26, 21, 2, 2))), 4);
+  // The gap between the touching birds' cores is 4 columns (two eroded from each side).
+  for (int c = 9; c <= 12; ++c) EXPECT_EQ(core.at<uchar>(5, c), 0) << c;
+  // Erosion 1 is the one-pixel rule of the test above.
+  TargetsFromInstances(ids, &bird, &core, 1);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(2, 2, 9, 7))), 35);
+  EXPECT_EQ(cv::countNonZero(core(cv::Rect(25, 20, 4, 4))), 4);
+}
+
 TEST(InstancesFromMaps, SplitsTouchingBirdsAtTheirCores) {
   cv::Mat bird = cv::Mat::zeros(20, 30, CV_32F), core = cv::Mat::zeros(20, 30, CV_32F);
   bird(cv::Rect(2, 2, 10, 5)).setTo(0.9);
