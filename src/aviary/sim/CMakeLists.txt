@@ -10,5 +10,5 @@ aviary_test(sim_test
   DEPS aviary_sim aviary_social aviary_testing)
 aviary_test(sim_render_test
   SOURCES render_test.cc recording_writer_test.cc
-  DEPS aviary_sim aviary_io aviary_testing opencv_core opencv_imgproc opencv_videoio
+  DEPS aviary_sim aviary_io aviary_testing opencv_core opencv_imgproc opencv_videoio TBB::tbb
        nlohmann_json::nlohmann_json)

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "aviary/sim/render_background.h"
 #include "aviary/sim/render_birds.h"
@@ -205,6 +206,19 @@ double Renderer::IlluminationGain(camera_t camera, double time_s) const {
 
 void Renderer::Render(camera_t camera, frame_t frame, double time_s, const FramePoses& poses,
                       const FramePoses& previous, cv::Mat* image, cv::Mat* instances) const {
+  // The body uses a thread_local scratch, and OpenCV (built on TBB here) may run parallel
+  // loops inside it (cv::blur of the shadow mask). Isolation keeps a thread that waits for
+  // such a loop to the loop's own tasks, so it cannot start another frame's Render of the
+  // caller's pipeline and overwrite this call's scratch half-way (TBB's documented hazard of
+  // thread_local state across nested parallelism). Defensive: the concurrency test below
+  // passes with and without it on Debian 12's OpenCV.
+  tbb::this_task_arena::isolate(
+      [&] { RenderIsolated(camera, frame, time_s, poses, previous, image, instances); });
+}
+
+void Renderer::RenderIsolated(camera_t camera, frame_t frame, double time_s,
+                              const FramePoses& poses, const FramePoses& previous,
+                              cv::Mat* image, cv::Mat* instances) const {
   if (camera.value() < 0 || static_cast<std::size_t>(camera.value()) >= rig_.size()) {
     ThrowInput("render: camera {} is not in the rig (0..{})", camera.value(), rig_.size() - 1);
   }

@@ -122,6 +122,8 @@ class Renderer {
   double IlluminationGain(camera_t camera, double time_s) const;
 
  private:
+  void RenderIsolated(camera_t camera, frame_t frame, double time_s, const FramePoses& poses,
+                      const FramePoses& previous, cv::Mat* image, cv::Mat* instances) const;
   Rig rig_;
   AviaryScene scene_;
   std::vector<BirdIdentity> birds_;

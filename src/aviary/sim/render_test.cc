@@ -4,6 +4,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -95,6 +97,38 @@ TEST_F(RenderTest, SameInputsGiveIdenticalPixelsOnAnyThread) {
   cv::Mat c;
   reseeded.Render(camera_t(1), frame_t(7), 0.175, poses, previous, &c, nullptr);
   EXPECT_GT(cv::norm(a, c, cv::NORM_L1), 0);
+}
+
+// Rendering many frames at once in TBB tasks (as the recording writer does) gives the pixels of
+// rendering them one by one: Render's thread_local scratch is not shared between tasks.
+TEST(RenderConcurrency, ParallelFramesGiveTheSerialPixels) {
+  const Rig rig = SmallRig(960, 600);
+  const AviaryScene scene = MakeReferenceAviary();
+  const std::vector<BirdIdentity> flock = MakeFlock(3, 1, 5);
+  const Renderer renderer(rig, scene, flock, RenderOptions{}, 4);
+  constexpr int kFrames = 12;
+  std::vector<FramePoses> poses(kFrames);
+  for (int f = 0; f < kFrames; ++f) {
+    poses[f] = {BirdAt({1.0 + 0.2 * f, 1.2, 0.5}, {1, 0, 0}, 0.17, BirdState::kFlying),
+                BirdAt({2.0, 0.8, 1.6}, {0, 1, 0}), BirdAt({4.0, 1.6 - 0.05 * f, 0.2}, {1, 1, 0})};
+  }
+  const int tasks = kFrames * static_cast<int>(rig.size());
+  auto render = [&](int t, cv::Mat* image) {
+    const int f = t % kFrames, c = t / kFrames;
+    renderer.Render(camera_t(c), frame_t(f), f / 40.0, poses[f], poses[f == 0 ? 0 : f - 1], image,
+                    nullptr);
+  };
+  std::vector<cv::Mat> serial(tasks);
+  for (int t = 0; t < tasks; ++t) render(t, &serial[t]);
+  for (int repeat = 0; repeat < 3; ++repeat) {
+    std::vector<cv::Mat> parallel(tasks);
+    tbb::parallel_for(0, tasks, [&](int t) { render(t, &parallel[t]); },
+                      tbb::simple_partitioner());
+    for (int t = 0; t < tasks; ++t) {
+      ASSERT_EQ(cv::norm(serial[t], parallel[t], cv::NORM_INF), 0)
+          << "repeat " << repeat << ", camera " << t / kFrames << ", frame " << t % kFrames;
+    }
+  }
 }
 
 TEST_F(RenderTest, InstanceIdAtProjectedBodyCentreIsThatBird) {
