@@ -58,15 +58,20 @@ std::function<void(const RunProgress&)> ProgressLogger(const std::string& what) 
 
 void PrintRunSummary(const RunSummary& s, const fs::path& out) {
   const long sets = s.frames + s.preroll;
+  // With --detections nothing is decoded: no ratio to print.
+  const std::string versus_decoding =
+      s.decode_seconds > 0
+          ? fmt::format("{:.2f}x the time of decoding them alone ({:.1f} s)",
+                        s.wall_seconds / s.decode_seconds, s.decode_seconds)
+          : std::string("from given detections (no video decoded)");
   fmt::print(
-      "aviary run: {} frame-sets ({} of pre-roll) in {:.1f} s: {:.1f} frame-sets/s, {:.2f}x the "
-      "time of decoding them alone ({:.1f} s)\n"
+      "aviary run: {} frame-sets ({} of pre-roll) in {:.1f} s: {:.1f} frame-sets/s, {}\n"
       "  detect {:.1f} s ({} masks, {} from the CNN{}), reconstruct {:.1f} s ({} candidates), "
       "track {:.2f} s ({} tracks, {} points)\n"
       "  outputs in {}: detections.rle, candidates.csv, tracks.csv, tracks_mot3d.txt, "
       "summary.json\n",
       sets, s.preroll, s.wall_seconds, s.wall_seconds > 0 ? sets / s.wall_seconds : 0.0,
-      s.decode_seconds > 0 ? s.wall_seconds / s.decode_seconds : 0.0, s.decode_seconds,
+      versus_decoding,
       s.detect_seconds, s.masks, s.cnn_masks, s.segmenter.empty() ? "" : ": " + s.segmenter,
       s.reconstruct_seconds, s.candidates, s.track_seconds, s.tracks, s.track_points,
       out.string());

@@ -62,6 +62,7 @@ TEST(PipelineCli, RunThenBenchmarkBothWaysAndBadInput) {
                                  (dir / "run" / "detections.rle").string(),
                                  (sim / "calibration.toml").string(), (dir / "st").string()));
   ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("from given detections (no video decoded)"));
   r = RunAviary(dir, fmt::format("eval mot --gt '{}' --pred '{}' --format mot3d --dist 0.1",
                                  (sim / "truth" / "gt_mot3d.txt").string(),
                                  (dir / "st" / "tracks_mot3d.txt").string()));
