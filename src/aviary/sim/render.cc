@@ -210,7 +210,7 @@ void Renderer::Render(camera_t camera, frame_t frame, double time_s, const Frame
   // loops inside it (cv::blur of the shadow mask). Isolation keeps a thread that waits for
   // such a loop to the loop's own tasks, so it cannot start another frame's Render of the
   // caller's pipeline and overwrite this call's scratch half-way (TBB's documented hazard of
-  // thread_local state across nested parallelism). Defensive: the concurrency test below
+  // thread_local state across nested parallelism). Defensive: RenderConcurrency (render_test.cc)
   // passes with and without it on Debian 12's OpenCV.
   tbb::this_task_arena::isolate(
       [&] { RenderIsolated(camera, frame, time_s, poses, previous, image, instances); });
