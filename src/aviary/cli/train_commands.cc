@@ -78,9 +78,6 @@ class DetectTrain : public Command {
       sets = LoadSimulatedTrainingSets(dataset_, sim_);
       train_.model.reference_width = sets.frame_width;
     } else {
-      if (!(sim_.core_erosion >= 1 && sim_.core_erosion <= 8)) {
-        ThrowInput("--core-erosion {}: outside 1..8 pixels", sim_.core_erosion);
-      }
       auto images = LoadCocoTrainingImages(coco_, images_, scale_, sim_.core_erosion);
       // Hold out the last images (by id order) when there are enough.
       const std::size_t held = images.size() >= 4

@@ -37,6 +37,13 @@ TrainingImage MakeImage(const cv::Mat& bgr, const cv::Mat& ids, double scale, in
   return image;
 }
 
+// Both loaders take the core erosion; one message for both.
+void CheckCoreErosion(int core_erosion) {
+  if (!(core_erosion >= 1 && core_erosion <= 8)) {
+    ThrowInput("--core-erosion {}: outside 1..8 pixels", core_erosion);
+  }
+}
+
 }  // namespace
 
 void TargetsFromInstances(const cv::Mat& ids_in, cv::Mat* bird, cv::Mat* core, int core_erosion) {
@@ -109,9 +116,7 @@ TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedS
   if (!(options.input_scale >= 0.25 && options.input_scale <= 1)) {
     ThrowInput("--input-scale {}: outside 0.25..1", options.input_scale);
   }
-  if (!(options.core_erosion >= 1 && options.core_erosion <= 8)) {
-    ThrowInput("--core-erosion {}: outside 1..8 pixels", options.core_erosion);
-  }
+  CheckCoreErosion(options.core_erosion);
   if (!fs::is_directory(dataset)) ThrowInput("{}: dataset directory does not exist", dataset.string());
   const fs::path instances_dir = dataset / "truth" / "instances";
   if (!fs::is_directory(instances_dir)) {
@@ -299,6 +304,7 @@ cv::Mat CocoInstanceMap(const fs::path& annotations, const std::string& file_nam
 std::vector<TrainingImage> LoadCocoTrainingImages(const fs::path& annotations,
                                                   const fs::path& images_dir, double input_scale,
                                                   int core_erosion) {
+  CheckCoreErosion(core_erosion);
   const json doc = ReadCoco(annotations);
   std::vector<TrainingImage> out;
   for (const auto& [id, image] : CocoImages(annotations, doc)) {
