@@ -32,6 +32,10 @@ class Detect : public Command {
     r.Add("cnn_every", &options_.cnn_every,
           "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
           "still; background subtraction runs on every frame)");
+    r.Add("cnn_rerun_change", &options_.cnn_rerun_change,
+          "between --cnn-every runs, run a view's CNN again when the frame's mean absolute "
+          "change inside one of its reused masks exceeds this many grey levels (the bird "
+          "moved; 0: off)");
     r.Add("fusion_overlap", &options_.fusion_overlap,
           "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
           "same bird");
@@ -80,8 +84,9 @@ class Detect : public Command {
                out_.string(), result.frames, recording.cameras().size(), result.masks,
                result.capped_masks, result.preroll);
     if (options_.segmenter) {
-      fmt::print("CNN: {} masks; {} {} masks dropped as duplicates of a {} mask\n",
-                 result.cnn_masks, result.duplicates,
+      fmt::print("CNN: ran on {} view-frames, {} masks; {} {} masks dropped as duplicates of a "
+                 "{} mask\n",
+                 result.cnn_runs, result.cnn_masks, result.duplicates,
                  fusion_prefer_ == "motion" ? "CNN" : "motion", fusion_prefer_);
     }
   }

@@ -156,7 +156,7 @@ TEST(DetectCli, ModelFusedAndAlone) {
   EXPECT_THAT(r.err, HasSubstr("CNN detection: onnx " + model + " (score >= 0.9, mask > 0.5), "
                                "fused with background subtraction (overlap >= 0.5, cnn masks kept)"));
   EXPECT_THAT(r.out, HasSubstr("20 frames x 1 views, 40 masks"));
-  EXPECT_THAT(r.out, HasSubstr("CNN: 20 masks; 0 motion masks dropped"));
+  EXPECT_THAT(r.out, HasSubstr("CNN: ran on 20 view-frames, 20 masks; 0 motion masks dropped"));
   EXPECT_THAT(ReadTextFile(fs::path((dir / "fused.rle").string() + ".options.toml")),
               HasSubstr("score_threshold = 0.9"));
   for (const auto& frame : ReadDetections(dir / "fused.rle")) {

@@ -63,6 +63,10 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
   r.Add("cnn.segnet_min_area", &c->segnet_min_area,
         "learned segmenter (.pt): smallest instance kept, pixels (0: the model's own)",
         "--segnet-min-area");
+  r.Add("cnn.max_elongation", &c->max_elongation,
+        "CNN instances more elongated than this (sqrt of their pixel covariance's eigenvalue "
+        "ratio: perches and poles are bars, birds are compact) are dropped (0: none)",
+        "--cnn-max-elongation");
 }
 
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
@@ -76,7 +80,9 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
   learned_options.core_threshold = options.segnet_core_threshold;
   learned_options.min_area = options.segnet_min_area;
   const SegmenterFactory load = [model, options, learned, learned_options] {
-    return learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options);
+    return WithShapeFilter(
+        learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options),
+        options.max_elongation);
   };
   // A bad file fails here, with its name, before any frame is decoded.
   const std::unique_ptr<InstanceSegmenter> probe = load();
@@ -93,6 +99,10 @@ void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
   r.Add("cnn_every", &run->detect.cnn_every,
         "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
         "still; background subtraction runs on every frame)");
+  r.Add("cnn_rerun_change", &run->detect.cnn_rerun_change,
+        "between --cnn-every runs, run a view's CNN again when the frame's mean absolute "
+        "change inside one of its reused masks exceeds this many grey levels (the bird moved; "
+        "0: off)");
   r.Add("fusion_overlap", &run->detect.fusion_overlap,
         "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
         "same bird");

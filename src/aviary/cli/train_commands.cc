@@ -42,6 +42,10 @@ class DetectTrain : public Command {
     r.Add("lr", &t.lr, "Adam learning rate (halved for the last third of the epochs)");
     r.Add("dice", &t.dice_weight,
           "weight of a soft Dice term added to each output's class-balanced loss (0: none)");
+    r.Add("hard_negatives", &t.hard_negative_ratio,
+          "online hard-negative mining: the negatives' loss also averages the R x positives "
+          "hardest background pixels of each batch (0: off)",
+          "--hard-negatives");
     r.Add("seed", &seed_, "random seed (weights, crops): same seed, same model on the CPU");
     r.Add("threads", &t.threads, "libtorch threads (0: every core)");
     r.Add("device", &t.device, "auto (CUDA when libtorch sees a GPU), cpu or cuda");

@@ -1,6 +1,7 @@
 #include "aviary/detect/detect_recording.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <limits>
 
 #include <tbb/parallel_for.h>
@@ -12,6 +13,26 @@
 namespace aviary {
 
 namespace {
+
+// Whether the mean absolute difference between `now` and `then` (BGR, same size), the three
+// channels averaged, over the pixels of any of `masks` exceeds `threshold`.
+bool ChangedInside(const std::vector<InstanceMask>& masks, const cv::Mat& now, const cv::Mat& then,
+                   double threshold) {
+  AVIARY_CHECK(now.type() == CV_8UC3 && then.type() == CV_8UC3 && now.size() == then.size());
+  for (const InstanceMask& mask : masks) {
+    long sum = 0, pixels = 0;
+    for (const MaskRun& run : mask.runs) {
+      if (run.row < 0 || run.row >= now.rows) continue;
+      const uchar* a = now.ptr<uchar>(run.row);
+      const uchar* b = then.ptr<uchar>(run.row);
+      const int begin = std::max(0, run.col_begin), end = std::min(now.cols, run.col_end);
+      for (int c = 3 * begin; c < 3 * end; ++c) sum += std::abs(int(a[c]) - int(b[c]));
+      pixels += std::max(0, end - begin);
+    }
+    if (pixels > 0 && static_cast<double>(sum) / (3.0 * pixels) > threshold) return true;
+  }
+  return false;
+}
 
 // Motion masks are capped after fusion when a CNN is on, so that fusion compares full masks.
 MotionDetectorOptions MotionOptionsFor(const DetectorOptions& options) {
@@ -31,6 +52,9 @@ void DetectorOptions::Check() const {
     ThrowInput("--fusion-overlap must be in (0, 1] (got {})", fusion_overlap);
   }
   if (cnn_every < 1) ThrowInput("--cnn-every {}: expected >= 1", cnn_every);
+  if (!(cnn_rerun_change >= 0 && cnn_rerun_change <= 255)) {
+    ThrowInput("--cnn-rerun-change {}: grey levels in [0, 255] (0: off)", cnn_rerun_change);
+  }
 }
 
 FrameDetector::FrameDetector(const DetectorOptions& options, int views)
@@ -46,6 +70,12 @@ FrameDetector::FrameDetector(const DetectorOptions& options, int views)
       AVIARY_CHECK(segmenters_.back() != nullptr);
     }
   }
+}
+
+long FrameDetector::cnn_runs() const {
+  long total = 0;
+  for (long n : cnn_runs_) total += n;
+  return total;
 }
 
 std::string FrameDetector::segmenter() const {
@@ -68,6 +98,8 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
   const bool run_cnn = detected_ % options_.cnn_every == 0;
   ++detected_;
   cnn_cache_.resize(views_);
+  cnn_frame_.resize(views_);
+  cnn_runs_.resize(views_, 0);
   tbb::parallel_for(0, views_, [&](int v) {
     std::vector<InstanceMask> motion;
     if (options_.use_motion) motion = motion_.Detect(v, images[v], frame);
@@ -75,7 +107,14 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
       out.views[v] = std::move(motion);
       return;
     }
-    if (run_cnn) cnn_cache_[v] = segmenters_[v]->Segment(images[v], camera_t(v), frame);
+    const bool rerun = !run_cnn && options_.cnn_rerun_change > 0 && !cnn_frame_[v].empty() &&
+                       ChangedInside(cnn_cache_[v], images[v], cnn_frame_[v],
+                                     options_.cnn_rerun_change);
+    if (run_cnn || rerun) {
+      cnn_cache_[v] = segmenters_[v]->Segment(images[v], camera_t(v), frame);
+      ++cnn_runs_[v];
+      if (options_.cnn_rerun_change > 0) images[v].copyTo(cnn_frame_[v]);
+    }
     std::vector<InstanceMask> cnn = cnn_cache_[v];
     for (auto& m : cnn) m.frame = frame;
     FusionResult fused = FuseMasks(std::move(cnn), std::move(motion), options_.motion.max_pixels,
@@ -152,6 +191,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     const frame_t index = frame.frame;
     frame = detector.Detect(images, index, &duplicates);
     result.duplicates += duplicates;
+    result.cnn_runs = detector.cnn_runs();
     for (int v = 0; v < views; ++v) {
       result.masks += static_cast<long>(frame.views[v].size());
       for (const auto& mask : frame.views[v]) {

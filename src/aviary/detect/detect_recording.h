@@ -28,8 +28,16 @@ struct DetectorOptions {
   // between its runs, while background subtraction, run on every frame, follows the moving
   // ones. 1: every frame. A CNN costs 100x background subtraction on a CPU (docs/detect.md).
   int cnn_every = 1;
+  // Between the CNN's scheduled runs, a view's CNN is run again at once when the frame has
+  // changed inside one of its reused masks: the mean absolute difference (grey levels, the
+  // three channels averaged) between the frame and the CNN's last frame over that mask's
+  // pixels exceeds this. A reused mask stands for a bird that sat still; when its pixels
+  // change the bird has moved (taking off, where background subtraction is blind: the bird
+  // was part of the background) and the mask is stale. 0: off (the schedule only).
+  double cnn_rerun_change = 0;
   // InputError naming the option: a motion option out of range, no detector at all
-  // (use_motion false without a segmenter), fusion_overlap outside (0, 1], cnn_every < 1.
+  // (use_motion false without a segmenter), fusion_overlap outside (0, 1], cnn_every < 1,
+  // cnn_rerun_change outside [0, 255].
   void Check() const;
 };
 
@@ -44,6 +52,7 @@ struct DetectRecordingResult {
   long masks = 0;            // masks written, every view together
   long capped_masks = 0;     // of which subsampled by the pixel cap
   long cnn_masks = 0;        // of which from the CNN
+  long cnn_runs = 0;         // view-frames the CNN ran on (scheduled and re-runs)
   long duplicates = 0;       // motion masks dropped as duplicates of a CNN mask
 };
 
@@ -69,6 +78,8 @@ class FrameDetector {
                         long* duplicates = nullptr);
   // The CNN backend's Describe(); empty without a segmenter.
   std::string segmenter() const;
+  // View-frames the CNN has run on so far (scheduled runs and re-runs on change).
+  long cnn_runs() const;
 
  private:
   DetectorOptions options_;
@@ -76,6 +87,8 @@ class FrameDetector {
   MotionDetector motion_;
   std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;
   std::vector<std::vector<InstanceMask>> cnn_cache_;  // per view, from the last CNN run
+  std::vector<cv::Mat> cnn_frame_;                    // per view, the frame of that run
+  std::vector<long> cnn_runs_;                        // per view
   long detected_ = 0;                                 // Detect() calls so far
 };
 

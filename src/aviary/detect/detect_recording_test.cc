@@ -230,8 +230,47 @@ TEST(FrameDetector, RunsTheCnnOnEveryNthFrameAndReusesItsMasksBetween) {
     EXPECT_EQ(out.views[1][0].area(), 16);
   }
   EXPECT_EQ(calls, 2 * 3);  // frames 0, 3 and 6 of each of the 2 views
+  EXPECT_EQ(detector.cnn_runs(), 6);
   options.cnn_every = 0;
   EXPECT_NE(testing::ErrorOf([&] { FrameDetector bad(options, 2); }).find("--cnn-every 0"),
+            std::string::npos);
+}
+
+// --cnn-rerun-change: a view's CNN runs again, off schedule, when its reused mask's pixels have
+// changed by more than the threshold (mean absolute grey levels) since its last run; a change
+// outside the mask, in another view, or under the threshold does not.
+TEST(FrameDetector, RerunsTheCnnOfAViewWhoseReusedMaskChanged) {
+  int calls = 0;
+  DetectRecordingOptions options;
+  options.use_motion = false;
+  options.cnn_every = 100;
+  options.cnn_rerun_change = 10;
+  options.segmenter = [&] { return std::make_unique<CountingSegmenter>(&calls); };
+  FrameDetector detector(options, 2);
+  const cv::Mat still(40, 40, CV_8UC3, cv::Scalar::all(50));
+  std::vector<cv::Mat> images(2, still);
+  detector.Detect(images, frame_t(0));  // scheduled run of both views
+  EXPECT_EQ(calls, 2);
+  cv::Mat outside = still.clone();
+  outside(cv::Rect(20, 20, 10, 10)).setTo(cv::Scalar::all(250));  // away from the 4x4 mask
+  images = {outside, still};
+  detector.Detect(images, frame_t(1));
+  EXPECT_EQ(calls, 2);
+  cv::Mat small = still.clone();
+  small(cv::Rect(10, 10, 4, 4)).setTo(cv::Scalar::all(58));  // 8 grey levels inside: under 10
+  images = {small, still};
+  detector.Detect(images, frame_t(2));
+  EXPECT_EQ(calls, 2);
+  cv::Mat moved = still.clone();
+  moved(cv::Rect(10, 10, 2, 4)).setTo(cv::Scalar::all(80));  // half the mask +30: mean 15
+  images = {moved, still};
+  detector.Detect(images, frame_t(3));
+  EXPECT_EQ(calls, 3);  // view 0 only
+  detector.Detect(images, frame_t(4));  // compared with frame 3 now: no change
+  EXPECT_EQ(calls, 3);
+  EXPECT_EQ(detector.cnn_runs(), 3);
+  options.cnn_rerun_change = -1;
+  EXPECT_NE(testing::ErrorOf([&] { FrameDetector bad(options, 2); }).find("--cnn-rerun-change -1"),
             std::string::npos);
 }
 

@@ -1,6 +1,7 @@
 #include "aviary/detect/masks.h"
 
 #include <algorithm>
+#include <cmath>
 #include <charconv>
 #include <string_view>
 
@@ -54,6 +55,39 @@ cv::Rect InstanceMask::bbox() const {
     x1 = std::max(x1, run.col_end);
   }
   return {x0, runs.front().row, x1 - x0, runs.back().row - runs.front().row + 1};
+}
+
+double MaskElongation(const InstanceMask& mask) {
+  // Sums over the kept pixels' centres, in closed form per run, so that the mask is never
+  // rasterised (cv::moments would need an image of it); long double: sums of squares of
+  // coordinates up to ~10^4 over ~10^6 pixels.
+  long double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  const long double s = mask.step;
+  for (const MaskRun& run : mask.runs) {
+    const long double k = run.col_end - run.col_begin;  // pixels kept in the run
+    const long double a = run.col_begin, b = run.col_end - 1;
+    const long double h = (s - 1) / 2;  // a kept pixel's offset to its block's centre
+    const long double y = run.row + h;
+    const long double sum_c = (a + b) * k / 2;
+    const long double sum_cc = (b * (b + 1) * (2 * b + 1) - (a - 1) * a * (2 * a - 1)) / 6;
+    const long double sum_x = sum_c + k * h;
+    const long double sum_xx = sum_cc + 2 * h * sum_c + k * h * h;
+    n += k;
+    sx += sum_x;
+    sy += k * y;
+    sxx += sum_xx;
+    syy += k * y * y;
+    sxy += y * sum_x;
+  }
+  if (n == 0) return 1;
+  const long double square = s * s / 12;  // a uniform s x s square's variance along each axis
+  const long double cxx = sxx / n - (sx / n) * (sx / n) + square;
+  const long double cyy = syy / n - (sy / n) * (sy / n) + square;
+  const long double cxy = sxy / n - (sx / n) * (sy / n);
+  const long double mean = (cxx + cyy) / 2;
+  const long double spread = std::sqrt(std::max<long double>(0, (cxx - cyy) * (cxx - cyy) / 4 + cxy * cxy));
+  const long double small = std::max<long double>(mean - spread, 1e-12L);
+  return static_cast<double>(std::sqrt((mean + spread) / small));
 }
 
 const char* ToString(InstanceMask::Source source) {

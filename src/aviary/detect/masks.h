@@ -45,6 +45,12 @@ struct InstanceMask {
 
 const char* ToString(InstanceMask::Source source);
 
+// How elongated a mask is: sqrt(largest / smallest eigenvalue) of the covariance of its pixels'
+// positions, each pixel (or step x step block of a subsampled mask) a uniform square, so a
+// disc gives 1, a filled w x h rectangle max(w, h) / min(w, h), a one-pixel line its length
+// (the square's own variance, 1/12, keeps it finite). 1 for an empty mask.
+double MaskElongation(const InstanceMask& mask);
+
 struct DetectionCamera {
   std::string name;  // no white space
   int width = 0;

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "aviary/util/atomic_file.h"
@@ -44,6 +45,51 @@ TEST(Masks, AreaAndBoundingBox) {
   EXPECT_EQ(mask.area(), 4 + 4 + 1);
   EXPECT_EQ(mask.bbox(), cv::Rect(2, 3, 7, 4));  // columns 2..8, rows 3..6
   EXPECT_EQ(InstanceMask().bbox(), cv::Rect());
+}
+
+// A mask of every pixel (row, col) of a width x height grid for which `inside` holds, kept on
+// the grid of spacing `step` as a subsampled mask is.
+template <typename Inside>
+InstanceMask MaskWhere(int width, int height, int step, Inside inside) {
+  InstanceMask mask;
+  mask.step = step;
+  for (int r = 0; r < height; r += step) {
+    for (int c = 0; c < width; c += step) {
+      if (!inside(r, c)) continue;
+      if (step == 1 && !mask.runs.empty() && mask.runs.back().row == r &&
+          mask.runs.back().col_end == c) {
+        ++mask.runs.back().col_end;
+      } else {
+        mask.runs.push_back({r, c, c + 1});
+      }
+    }
+  }
+  return mask;
+}
+
+TEST(Masks, ElongationOfDiscsRectanglesAndLines) {
+  EXPECT_DOUBLE_EQ(MaskElongation(InstanceMask()), 1);
+  // A filled w x h rectangle: exactly w / h (pixels as uniform squares), wherever it is.
+  const auto rect = [](int x0, int y0, int w, int h) {
+    return [=](int r, int c) { return c >= x0 && c < x0 + w && r >= y0 && r < y0 + h; };
+  };
+  EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 1, rect(10, 20, 30, 10))), 3.0, 1e-9);
+  EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 1, rect(150, 7, 8, 40))), 5.0, 1e-9);
+  EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 1, rect(3, 3, 1, 1))), 1.0, 1e-9);
+  // A one-pixel row of 12: its variance along the row is (144 - 1) / 12 + 1 / 12 = 12.
+  EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 1, rect(5, 5, 12, 1))), 12.0, 1e-9);
+  // A disc is 1 to within its pixelisation; a tilted bar (a perch) is as elongated as upright.
+  const auto disc = [](int r, int c) { return (r - 50) * (r - 50) + (c - 60) * (c - 60) <= 400; };
+  EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 1, disc)), 1.0, 0.01);
+  const auto bar = [](int r, int c) {  // 6 wide, ~100 long, along the diagonal
+    const double along = (r + c) / std::sqrt(2.0), across = (c - r) / std::sqrt(2.0);
+    return std::abs(across) < 3 && along > 30 && along < 130;
+  };
+  const double tilted = MaskElongation(MaskWhere(200, 100, 1, bar));
+  EXPECT_NEAR(tilted, 100.0 / 6.0, 1.5);
+  // A subsampled mask (each kept pixel a step x step block) gives the dense mask's figure.
+  EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 2, rect(10, 20, 30, 10))), 3.0, 1e-9);
+  EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 3, disc)), 1.0, 0.05);
 }
 
 TEST(Masks, FileRoundTripIsExact) {

@@ -159,6 +159,10 @@ void SegmenterOptions::Check() const {
     ThrowInput("--mask-threshold must be in [0, 1) (got {})", mask_threshold);
   }
   if (threads < 0) ThrowInput("--cnn-threads must be >= 0 (got {})", threads);
+  if (!(max_elongation == 0 || (max_elongation >= 1 && max_elongation <= 1e6))) {
+    ThrowInput("--cnn-max-elongation must be 0 (no filter) or in [1, 1e6] (got {})",
+               max_elongation);
+  }
   if (input_width < 0 || input_height < 0 || (input_width > 0) != (input_height > 0)) {
     ThrowInput("--cnn-width and --cnn-height must both be positive or both 0 (got {} and {})",
                input_width, input_height);
@@ -280,6 +284,35 @@ std::vector<InstanceMask> DecodeMaskRcnn(const cv::Mat& detections, const cv::Ma
     if (!mask.runs.empty()) out.push_back(std::move(mask));
   }
   return out;
+}
+
+namespace {
+
+class ShapeFilteredSegmenter : public InstanceSegmenter {
+ public:
+  ShapeFilteredSegmenter(std::unique_ptr<InstanceSegmenter> inner, double max_elongation)
+      : inner_(std::move(inner)), max_elongation_(max_elongation) {}
+  std::string Describe() const override {
+    return fmt::format("{} with instances elongated over {} dropped", inner_->Describe(),
+                       max_elongation_);
+  }
+  std::vector<InstanceMask> Segment(const cv::Mat& bgr, camera_t camera, frame_t frame) override {
+    std::vector<InstanceMask> found = inner_->Segment(bgr, camera, frame);
+    std::erase_if(found, [&](const InstanceMask& m) { return MaskElongation(m) > max_elongation_; });
+    return found;
+  }
+
+ private:
+  std::unique_ptr<InstanceSegmenter> inner_;
+  double max_elongation_;
+};
+
+}  // namespace
+
+std::unique_ptr<InstanceSegmenter> WithShapeFilter(std::unique_ptr<InstanceSegmenter> segmenter,
+                                                   double max_elongation) {
+  if (max_elongation <= 0) return segmenter;
+  return std::make_unique<ShapeFilteredSegmenter>(std::move(segmenter), max_elongation);
 }
 
 std::unique_ptr<InstanceSegmenter> LoadSegmenter(const fs::path& model,

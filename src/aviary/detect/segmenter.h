@@ -37,6 +37,11 @@ struct SegmenterOptions {
   double segnet_threshold = 0;
   double segnet_core_threshold = 0;
   int segnet_min_area = 0;
+  // Every backend: instances more elongated than this (MaskElongation: sqrt of the ratio of
+  // their pixel covariance's eigenvalues) are dropped; 0: none. A bird, perched or flying, is
+  // compact (measured under 3 for nearly all of them); perches, poles and their shadows, which
+  // a CNN trained on few scenes takes for birds, are bars (docs/detect.md "Shape filter").
+  double max_elongation = 0;
 
   // InputError naming the option ("--score-threshold ...") when a value is out of range.
   void Check() const;
@@ -53,6 +58,11 @@ class InstanceSegmenter {
   virtual std::vector<InstanceMask> Segment(const cv::Mat& bgr, camera_t camera,
                                             frame_t frame) = 0;
 };
+
+// `segmenter` with its instances filtered by `options.max_elongation` (the segmenter itself when
+// that is 0). Describe() says so.
+std::unique_ptr<InstanceSegmenter> WithShapeFilter(std::unique_ptr<InstanceSegmenter> segmenter,
+                                                   double max_elongation);
 
 // Makes one segmenter (one per view or per thread: backends are not thread-safe).
 using SegmenterFactory = std::function<std::unique_ptr<InstanceSegmenter>()>;

@@ -190,6 +190,49 @@ TEST(Segmenter, CheckedInModelsMatchTheScript) {
   }
 }
 
+// A segmenter that returns fixed instances, to test what wraps a backend.
+class FixedSegmenter : public InstanceSegmenter {
+ public:
+  explicit FixedSegmenter(std::vector<InstanceMask> masks) : masks_(std::move(masks)) {}
+  std::string Describe() const override { return "fixed"; }
+  std::vector<InstanceMask> Segment(const cv::Mat&, camera_t, frame_t) override { return masks_; }
+
+ private:
+  std::vector<InstanceMask> masks_;
+};
+
+InstanceMask Box(int x, int y, int w, int h) {
+  InstanceMask m;
+  m.source = InstanceMask::kCnn;
+  for (int r = y; r < y + h; ++r) m.runs.push_back({r, x, x + w});
+  return m;
+}
+
+TEST(Segmenter, ShapeFilterDropsBarsKeepsCompactInstances) {
+  const std::vector<InstanceMask> masks = {Box(0, 0, 20, 12), Box(40, 0, 60, 6),
+                                           Box(0, 30, 12, 40)};  // 1.67, 10 and 3.33 elongated
+  auto plain = WithShapeFilter(std::make_unique<FixedSegmenter>(masks), 0);
+  EXPECT_EQ(plain->Describe(), "fixed");  // 0: no filter, the backend itself
+  EXPECT_EQ(plain->Segment(cv::Mat(), camera_t(0), frame_t(0)).size(), 3u);
+  auto filtered = WithShapeFilter(std::make_unique<FixedSegmenter>(masks), 4);
+  EXPECT_THAT(filtered->Describe(), ::testing::HasSubstr("elongated over 4 dropped"));
+  const auto kept = filtered->Segment(cv::Mat(), camera_t(0), frame_t(0));
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0], masks[0]);
+  EXPECT_EQ(kept[1], masks[2]);
+  EXPECT_EQ(WithShapeFilter(std::make_unique<FixedSegmenter>(masks), 3)
+                ->Segment(cv::Mat(), camera_t(0), frame_t(0))
+                .size(),
+            1u);
+  SegmenterOptions o;
+  o.max_elongation = 0.5;
+  EXPECT_THAT(testing::ErrorOf([&] { o.Check(); }), ::testing::HasSubstr("--cnn-max-elongation"));
+  o.max_elongation = std::nan("");
+  EXPECT_THAT(testing::ErrorOf([&] { o.Check(); }), ::testing::HasSubstr("--cnn-max-elongation"));
+  o.max_elongation = 4;
+  EXPECT_NO_THROW(o.Check());
+}
+
 TEST(OnnxDecoding, HandMadeTensors) {
   // Two slots at 2x2: slot 0 scored 0.8 with its left column certain; slot 1 scored 0.3.
   const int score_dims[] = {1, 2};

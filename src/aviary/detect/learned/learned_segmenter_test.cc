@@ -20,8 +20,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::ErrorOf;
 
-// Frames of a grey textured wall with a few dark brown ellipses ("birds"), some touching.
-std::vector<TrainingImage> SyntheticImages(int count, unsigned seed) {
+// Frames of a grey textured wall with a few dark brown ellipses ("birds"), some touching;
+// `bars` thin bars of the birds' colour ("perches", not birds) across each frame.
+std::vector<TrainingImage> SyntheticImages(int count, unsigned seed, int bars = 0) {
   cv::RNG rng(seed);
   std::vector<TrainingImage> images;
   for (int i = 0; i < count; ++i) {
@@ -33,6 +34,11 @@ std::vector<TrainingImage> SyntheticImages(int count, unsigned seed) {
       const cv::Size axes(rng.uniform(4, 7), rng.uniform(2, 4));
       cv::ellipse(bgr, centre, axes, rng.uniform(0, 180), 0, 360, cv::Scalar(40, 60, 90), cv::FILLED);
       cv::ellipse(ids, centre, axes, 0, 0, 360, cv::Scalar(k), cv::FILLED);
+    }
+    for (int k = 0; k < bars; ++k) {  // drawn over the birds: what a bar covers is a bar
+      const cv::Point a(rng.uniform(0, 96), rng.uniform(0, 64)), b(rng.uniform(0, 96), rng.uniform(0, 64));
+      cv::line(bgr, a, b, cv::Scalar(40, 60, 90), 2);
+      cv::line(ids, a, b, cv::Scalar(0), 2);
     }
     TrainingImage image;
     image.bgr = bgr;
@@ -178,10 +184,34 @@ TEST(LearnedSegmenter, DiceTermTrainsTighterMasks) {
   EXPECT_NE(Bytes(dir / "dice.pt"), Bytes(dir / "plain.pt"));
 }
 
+// Hard-negative mining (--hard-negatives): with bird-coloured bars across the frames, the
+// plain class-balanced BCE lets the bars' pixels through (they are a sliver of the negatives'
+// mean), the mined loss learns them as background: held-out pixel precision goes up, recall
+// stays, and training stays deterministic.
+TEST(LearnedSegmenter, HardNegativesLearnBirdColouredBarsAsBackground) {
+  testing::TempDir dir;
+  const auto train = SyntheticImages(12, 1, 3), held = SyntheticImages(3, 2, 3);
+  TrainOptions o = SmallOptions();
+  o.epochs = 6;
+  const TrainReport plain = TrainLearnedSegmenter(train, held, o, dir / "plain.pt");
+  o.hard_negative_ratio = 3;
+  const TrainReport hard = TrainLearnedSegmenter(train, held, o, dir / "hard.pt");
+  std::cerr << "held-out pixel precision / recall: plain " << plain.held_out.precision() << " / "
+            << plain.held_out.recall() << ", hard negatives " << hard.held_out.precision()
+            << " / " << hard.held_out.recall() << "\n";
+  EXPECT_GT(hard.held_out.precision(), plain.held_out.precision() + 0.05);
+  EXPECT_GT(hard.held_out.recall(), 0.6);
+  TrainLearnedSegmenter(train, held, o, dir / "hard2.pt");
+  EXPECT_EQ(Bytes(dir / "hard.pt"), Bytes(dir / "hard2.pt"));
+}
+
 TEST(LearnedSegmenter, OptionsAreChecked) {
   TrainOptions o = SmallOptions();
   o.dice_weight = -1;
   EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--dice -1"));
+  o = SmallOptions();
+  o.hard_negative_ratio = -2;
+  EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--hard-negatives -2"));
   o = SmallOptions();
   o.crop = 33;
   EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--crop 33"));

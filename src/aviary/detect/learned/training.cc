@@ -1,7 +1,10 @@
 // The training loop (libtorch translation unit 2 of 2).
 #include "aviary/detect/learned/training.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <random>
 #include <thread>
 
@@ -26,13 +29,35 @@ std::vector<std::vector<cv::Point>> BirdPixels(const std::vector<TrainingImage>&
 
 // Mean binary cross-entropy of the positives and of the negatives, averaged: each class
 // weighs half whatever its share of the pixels (birds are ~1% of a frame).
-torch::Tensor BalancedLoss(const torch::Tensor& logits, const torch::Tensor& target) {
+//
+// `hard_ratio` > 0 (online hard-negative mining, as in OHEM and SSD's 3:1 rule): the negatives'
+// half is itself split between the mean over every negative and the mean over the
+// hard_ratio x positives hardest ones (at least 1% of the pixels). Without it the negatives'
+// mean is dominated by the many easy background pixels (sky, gravel), and the few
+// background pixels that look like a bird (perches, which are brown bars under the birds)
+// barely move it: measured, a model trained without it fires on every perch (docs/detect.md,
+// "Hard negatives"). Written here rather than taken from a library: libtorch has no OHEM loss.
+torch::Tensor BalancedLoss(const torch::Tensor& logits, const torch::Tensor& target,
+                           double hard_ratio) {
   const torch::Tensor loss = torch::binary_cross_entropy_with_logits(
       logits, target, {}, {}, at::Reduction::None);
   const torch::Tensor positives = target.sum();
   const torch::Tensor negatives = target.numel() - positives;
   const torch::Tensor pos = (loss * target).sum() / positives.clamp_min(1);
-  const torch::Tensor neg = (loss * (1 - target)).sum() / negatives.clamp_min(1);
+  const torch::Tensor negative_loss = loss * (1 - target);
+  torch::Tensor neg = negative_loss.sum() / negatives.clamp_min(1);
+  if (hard_ratio > 0) {
+    const std::int64_t count = negatives.item<std::int64_t>();
+    const std::int64_t k = std::min<std::int64_t>(
+        count, std::max<std::int64_t>(
+                   static_cast<std::int64_t>(std::llround(hard_ratio * positives.item<double>())),
+                   std::max<std::int64_t>(1, target.numel() / 100)));
+    if (k > 0) {
+      // Positives have a zero in negative_loss, below every negative's (a BCE is > 0).
+      const torch::Tensor hardest = std::get<0>(negative_loss.flatten().topk(k));
+      neg = 0.5 * (neg + hardest.mean());
+    }
+  }
   return 0.5 * (pos + neg);
 }
 
@@ -60,6 +85,9 @@ void TrainOptions::Check() const {
   }
   if (!(lr > 0 && lr < 1)) ThrowInput("--lr {}: in (0, 1)", lr);
   if (!(dice_weight >= 0 && dice_weight <= 100)) ThrowInput("--dice {}: in [0, 100]", dice_weight);
+  if (!(hard_negative_ratio >= 0 && hard_negative_ratio <= 1000)) {
+    ThrowInput("--hard-negatives {}: in [0, 1000] (0: off)", hard_negative_ratio);
+  }
   if (threads < 0) ThrowInput("--threads {}: 0 (every core) or more", threads);
   if (device != "auto" && device != "cpu" && device != "cuda") {
     ThrowInput("--device {}: auto, cpu or cuda", device);
@@ -166,8 +194,9 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
       const torch::Tensor goal = target.to(device);
       optimizer.zero_grad();
       const torch::Tensor logits = net->forward(input);
-      torch::Tensor loss = BalancedLoss(logits.select(1, 0), goal.select(1, 0)) +
-                           BalancedLoss(logits.select(1, 1), goal.select(1, 1));
+      const double hard = options.hard_negative_ratio;
+      torch::Tensor loss = BalancedLoss(logits.select(1, 0), goal.select(1, 0), hard) +
+                           BalancedLoss(logits.select(1, 1), goal.select(1, 1), hard);
       if (options.dice_weight > 0) {
         loss = loss + options.dice_weight * (DiceLoss(logits.select(1, 0), goal.select(1, 0)) +
                                              DiceLoss(logits.select(1, 1), goal.select(1, 1)));

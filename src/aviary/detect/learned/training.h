@@ -70,6 +70,11 @@ struct TrainOptions {
   // Weight of a soft Dice term added to each channel's class-balanced BCE (0: none): tighter
   // masks (docs/detect.md "Learned segmenter").
   double dice_weight = 0;
+  // Online hard-negative mining (`--hard-negatives`): > 0 adds, to each channel's negatives'
+  // mean, the mean over the hard_negative_ratio x positives hardest negative pixels of the
+  // batch (at least 1% of its pixels), so that bird-like background (perches) is learned as
+  // background; 0: the plain class-balanced BCE. docs/detect.md "Hard negatives".
+  double hard_negative_ratio = 0;
   unsigned seed = 1;
   int threads = 0;            // libtorch intra-op threads; 0: every core
   std::string device = "auto";  // auto, cpu or cuda
