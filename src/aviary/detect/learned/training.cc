@@ -35,8 +35,10 @@ std::vector<std::vector<cv::Point>> BirdPixels(const std::vector<TrainingImage>&
 // hard_ratio x positives hardest ones (at least 1% of the pixels). Without it the negatives'
 // mean is dominated by the many easy background pixels (sky, gravel), and the few
 // background pixels that look like a bird (perches, which are brown bars under the birds)
-// barely move it: measured, a model trained without it fires on every perch (docs/detect.md,
-// "Hard negatives"). Written here rather than taken from a library: libtorch has no OHEM loss.
+// barely move it. Measured: on synthetic frames with bird-coloured bars it nearly doubles the
+// held-out pixel precision; on the simulated aviary (model G, docs/detect.md "What F's false
+// positives are") it did not beat the plain loss. Written here rather than taken from a
+// library: libtorch has no OHEM loss.
 torch::Tensor BalancedLoss(const torch::Tensor& logits, const torch::Tensor& target,
                            double hard_ratio) {
   const torch::Tensor loss = torch::binary_cross_entropy_with_logits(
