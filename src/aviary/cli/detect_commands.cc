@@ -26,22 +26,7 @@ class Detect : public Command {
     r.Required(r.Add("recording", &recording_, "recording directory (docs/formats.md)"));
     r.Required(r.Add("out", &out_, "detections file to write (detections.rle, docs/formats.md)"));
     RegisterSegmenterOptions(r, &model_, &segmenter_);
-    r.Add("no_motion", &no_motion_,
-          "CNN only: no background subtraction (needs --model; to score the two apart)",
-          "--no-motion");
-    r.Add("cnn_every", &options_.cnn_every,
-          "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
-          "still; background subtraction runs on every frame)");
-    r.Add("cnn_rerun_change", &options_.cnn_rerun_change,
-          "between --cnn-every runs, run a view's CNN again when the frame's mean absolute "
-          "change inside one of its reused masks exceeds this many grey levels (the bird "
-          "moved; 0: off)");
-    r.Add("fusion_overlap", &options_.fusion_overlap,
-          "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
-          "same bird");
-    r.Add("fusion_prefer", &fusion_prefer_,
-          "which mask stands for a bird both found: motion (outlines moving birds closely) or "
-          "cnn (DESIGN's rule)");
+    RegisterFusionOptions(r, &options_, &no_motion_, &fusion_prefer_);
     r.Add("start", &options_.start, "first frame to detect");
     r.Add("frames", &options_.frames, "frames to detect from --start (-1: to the end)");
     RegisterMotionOptions(r, &m, &no_shadow_detection_);

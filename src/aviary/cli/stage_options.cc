@@ -69,6 +69,26 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
         "--cnn-max-elongation");
 }
 
+void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motion,
+                           std::string* fusion_prefer) {
+  r.Add("no_motion", no_motion,
+        "CNN only: no background subtraction (needs --model; to score the two apart)",
+        "--no-motion");
+  r.Add("cnn_every", &d->cnn_every,
+        "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
+        "still; background subtraction runs on every frame)");
+  r.Add("cnn_rerun_change", &d->cnn_rerun_change,
+        "between --cnn-every runs, run a view's CNN again when the frame's mean absolute "
+        "change inside one of its reused masks exceeds this many grey levels (the bird moved; "
+        "0: off)");
+  r.Add("fusion_overlap", &d->fusion_overlap,
+        "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
+        "same bird");
+  r.Add("fusion_prefer", fusion_prefer,
+        "which mask stands for a bird both found: motion (outlines moving birds closely) or "
+        "cnn (DESIGN's rule)");
+}
+
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                                       const SegmenterOptions& options, std::string* description) {
   options.Check();
@@ -93,22 +113,7 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
 void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
   RegisterMotionOptions(r, &run->detect.motion, &no_shadow_detection_);
   RegisterSegmenterOptions(r, &model_, &segmenter_);
-  r.Add("no_motion", &no_motion_,
-        "CNN only: no background subtraction (needs --model; to score the two apart)",
-        "--no-motion");
-  r.Add("cnn_every", &run->detect.cnn_every,
-        "run the CNN on every N-th frame and reuse its masks between (it finds birds that sit "
-        "still; background subtraction runs on every frame)");
-  r.Add("cnn_rerun_change", &run->detect.cnn_rerun_change,
-        "between --cnn-every runs, run a view's CNN again when the frame's mean absolute "
-        "change inside one of its reused masks exceeds this many grey levels (the bird moved; "
-        "0: off)");
-  r.Add("fusion_overlap", &run->detect.fusion_overlap,
-        "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
-        "same bird");
-  r.Add("fusion_prefer", &fusion_prefer_,
-        "which mask stands for a bird both found: motion (outlines moving birds closely) or "
-        "cnn (DESIGN's rule)");
+  RegisterFusionOptions(r, &run->detect, &no_motion_, &fusion_prefer_);
   r.Add("method", &method_, "pointcloud (the paper's) or stereo (mask centroids, Ling et al. 2018)");
   RegisterReconstructOptions(r, &run->reconstruct, "reconstruct.");
   RegisterTrackerOptions(r, &run->tracker, "track.");

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "aviary/detect/detect_recording.h"
 #include "aviary/detect/motion_detector.h"
 #include "aviary/detect/segmenter.h"
 #include "aviary/pipeline/run.h"
@@ -20,6 +21,10 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no
 // The CNN: --model, --score-threshold, --mask-threshold (keys model, cnn.*).
 void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
                               SegmenterOptions* options);
+// How the two detectors are combined: --no-motion, --cnn-every, --cnn-rerun-change,
+// --fusion-overlap, --fusion-prefer (the caller parses `fusion_prefer` and sets use_motion).
+void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motion,
+                           std::string* fusion_prefer);
 // Reconstruction thresholds (both methods) and tracking thresholds (LPT, re-tracking), with
 // config keys `prefix + name` (`aviary reconstruct` and `aviary track`: no prefix; commands
 // running several stages: "reconstruct." and "track."); the flags are the same for all.

@@ -60,7 +60,10 @@ void DetectorOptions::Check() const {
 FrameDetector::FrameDetector(const DetectorOptions& options, int views)
     : options_(options),
       views_(views),
-      motion_(MotionOptionsFor(options), options.use_motion ? views : 0) {
+      motion_(MotionOptionsFor(options), options.use_motion ? views : 0),
+      cnn_cache_(views),
+      cnn_frame_(views),
+      cnn_runs_(views, 0) {
   options.Check();
   // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
   // (they are not thread-safe). Made here, in view order, before the parallel loops.
@@ -97,9 +100,6 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
   std::vector<long> dropped(views_, 0);
   const bool run_cnn = detected_ % options_.cnn_every == 0;
   ++detected_;
-  cnn_cache_.resize(views_);
-  cnn_frame_.resize(views_);
-  cnn_runs_.resize(views_, 0);
   tbb::parallel_for(0, views_, [&](int v) {
     std::vector<InstanceMask> motion;
     if (options_.use_motion) motion = motion_.Detect(v, images[v], frame);
@@ -191,7 +191,6 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     const frame_t index = frame.frame;
     frame = detector.Detect(images, index, &duplicates);
     result.duplicates += duplicates;
-    result.cnn_runs = detector.cnn_runs();
     for (int v = 0; v < views; ++v) {
       result.masks += static_cast<long>(frame.views[v].size());
       for (const auto& mask : frame.views[v]) {
@@ -203,6 +202,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     ++result.frames;
     if (progress) progress(i + 1, count);
   }
+  result.cnn_runs = detector.cnn_runs();
   writer.Commit();
   return result;
 }

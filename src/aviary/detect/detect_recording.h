@@ -87,9 +87,9 @@ class FrameDetector {
   MotionDetector motion_;
   std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;
   std::vector<std::vector<InstanceMask>> cnn_cache_;  // per view, from the last CNN run
-  std::vector<cv::Mat> cnn_frame_;                    // per view, the frame of that run
-  std::vector<long> cnn_runs_;                        // per view
-  long detected_ = 0;                                 // Detect() calls so far
+  std::vector<cv::Mat> cnn_frame_;  // per view, the frame of that run (with cnn_rerun_change)
+  std::vector<long> cnn_runs_;      // per view
+  long detected_ = 0;               // Detect() calls so far
 };
 
 // Detects the frames start .. start + frames - 1 of `recording` and writes them to `out`

@@ -63,10 +63,10 @@ double MaskElongation(const InstanceMask& mask) {
   // coordinates up to ~10^4 over ~10^6 pixels.
   long double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   const long double s = mask.step;
+  const long double h = (s - 1) / 2;  // a kept pixel's offset to its block's centre
   for (const MaskRun& run : mask.runs) {
     const long double k = run.col_end - run.col_begin;  // pixels kept in the run
     const long double a = run.col_begin, b = run.col_end - 1;
-    const long double h = (s - 1) / 2;  // a kept pixel's offset to its block's centre
     const long double y = run.row + h;
     const long double sum_c = (a + b) * k / 2;
     const long double sum_cc = (b * (b + 1) * (2 * b + 1) - (a - 1) * a * (2 * a - 1)) / 6;
