@@ -241,6 +241,9 @@ void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::str
            "re-tracking: largest velocity difference (m/s) between a joined end and start");
   AddStage(r, p, "min_track_frames", &o->min_track_frames,
            "tracks spanning fewer frames are dropped");
+  AddStage(r, p, "extend_start", &o->extend_start,
+           "a track beginning within this many frames of the first frame is followed back "
+           "through the candidates to it, and held where none is near (0: off)");
 }
 
 }  // namespace aviary::cli

@@ -59,6 +59,25 @@ OracleForest OracleForest::Build(const std::vector<CandidateFrame>& frames,
       }
     }
   }
+  // The tracker's start rule (TrackerOptions::extend_start), in its simplest form: a tracklet
+  // beginning within extend_start frames of the first frame is held at its first position
+  // back to it (after the joins, which read the tracklet's own start).
+  if (!frames.empty() && options.extend_start > 0) {
+    const long long first = frames.front().frame.value();
+    for (Node& n : t) {
+      const long long f0 = n.points.front().frame.value();
+      if (f0 == first || f0 - first > options.extend_start) continue;
+      std::vector<TrackPoint> held;
+      for (long long f = first; f < f0; ++f) {
+        TrackPoint q;
+        q.frame = frame_t(f);
+        q.position = n.points.front().position;
+        q.filled = true;
+        held.push_back(q);
+      }
+      n.points.insert(n.points.begin(), held.begin(), held.end());
+    }
+  }
   return forest;
 }
 

@@ -15,7 +15,9 @@ namespace aviary {
 
 class OracleForest {
  public:
-  // LPT tracklets of `frames` (increasing frame order) with every allowed join between them.
+  // LPT tracklets of `frames` (increasing frame order) with every allowed join between them;
+  // tracklets beginning within options.extend_start frames of the first frame are held at
+  // their first position back to it (the tracker follows candidates back there as well).
   // InputError for bad options or frames out of order (as TrackCandidates).
   static OracleForest Build(const std::vector<CandidateFrame>& frames,
                             const TrackerOptions& options);

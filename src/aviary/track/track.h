@@ -54,6 +54,17 @@ struct TrackerOptions {
   double join_max_speed_change = 2.0;
   // Tracks spanning fewer frames are dropped (ghost trajectories).
   int min_track_frames = 10;
+  // Start of the input: a track whose first tracklet begins within extend_start frames of
+  // the first frame given is followed back to that frame. Per earlier frame it takes the
+  // candidate nearest to its first point projected back at its first velocity or held at
+  // rest, within link_distance + join_distance_per_frame * (frames since the last one
+  // taken); frames between are filled, and frames before the earliest taken are held at
+  // it. LPT starts a track only once a candidate links unambiguously, which for a perched
+  // bird whose cloud jitters, splits or drops out can be a few frames after the input
+  // begins; in a closed aviary that bird was there from the first frame (the WILD protocol
+  // reads every hypothesis at a sequence's first frame). What this adds does not count
+  // towards min_track_frames. 0: off.
+  int extend_start = 10;
 
   // InputError naming the option (in its --flag form) for a non-finite, negative or absurd
   // value.
@@ -90,10 +101,11 @@ struct TrackletRecord;
 // max_gap + M frames (M = max(floor(3 sigma) + 1, min_tracklet_points); their joins are
 // undecided; at most 3 (max_gap + M) frames where a dense flock keeps a join component open,
 // see docs/track.md "Decision horizon"), one record per track still alive holding its points
-// so far, and finished tracks waiting for an earlier-starting track's id; never the whole
-// input. Output: Push() the frames in increasing order (skipped frames count as frames
-// without candidates); the tracks of TakeFinished() calls and Finish(), put together and
-// sorted by id, equal TrackCandidates() on the same frames, however the calls interleave.
+// so far, finished tracks waiting for an earlier-starting track's id, and the candidates of
+// the first extend_start frames; never the whole input. Output: Push() the frames in
+// increasing order (skipped frames count as frames without candidates); the tracks of
+// TakeFinished() calls and Finish(), put together and sorted by id, equal TrackCandidates()
+// on the same frames, however the calls interleave.
 // Ids: 0, 1, 2, ... in order of (first frame, first position x, y, z) of the kept tracks.
 class Tracker {
  public:
@@ -123,6 +135,7 @@ class Tracker {
   void AssignIds(bool finishing);
   long long NewStartBound(bool finishing) const;
   Track BuildTrack(long head) const;
+  void ExtendStart(Record& head) const;
 
   TrackerOptions options_;
   std::unique_ptr<track_internal::TrackletLinker> linker_;
@@ -131,7 +144,10 @@ class Tracker {
   // Chain heads waiting for an id, in id order: (first frame, x, y, z, serial).
   std::set<std::tuple<long long, double, double, double, long>> heads_;
   std::vector<Track> finished_;
-  long long now_ = -1;  // last frame pushed
+  long long now_ = -1;          // last frame pushed
+  long long first_frame_ = -1;  // first frame pushed
+  // The frames pushed within extend_start frames of the first one (what ExtendStart reads).
+  std::vector<CandidateFrame> start_frames_;
   long next_id_ = 0;
   bool spent_ = false;
 };

@@ -136,6 +136,66 @@ TEST(TrackletLinker, AmbiguityStopsTheTrackletConservatively) {
   EXPECT_EQ(merge.active()[0].points.size(), 1u);
 }
 
+// What the WILD protocol reads at a sequence's first frame: tracks there. Bird A is seen at
+// frame 0, missed on frames 1-2 (its one-point tracklet is dropped), seen again from frame 3;
+// bird B is first seen at frame 4; bird C flies in view at frame 30; a ghost flickers at
+// frames 2..9 (8 frames). With extend_start (default 10) A and B start at frame 0 -- A
+// through its frame-0 candidate, B held at its first position -- C still starts at 30, and
+// the ghost stays dropped (the frames the extension adds do not count).
+TEST(Tracker, TracksSeenJustAfterTheFirstFrameAreFollowedBackToIt) {
+  const Eigen::Vector3d a(2.0, 1.0, 1.0), b(4.0, 1.5, 0.5), ghost(1.0, 2.0, 2.0);
+  const Path c = [](int f) { return Eigen::Vector3d(3.0 + 1.0 * (f - 30) / 40, 0.5, 1.5); };
+  const auto scene = [&] {
+    auto frames = Empty(60);
+    for (int f = 0; f < 60; ++f) {
+      if (f == 0 || f >= 3) Add(frames, f, a + Eigen::Vector3d(0.01 * (f % 3), 0, 0));
+      if (f >= 4) Add(frames, f, b);
+      if (f >= 30) Add(frames, f, c(f));
+      if (f >= 2 && f <= 9) Add(frames, f, ghost);
+    }
+    return frames;
+  };
+  const auto frames = scene();
+  TrackerOptions off;
+  off.extend_start = 0;
+  const auto before = TrackCandidates(frames, off);
+  ASSERT_EQ(before.size(), 3u);
+  EXPECT_EQ(TrackAt(before, 10, a)->first_frame(), frame_t(3));
+  EXPECT_EQ(TrackAt(before, 10, b)->first_frame(), frame_t(4));
+
+  const auto tracks = TrackCandidates(frames, TrackerOptions{});
+  ASSERT_EQ(tracks.size(), 3u);  // A, B, C; no ghost
+  const Track* ta = TrackAt(tracks, 10, a);
+  const Track* tb = TrackAt(tracks, 10, b);
+  const Track* tc = TrackAt(tracks, 40, c(40));
+  ASSERT_TRUE(ta && tb && tc);
+  EXPECT_EQ(ta->first_frame(), frame_t(0));
+  EXPECT_FALSE(ta->points[0].filled);  // its own frame-0 candidate
+  EXPECT_LT((ta->points[0].position - a).norm(), 1e-9);
+  EXPECT_TRUE(ta->points[1].filled && ta->points[2].filled);
+  EXPECT_LT((ta->points[1].position - a).norm(), 0.02);  // between a and the start node
+  EXPECT_EQ(tb->first_frame(), frame_t(0));
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_TRUE(tb->points[f].filled);
+    EXPECT_LT((tb->points[f].position - b).norm(), 1e-6) << f;
+  }
+  EXPECT_FALSE(tb->points[4].filled);
+  EXPECT_EQ(tc->first_frame(), frame_t(30));  // beyond extend_start: not extended
+  // Ids still in start order, and streaming (finished tracks taken every frame) equals batch.
+  for (std::size_t i = 0; i < tracks.size(); ++i) EXPECT_EQ(tracks[i].id, track_t(i));
+  EXPECT_LT((tracks[0].points[0].position - a).norm(), (tracks[1].points[0].position - a).norm());
+  Tracker tracker{TrackerOptions{}};
+  std::vector<Track> streamed;
+  for (const auto& f : frames) {
+    tracker.Push(f);
+    for (auto& t : tracker.TakeFinished()) streamed.push_back(std::move(t));
+  }
+  for (auto& t : tracker.Finish()) streamed.push_back(std::move(t));
+  std::sort(streamed.begin(), streamed.end(),
+            [](const Track& x, const Track& y) { return x.id < y.id; });
+  EXPECT_EQ(streamed, tracks);
+}
+
 TEST(Tracker, SpuriousCandidatesMakeNoTrack) {
   const Path a = [](int f) { return Eigen::Vector3d(2.0 + 0.5 * f / 40, 1.0, 2.0); };
   std::mt19937 rng(7);
@@ -293,6 +353,9 @@ TEST(Tracker, BadInputIsRefusedClearly) {
   o = {};
   o.max_gap = -1;
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("--max-gap"), std::string::npos);
+  o = {};
+  o.extend_start = -2;
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("--extend-start"), std::string::npos);
   Tracker tracker{TrackerOptions{}};
   auto frames = Empty(3);
   tracker.Push(frames[2]);

@@ -23,7 +23,8 @@ namespace track_internal {
 
 struct TrackletRecord {
   long serial = 0;
-  long long first_frame = 0;
+  long long first_frame = 0;  // of a chain head: after ExtendStart
+  long long own_first = -1;   // of a chain head: its first tracklet's first frame
   bool ended = false;
   std::vector<TrackPoint> points;  // smoothed; filled in when the tracklet ends
   bool has_start = false, has_end = false;
@@ -92,6 +93,9 @@ void TrackerOptions::Check() const {
   if (min_track_frames < 1 || min_track_frames > 1000000) {
     ThrowInput("--min-track-frames must be in 1..1000000 (got {})", min_track_frames);
   }
+  if (extend_start < 0 || extend_start > 10000) {
+    ThrowInput("--extend-start must be in 0..10000 frames (got {})", extend_start);
+  }
 }
 
 const TrackPoint* Track::At(frame_t frame) const {
@@ -123,6 +127,8 @@ void Tracker::Push(const CandidateFrame& frame) {
     AddEnded(linker_->Push(frame_t(now_), {}), false);
   }
   now_ = frame.frame.value();
+  if (first_frame_ < 0) first_frame_ = now_;
+  if (now_ - first_frame_ < options_.extend_start) start_frames_.push_back(frame);
   AddEnded(linker_->Push(frame.frame, frame.candidates), false);
 }
 
@@ -312,10 +318,71 @@ void Tracker::SolveComponent(const std::vector<long>& ends, const std::vector<lo
     pending_starts_.erase(s);
     if (b.pred < 0) {
       b.cursor = s;
-      heads_.emplace(b.first_frame, b.start.position.x(), b.start.position.y(),
-                     b.start.position.z(), s);
+      ExtendStart(b);
+      const Eigen::Vector3d first = b.merged.empty() ? b.start.position : b.merged.front().position;
+      heads_.emplace(b.first_frame, first.x(), first.y(), first.z(), s);
     }
   }
+}
+
+void Tracker::ExtendStart(Record& head) const {
+  head.own_first = head.first_frame;
+  const long long start = head.first_frame;
+  if (start - first_frame_ > options_.extend_start || start == first_frame_) return;
+  // Backwards from the start node, candidates taken as (frame, candidate).
+  const Eigen::Vector3d velocity = head.start.velocity;  // m/s, held over the extension
+  long long anchor_frame = start;
+  Eigen::Vector3d anchor = head.start.position;
+  std::vector<std::pair<long long, const Candidate*>> taken;
+  for (auto it = start_frames_.rbegin(); it != start_frames_.rend(); ++it) {
+    const long long f = it->frame.value();
+    if (f >= start) continue;
+    if (anchor_frame - f - 1 > options_.max_gap) break;
+    // Two predictions: at the first velocity, and at rest (a start's one-sided velocity fit
+    // is noisy, and a bird taking off was perched just before); a candidate is as near as
+    // the nearer of the two.
+    const Eigen::Vector3d moving = anchor - velocity * ((anchor_frame - f) / options_.fps);
+    double best_distance =
+        options_.link_distance + options_.join_distance_per_frame * (anchor_frame - f - 1);
+    const Candidate* best = nullptr;
+    for (const Candidate& c : it->candidates) {
+      const double d = std::min((c.position_in_world - moving).norm(),
+                                (c.position_in_world - anchor).norm());
+      if (d <= best_distance) best_distance = d, best = &c;
+    }
+    if (best == nullptr) continue;
+    taken.emplace_back(f, best);
+    anchor_frame = f;
+    anchor = best->position_in_world;
+  }
+  std::reverse(taken.begin(), taken.end());  // oldest first
+  // The points from the first frame to start - 1: held before the earliest candidate taken,
+  // the candidates' own positions, straight lines between them and up to the start node.
+  std::vector<TrackPoint>& out = head.merged;
+  const auto filled = [&](long long f, const Eigen::Vector3d& p) {
+    TrackPoint q;
+    q.frame = frame_t(f);
+    q.position = p;
+    q.velocity = velocity;
+    q.filled = true;
+    out.push_back(q);
+  };
+  const long long seen_from = taken.empty() ? start : taken.front().first;
+  const Eigen::Vector3d held = taken.empty() ? head.start.position : anchor;
+  for (long long f = first_frame_; f < seen_from; ++f) filled(f, held);
+  for (std::size_t i = 0; i < taken.size(); ++i) {
+    TrackPoint p = track_internal::RawPoint(frame_t(taken[i].first), *taken[i].second);
+    p.velocity = velocity;
+    out.push_back(p);
+    const bool last = i + 1 == taken.size();
+    const long long next_frame = last ? start : taken[i + 1].first;
+    const Eigen::Vector3d next = last ? head.start.position : taken[i + 1].second->position_in_world;
+    for (long long f = taken[i].first + 1; f < next_frame; ++f) {
+      const double s = double(f - taken[i].first) / double(next_frame - taken[i].first);
+      filled(f, (1 - s) * p.position + s * next);
+    }
+  }
+  head.first_frame = first_frame_;
 }
 
 void Tracker::AdvanceChains(bool) {
@@ -352,6 +419,9 @@ void Tracker::AdvanceChains(bool) {
 void Tracker::AssignIds(bool finishing) {
   long long bound = NewStartBound(finishing);
   for (long s : pending_starts_) bound = std::min<long long>(bound, records_.at(s)->first_frame);
+  // A start not decided yet that lies within extend_start frames of the first frame will
+  // begin at the first frame.
+  if (bound - first_frame_ <= options_.extend_start) bound = std::min(bound, first_frame_);
   std::vector<long> done;
   for (auto it = heads_.begin(); it != heads_.end();) {
     const long serial = std::get<4>(*it);
@@ -362,7 +432,8 @@ void Tracker::AssignIds(bool finishing) {
       const long long last = h.chain_finished               ? h.merged_end.frame
                              : records_.at(h.cursor)->ended ? records_.at(h.cursor)->end.frame
                                                             : now_;
-      const bool long_enough = last - h.first_frame + 1 >= options_.min_track_frames;
+      // What ExtendStart added does not count: it must not turn a short ghost into a track.
+      const bool long_enough = last - h.own_first + 1 >= options_.min_track_frames;
       if (!long_enough && !h.chain_finished) break;  // its fate decides later ids
       if (!long_enough) {                            // finished short: dropped
         records_.erase(serial);
