@@ -178,6 +178,7 @@ TEST(Tracker, TracksSeenJustAfterTheFirstFrameAreFollowedBackToIt) {
   for (int f = 0; f < 4; ++f) {
     EXPECT_TRUE(tb->points[f].filled);
     EXPECT_LT((tb->points[f].position - b).norm(), 1e-6) << f;
+    EXPECT_EQ(tb->points[f].velocity, Eigen::Vector3d::Zero()) << f;  // held: at rest
   }
   EXPECT_FALSE(tb->points[4].filled);
   EXPECT_EQ(tc->first_frame(), frame_t(30));  // beyond extend_start: not extended
