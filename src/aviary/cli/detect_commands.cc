@@ -73,6 +73,10 @@ class Detect : public Command {
                  "{} mask\n",
                  result.cnn_runs, result.cnn_masks, result.duplicates,
                  fusion_prefer_ == "motion" ? "CNN" : "motion", fusion_prefer_);
+      if (options_.cnn_drop_change > 0) {
+        fmt::print("CNN: {} reused masks dropped as stale (--cnn-drop-change {})\n",
+                   result.cnn_stale, options_.cnn_drop_change);
+      }
     }
   }
 

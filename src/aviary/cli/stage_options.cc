@@ -81,6 +81,10 @@ void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motio
         "between --cnn-every runs, run a view's CNN again when the frame's mean absolute "
         "change inside one of its reused masks exceeds this many grey levels (the bird moved; "
         "0: off)");
+  r.Add("cnn_drop_change", &d->cnn_drop_change,
+        "between --cnn-every runs, drop a reused CNN mask once the frame's mean absolute "
+        "change inside it exceeds this many grey levels (the bird left; background "
+        "subtraction sees it moving; 0: off)");
   r.Add("fusion_overlap", &d->fusion_overlap,
         "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
         "same bird");

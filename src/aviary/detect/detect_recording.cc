@@ -14,24 +14,27 @@ namespace aviary {
 
 namespace {
 
-// Whether the mean absolute difference between `now` and `then` (BGR, same size), the three
-// channels averaged, over the pixels of any of `masks` exceeds `threshold`.
+// The mean absolute difference between `now` and `then` (BGR, same size), the three channels
+// averaged, over the pixels of `mask` (0 for a mask outside the image).
+double ChangeInside(const InstanceMask& mask, const cv::Mat& now, const cv::Mat& then) {
+  AVIARY_CHECK(now.type() == CV_8UC3 && then.type() == CV_8UC3 && now.size() == then.size());
+  long sum = 0, pixels = 0;
+  for (const MaskRun& run : mask.runs) {
+    if (run.row < 0 || run.row >= now.rows) continue;
+    const uchar* a = now.ptr<uchar>(run.row);
+    const uchar* b = then.ptr<uchar>(run.row);
+    const int begin = std::max(0, run.col_begin), end = std::min(now.cols, run.col_end);
+    for (int c = 3 * begin; c < 3 * end; ++c) sum += std::abs(int(a[c]) - int(b[c]));
+    pixels += std::max(0, end - begin);
+  }
+  return pixels > 0 ? static_cast<double>(sum) / (3.0 * pixels) : 0.0;
+}
+
 bool ChangedInside(const std::vector<InstanceMask>& masks, const cv::Mat& now, const cv::Mat& then,
                    double threshold) {
-  AVIARY_CHECK(now.type() == CV_8UC3 && then.type() == CV_8UC3 && now.size() == then.size());
-  for (const InstanceMask& mask : masks) {
-    long sum = 0, pixels = 0;
-    for (const MaskRun& run : mask.runs) {
-      if (run.row < 0 || run.row >= now.rows) continue;
-      const uchar* a = now.ptr<uchar>(run.row);
-      const uchar* b = then.ptr<uchar>(run.row);
-      const int begin = std::max(0, run.col_begin), end = std::min(now.cols, run.col_end);
-      for (int c = 3 * begin; c < 3 * end; ++c) sum += std::abs(int(a[c]) - int(b[c]));
-      pixels += std::max(0, end - begin);
-    }
-    if (pixels > 0 && static_cast<double>(sum) / (3.0 * pixels) > threshold) return true;
-  }
-  return false;
+  return std::any_of(masks.begin(), masks.end(), [&](const InstanceMask& m) {
+    return ChangeInside(m, now, then) > threshold;
+  });
 }
 
 // Motion masks are capped after fusion when a CNN is on, so that fusion compares full masks.
@@ -55,6 +58,9 @@ void DetectorOptions::Check() const {
   if (!(cnn_rerun_change >= 0 && cnn_rerun_change <= 255)) {
     ThrowInput("--cnn-rerun-change {}: grey levels in [0, 255] (0: off)", cnn_rerun_change);
   }
+  if (!(cnn_drop_change >= 0 && cnn_drop_change <= 255)) {
+    ThrowInput("--cnn-drop-change {}: grey levels in [0, 255] (0: off)", cnn_drop_change);
+  }
 }
 
 FrameDetector::FrameDetector(const DetectorOptions& options, int views)
@@ -63,7 +69,8 @@ FrameDetector::FrameDetector(const DetectorOptions& options, int views)
       motion_(MotionOptionsFor(options), options.use_motion ? views : 0),
       cnn_cache_(views),
       cnn_frame_(views),
-      cnn_runs_(views, 0) {
+      cnn_runs_(views, 0),
+      cnn_stale_(views, 0) {
   options.Check();
   // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
   // (they are not thread-safe). Made here, in view order, before the parallel loops.
@@ -78,6 +85,12 @@ FrameDetector::FrameDetector(const DetectorOptions& options, int views)
 long FrameDetector::cnn_runs() const {
   long total = 0;
   for (long n : cnn_runs_) total += n;
+  return total;
+}
+
+long FrameDetector::cnn_stale() const {
+  long total = 0;
+  for (long n : cnn_stale_) total += n;
   return total;
 }
 
@@ -113,7 +126,13 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
     if (run_cnn || rerun) {
       cnn_cache_[v] = segmenters_[v]->Segment(images[v], camera_t(v), frame);
       ++cnn_runs_[v];
-      if (options_.cnn_rerun_change > 0) images[v].copyTo(cnn_frame_[v]);
+      if (options_.cnn_rerun_change > 0 || options_.cnn_drop_change > 0) {
+        images[v].copyTo(cnn_frame_[v]);
+      }
+    } else if (options_.cnn_drop_change > 0 && !cnn_frame_[v].empty()) {
+      cnn_stale_[v] += std::erase_if(cnn_cache_[v], [&](const InstanceMask& m) {
+        return ChangeInside(m, images[v], cnn_frame_[v]) > options_.cnn_drop_change;
+      });
     }
     std::vector<InstanceMask> cnn = cnn_cache_[v];
     for (auto& m : cnn) m.frame = frame;
@@ -203,6 +222,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     if (progress) progress(i + 1, count);
   }
   result.cnn_runs = detector.cnn_runs();
+  result.cnn_stale = detector.cnn_stale();
   writer.Commit();
   return result;
 }

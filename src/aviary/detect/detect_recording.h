@@ -35,9 +35,16 @@ struct DetectorOptions {
   // change the bird has moved (taking off, where background subtraction is blind: the bird
   // was part of the background) and the mask is stale. 0: off (the schedule only).
   double cnn_rerun_change = 0;
+  // The cheap answer to the same stale mask: between the CNN's runs, a reused mask whose
+  // pixels have changed by more than this (the same measure, against the CNN's frame) is
+  // dropped until the CNN runs again. A reused mask is there for a bird that sits still,
+  // which background subtraction cannot see; once the pixels change, the bird has moved and
+  // background subtraction sees it, while the reused mask would stay on the empty perch as a
+  // ghost for up to cnn_every frames. 0: off.
+  double cnn_drop_change = 0;
   // InputError naming the option: a motion option out of range, no detector at all
   // (use_motion false without a segmenter), fusion_overlap outside (0, 1], cnn_every < 1,
-  // cnn_rerun_change outside [0, 255].
+  // cnn_rerun_change or cnn_drop_change outside [0, 255].
   void Check() const;
 };
 
@@ -53,6 +60,7 @@ struct DetectRecordingResult {
   long capped_masks = 0;     // of which subsampled by the pixel cap
   long cnn_masks = 0;        // of which from the CNN
   long cnn_runs = 0;         // view-frames the CNN ran on (scheduled and re-runs)
+  long cnn_stale = 0;        // reused CNN masks dropped by cnn_drop_change (once each)
   long duplicates = 0;       // motion masks dropped as duplicates of a CNN mask
 };
 
@@ -80,6 +88,8 @@ class FrameDetector {
   std::string segmenter() const;
   // View-frames the CNN has run on so far (scheduled runs and re-runs on change).
   long cnn_runs() const;
+  // Reused CNN masks dropped as stale so far (cnn_drop_change), each counted once.
+  long cnn_stale() const;
 
  private:
   DetectorOptions options_;
@@ -87,8 +97,9 @@ class FrameDetector {
   MotionDetector motion_;
   std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;
   std::vector<std::vector<InstanceMask>> cnn_cache_;  // per view, from the last CNN run
-  std::vector<cv::Mat> cnn_frame_;  // per view, the frame of that run (with cnn_rerun_change)
+  std::vector<cv::Mat> cnn_frame_;  // per view, the frame of that run (with either *_change)
   std::vector<long> cnn_runs_;      // per view
+  std::vector<long> cnn_stale_;     // per view
   long detected_ = 0;               // Detect() calls so far
 };
 

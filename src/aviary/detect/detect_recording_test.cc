@@ -274,5 +274,52 @@ TEST(FrameDetector, RerunsTheCnnOfAViewWhoseReusedMaskChanged) {
             std::string::npos);
 }
 
+// --cnn-drop-change: a reused CNN mask whose pixels changed since the CNN's run is dropped
+// (that mask only, that view only) and stays dropped until the CNN runs again; no extra run.
+TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
+  class TwoBirds : public InstanceSegmenter {
+   public:
+    std::string Describe() const override { return "two birds"; }
+    std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
+      std::vector<InstanceMask> out(2);
+      for (int i = 0; i < 2; ++i) {
+        out[i].camera = camera;
+        out[i].frame = frame;
+        out[i].source = InstanceMask::kCnn;
+        for (int r = 0; r < 4; ++r) out[i].runs.push_back({5 + 20 * i + r, 5 + 20 * i, 9 + 20 * i});
+      }
+      return out;
+    }
+  };
+  DetectRecordingOptions options;
+  options.use_motion = false;
+  options.cnn_every = 4;
+  options.cnn_drop_change = 10;
+  options.segmenter = [] { return std::make_unique<TwoBirds>(); };
+  FrameDetector detector(options, 2);
+  const cv::Mat still(40, 40, CV_8UC3, cv::Scalar::all(50));
+  std::vector<cv::Mat> images(2, still);
+  EXPECT_EQ(detector.Detect(images, frame_t(0)).views[0].size(), 2u);  // the CNN's run
+  cv::Mat left = still.clone();
+  left(cv::Rect(5, 5, 4, 4)).setTo(cv::Scalar::all(58));  // 8 grey levels: under 10, kept
+  images = {left, still};
+  EXPECT_EQ(detector.Detect(images, frame_t(1)).views[0].size(), 2u);
+  left(cv::Rect(5, 5, 4, 4)).setTo(cv::Scalar::all(130));  // the first bird left: +80
+  images = {left, still};
+  DetectionFrame out = detector.Detect(images, frame_t(2));
+  ASSERT_EQ(out.views[0].size(), 1u);
+  EXPECT_EQ(out.views[0][0].runs.front().row, 25);  // the second bird's mask stays
+  EXPECT_EQ(out.views[1].size(), 2u);                // the other view is untouched
+  EXPECT_EQ(detector.cnn_stale(), 1);
+  images = {still, still};  // back as it was: the dropped mask does not come back
+  EXPECT_EQ(detector.Detect(images, frame_t(3)).views[0].size(), 1u);
+  EXPECT_EQ(detector.Detect(images, frame_t(4)).views[0].size(), 2u);  // the CNN's next run
+  EXPECT_EQ(detector.cnn_runs(), 4);  // frames 0 and 4, two views: no extra runs
+  EXPECT_EQ(detector.cnn_stale(), 1);
+  options.cnn_drop_change = 256;
+  EXPECT_NE(testing::ErrorOf([&] { FrameDetector bad(options, 2); }).find("--cnn-drop-change 256"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace aviary
