@@ -376,7 +376,8 @@ void Tracker::ExtendStart(Record& head) const {
     out.push_back(p);
     const bool last = i + 1 == taken.size();
     const long long next_frame = last ? start : taken[i + 1].first;
-    const Eigen::Vector3d next = last ? head.start.position : taken[i + 1].second->position_in_world;
+    const Eigen::Vector3d next =
+        last ? head.start.position : taken[i + 1].second->position_in_world;
     for (long long f = taken[i].first + 1; f < next_frame; ++f) {
       const double s = double(f - taken[i].first) / double(next_frame - taken[i].first);
       filled(f, (1 - s) * p.position + s * next, velocity);
