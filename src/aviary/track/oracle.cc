@@ -67,14 +67,7 @@ OracleForest OracleForest::Build(const std::vector<CandidateFrame>& frames,
     for (Node& n : t) {
       const long long f0 = n.points.front().frame.value();
       if (f0 == first || f0 - first > options.extend_start) continue;
-      std::vector<TrackPoint> held;
-      for (long long f = first; f < f0; ++f) {
-        TrackPoint q;
-        q.frame = frame_t(f);
-        q.position = n.points.front().position;
-        q.filled = true;
-        held.push_back(q);
-      }
+      const auto held = track_internal::HeldPoints(first, f0, n.points.front().position);
       n.points.insert(n.points.begin(), held.begin(), held.end());
     }
   }

@@ -182,13 +182,15 @@ TEST(Tracker, TracksSeenJustAfterTheFirstFrameAreFollowedBackToIt) {
   }
   EXPECT_FALSE(tb->points[4].filled);
   EXPECT_EQ(tc->first_frame(), frame_t(30));  // beyond extend_start: not extended
-  // Ids still in start order, and streaming (finished tracks taken every frame) equals batch.
+  // Ids still in start order, and streaming equals batch (TrackCandidates takes finished
+  // tracks every frame; here only every 7th frame and at the end).
   for (std::size_t i = 0; i < tracks.size(); ++i) EXPECT_EQ(tracks[i].id, track_t(i));
   EXPECT_LT((tracks[0].points[0].position - a).norm(), (tracks[1].points[0].position - a).norm());
   Tracker tracker{TrackerOptions{}};
   std::vector<Track> streamed;
   for (const auto& f : frames) {
     tracker.Push(f);
+    if (f.frame.value() % 7 != 3) continue;
     for (auto& t : tracker.TakeFinished()) streamed.push_back(std::move(t));
   }
   for (auto& t : tracker.Finish()) streamed.push_back(std::move(t));

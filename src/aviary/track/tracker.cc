@@ -358,18 +358,10 @@ void Tracker::ExtendStart(Record& head) const {
   std::reverse(taken.begin(), taken.end());  // oldest first
   // The points from the first frame to start - 1: held before the earliest candidate taken,
   // the candidates' own positions, straight lines between them and up to the start node.
-  std::vector<TrackPoint>& out = head.merged;
-  const auto filled = [&](long long f, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
-    TrackPoint q;
-    q.frame = frame_t(f);
-    q.position = p;
-    q.velocity = v;
-    q.filled = true;
-    out.push_back(q);
-  };
   const long long seen_from = taken.empty() ? start : taken.front().first;
-  const Eigen::Vector3d held = taken.empty() ? head.start.position : anchor;
-  for (long long f = first_frame_; f < seen_from; ++f) filled(f, held, Eigen::Vector3d::Zero());
+  std::vector<TrackPoint>& out = head.merged;
+  out = track_internal::HeldPoints(first_frame_, seen_from,
+                                   taken.empty() ? head.start.position : anchor);
   for (std::size_t i = 0; i < taken.size(); ++i) {
     TrackPoint p = track_internal::RawPoint(frame_t(taken[i].first), *taken[i].second);
     p.velocity = velocity;
@@ -380,7 +372,12 @@ void Tracker::ExtendStart(Record& head) const {
         last ? head.start.position : taken[i + 1].second->position_in_world;
     for (long long f = taken[i].first + 1; f < next_frame; ++f) {
       const double s = double(f - taken[i].first) / double(next_frame - taken[i].first);
-      filled(f, (1 - s) * p.position + s * next, velocity);
+      TrackPoint q;
+      q.frame = frame_t(f);
+      q.position = (1 - s) * p.position + s * next;
+      q.velocity = velocity;
+      q.filled = true;
+      out.push_back(q);
     }
   }
   head.first_frame = first_frame_;

@@ -88,6 +88,18 @@ std::vector<TrackPoint> FillGap(const TrackletEnd& end, const TrackletEnd& start
   return filled;
 }
 
+std::vector<TrackPoint> HeldPoints(long long from, long long to, const Eigen::Vector3d& position) {
+  std::vector<TrackPoint> held;
+  for (long long f = from; f < to; ++f) {
+    TrackPoint p;
+    p.frame = frame_t(f);
+    p.position = position;
+    p.filled = true;
+    held.push_back(p);
+  }
+  return held;
+}
+
 TrackPoint RawPoint(frame_t frame, const Candidate& c) {
   TrackPoint p;
   p.frame = frame;

@@ -41,6 +41,10 @@ std::optional<double> JoinCost(const TrackletEnd& end, const TrackletEnd& start,
 // interpolation between the two ends (positions and velocities match at both), filled = true.
 std::vector<TrackPoint> FillGap(const TrackletEnd& end, const TrackletEnd& start, double fps);
 
+// Points on frames from .. to-1 held at `position`, at rest, filled = true (the start rule,
+// TrackerOptions::extend_start, before a track's earliest candidate).
+std::vector<TrackPoint> HeldPoints(long long from, long long to, const Eigen::Vector3d& position);
+
 // LPT (paper, "Tracking"; DESIGN §4 track), frame by frame. A tracklet of two points or more
 // predicts p = x + v dt from its smoothed last point; each candidate within link_distance of a
 // prediction is wanted by that tracklet. A tracklet wanting exactly one candidate that no other
