@@ -73,9 +73,14 @@ class Detect : public Command {
                  "{} mask\n",
                  result.cnn_runs, result.cnn_masks, result.duplicates,
                  fusion_prefer_ == "motion" ? "CNN" : "motion", fusion_prefer_);
+      if (options_.cnn_rerun_change > 0) {
+        fmt::print("CNN: {} of its runs on change (--cnn-rerun-change {}, --cnn-change-frames {})\n",
+                   result.cnn_reruns, options_.cnn_rerun_change, options_.cnn_change_frames);
+      }
       if (options_.cnn_drop_change > 0) {
-        fmt::print("CNN: {} reused masks dropped as stale (--cnn-drop-change {})\n",
-                   result.cnn_stale, options_.cnn_drop_change);
+        fmt::print("CNN: {} reused masks dropped as stale (--cnn-drop-change {}, "
+                   "--cnn-change-frames {})\n",
+                   result.cnn_stale, options_.cnn_drop_change, options_.cnn_change_frames);
       }
     }
   }

@@ -85,6 +85,10 @@ void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motio
         "between --cnn-every runs, drop a reused CNN mask once the frame's mean absolute "
         "change inside it exceeds this many grey levels (the bird left; background "
         "subtraction sees it moving; 0: off)");
+  r.Add("cnn_change_frames", &d->cnn_change_frames,
+        "with --cnn-rerun-change or --cnn-drop-change: act only once the change has lasted "
+        "this many consecutive frames (1: at once; a take-off frame or a preening bird keeps "
+        "its mask)");
   r.Add("fusion_overlap", &d->fusion_overlap,
         "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
         "same bird");

@@ -22,8 +22,8 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no
 void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
                               SegmenterOptions* options);
 // How the two detectors are combined: --no-motion, --cnn-every, --cnn-rerun-change,
-// --cnn-drop-change, --fusion-overlap, --fusion-prefer (the caller parses `fusion_prefer` and
-// sets use_motion).
+// --cnn-drop-change, --cnn-change-frames, --fusion-overlap, --fusion-prefer (the caller parses
+// `fusion_prefer` and sets use_motion).
 void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motion,
                            std::string* fusion_prefer);
 // Reconstruction thresholds (both methods) and tracking thresholds (LPT, re-tracking), with

@@ -30,13 +30,6 @@ double ChangeInside(const InstanceMask& mask, const cv::Mat& now, const cv::Mat&
   return pixels > 0 ? static_cast<double>(sum) / (3.0 * pixels) : 0.0;
 }
 
-bool ChangedInside(const std::vector<InstanceMask>& masks, const cv::Mat& now, const cv::Mat& then,
-                   double threshold) {
-  return std::any_of(masks.begin(), masks.end(), [&](const InstanceMask& m) {
-    return ChangeInside(m, now, then) > threshold;
-  });
-}
-
 // Motion masks are capped after fusion when a CNN is on, so that fusion compares full masks.
 MotionDetectorOptions MotionOptionsFor(const DetectorOptions& options) {
   MotionDetectorOptions motion = options.motion;
@@ -61,6 +54,9 @@ void DetectorOptions::Check() const {
   if (!(cnn_drop_change >= 0 && cnn_drop_change <= 255)) {
     ThrowInput("--cnn-drop-change {}: grey levels in [0, 255] (0: off)", cnn_drop_change);
   }
+  if (cnn_change_frames < 1) {
+    ThrowInput("--cnn-change-frames {}: expected >= 1 frame", cnn_change_frames);
+  }
 }
 
 FrameDetector::FrameDetector(const DetectorOptions& options, int views)
@@ -68,8 +64,11 @@ FrameDetector::FrameDetector(const DetectorOptions& options, int views)
       views_(views),
       motion_(MotionOptionsFor(options), options.use_motion ? views : 0),
       cnn_cache_(views),
+      rerun_count_(views),
+      drop_count_(views),
       cnn_frame_(views),
       cnn_runs_(views, 0),
+      cnn_reruns_(views, 0),
       cnn_stale_(views, 0) {
   options.Check();
   // One segmenter per view: a view's frames go to one task at a time, and so to one segmenter
@@ -85,6 +84,12 @@ FrameDetector::FrameDetector(const DetectorOptions& options, int views)
 long FrameDetector::cnn_runs() const {
   long total = 0;
   for (long n : cnn_runs_) total += n;
+  return total;
+}
+
+long FrameDetector::cnn_reruns() const {
+  long total = 0;
+  for (long n : cnn_reruns_) total += n;
   return total;
 }
 
@@ -120,19 +125,51 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
       out.views[v] = std::move(motion);
       return;
     }
-    const bool rerun = !run_cnn && options_.cnn_rerun_change > 0 && !cnn_frame_[v].empty() &&
-                       ChangedInside(cnn_cache_[v], images[v], cnn_frame_[v],
-                                     options_.cnn_rerun_change);
+    // Between runs, each reused mask counts the consecutive frames whose pixels differ from
+    // the CNN's frame by more than each threshold; at cnn_change_frames the view's CNN runs
+    // again (cnn_rerun_change) or the mask is dropped (cnn_drop_change).
+    bool rerun = false;
+    const bool watch = options_.cnn_rerun_change > 0 || options_.cnn_drop_change > 0;
+    if (!run_cnn && watch && !cnn_frame_[v].empty()) {
+      std::vector<double> change(cnn_cache_[v].size());
+      for (std::size_t i = 0; i < change.size(); ++i) {
+        change[i] = ChangeInside(cnn_cache_[v][i], images[v], cnn_frame_[v]);
+      }
+      const auto count = [&](std::vector<int>& counts, double threshold) {
+        for (std::size_t i = 0; i < change.size(); ++i) {
+          counts[i] = threshold > 0 && change[i] > threshold ? counts[i] + 1 : 0;
+        }
+      };
+      count(rerun_count_[v], options_.cnn_rerun_change);
+      rerun = std::any_of(rerun_count_[v].begin(), rerun_count_[v].end(),
+                          [&](int n) { return n >= options_.cnn_change_frames; });
+      if (!rerun && options_.cnn_drop_change > 0) {
+        count(drop_count_[v], options_.cnn_drop_change);
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < change.size(); ++i) {
+          if (drop_count_[v][i] >= options_.cnn_change_frames) {
+            ++cnn_stale_[v];
+            continue;
+          }
+          if (kept != i) {  // (a self-move would empty the mask)
+            cnn_cache_[v][kept] = std::move(cnn_cache_[v][i]);
+            rerun_count_[v][kept] = rerun_count_[v][i];
+            drop_count_[v][kept] = drop_count_[v][i];
+          }
+          ++kept;
+        }
+        cnn_cache_[v].resize(kept);
+        rerun_count_[v].resize(kept);
+        drop_count_[v].resize(kept);
+      }
+    }
     if (run_cnn || rerun) {
       cnn_cache_[v] = segmenters_[v]->Segment(images[v], camera_t(v), frame);
+      rerun_count_[v].assign(cnn_cache_[v].size(), 0);
+      drop_count_[v].assign(cnn_cache_[v].size(), 0);
       ++cnn_runs_[v];
-      if (options_.cnn_rerun_change > 0 || options_.cnn_drop_change > 0) {
-        images[v].copyTo(cnn_frame_[v]);
-      }
-    } else if (options_.cnn_drop_change > 0 && !cnn_frame_[v].empty()) {
-      cnn_stale_[v] += std::erase_if(cnn_cache_[v], [&](const InstanceMask& m) {
-        return ChangeInside(m, images[v], cnn_frame_[v]) > options_.cnn_drop_change;
-      });
+      if (rerun) ++cnn_reruns_[v];
+      if (watch) images[v].copyTo(cnn_frame_[v]);
     }
     std::vector<InstanceMask> cnn = cnn_cache_[v];
     for (auto& m : cnn) m.frame = frame;
@@ -222,6 +259,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     if (progress) progress(i + 1, count);
   }
   result.cnn_runs = detector.cnn_runs();
+  result.cnn_reruns = detector.cnn_reruns();
   result.cnn_stale = detector.cnn_stale();
   writer.Commit();
   return result;

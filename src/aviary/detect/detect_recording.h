@@ -42,9 +42,16 @@ struct DetectorOptions {
   // background subtraction sees it, while the reused mask would stay on the empty perch as a
   // ghost for up to cnn_every frames. 0: off.
   double cnn_drop_change = 0;
+  // With cnn_rerun_change or cnn_drop_change: the change must last this many consecutive
+  // frames before the CNN is rerun or the mask dropped. 1: at once. A bird's take-off is the
+  // first frame of its motion, when the mask still covers it and background subtraction,
+  // which learnt it as background, does not see it yet; a perched bird preening or hopping
+  // changes its pixels for a frame or two and stays. A few frames later a bird that left has
+  // moved off and background subtraction has it.
+  int cnn_change_frames = 1;
   // InputError naming the option: a motion option out of range, no detector at all
   // (use_motion false without a segmenter), fusion_overlap outside (0, 1], cnn_every < 1,
-  // cnn_rerun_change or cnn_drop_change outside [0, 255].
+  // cnn_rerun_change or cnn_drop_change outside [0, 255], cnn_change_frames < 1.
   void Check() const;
 };
 
@@ -60,6 +67,7 @@ struct DetectRecordingResult {
   long capped_masks = 0;     // of which subsampled by the pixel cap
   long cnn_masks = 0;        // of which from the CNN
   long cnn_runs = 0;         // view-frames the CNN ran on (scheduled and re-runs)
+  long cnn_reruns = 0;       // of which re-runs on change (cnn_rerun_change)
   long cnn_stale = 0;        // reused CNN masks dropped by cnn_drop_change (once each)
   long duplicates = 0;       // motion masks dropped as duplicates of a CNN mask
 };
@@ -88,6 +96,8 @@ class FrameDetector {
   std::string segmenter() const;
   // View-frames the CNN has run on so far (scheduled runs and re-runs on change).
   long cnn_runs() const;
+  // Of those, runs on change (cnn_rerun_change).
+  long cnn_reruns() const;
   // Reused CNN masks dropped as stale so far (cnn_drop_change), each counted once.
   long cnn_stale() const;
 
@@ -97,8 +107,12 @@ class FrameDetector {
   MotionDetector motion_;
   std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;
   std::vector<std::vector<InstanceMask>> cnn_cache_;  // per view, from the last CNN run
+  // Per view and cached mask: consecutive frames changed beyond cnn_rerun_change, and beyond
+  // cnn_drop_change.
+  std::vector<std::vector<int>> rerun_count_, drop_count_;
   std::vector<cv::Mat> cnn_frame_;  // per view, the frame of that run (with either *_change)
   std::vector<long> cnn_runs_;      // per view
+  std::vector<long> cnn_reruns_;    // per view, of which on change
   std::vector<long> cnn_stale_;     // per view
   long detected_ = 0;               // Detect() calls so far
 };

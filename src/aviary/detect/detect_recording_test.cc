@@ -319,6 +319,48 @@ TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
   options.cnn_drop_change = 256;
   EXPECT_NE(testing::ErrorOf([&] { FrameDetector bad(options, 2); }).find("--cnn-drop-change 256"),
             std::string::npos);
+
+  // --cnn-change-frames 3: the change must last three consecutive frames; a frame back as it
+  // was starts the count again.
+  options.cnn_drop_change = 10;
+  options.cnn_change_frames = 3;
+  options.cnn_every = 10;
+  FrameDetector later(options, 1);
+  const auto masks_at = [&](const cv::Mat& image, int frame) {
+    return later.Detect({image}, frame_t(frame)).views[0].size();
+  };
+  EXPECT_EQ(masks_at(still, 0), 2u);
+  EXPECT_EQ(masks_at(left, 1), 2u);   // changed once
+  EXPECT_EQ(masks_at(still, 2), 2u);  // back: the count starts again
+  EXPECT_EQ(masks_at(left, 3), 2u);   // 1
+  EXPECT_EQ(masks_at(left, 4), 2u);   // 2
+  EXPECT_EQ(later.cnn_stale(), 0);
+  EXPECT_EQ(masks_at(left, 5), 1u);   // 3: dropped
+  EXPECT_EQ(later.cnn_stale(), 1);
+  EXPECT_EQ(masks_at(still, 6), 1u);  // and it does not come back before the CNN's next run
+  EXPECT_EQ(later.cnn_runs(), 1);
+  EXPECT_EQ(later.cnn_reruns(), 0);
+
+  // The same count before a re-run (--cnn-rerun-change): the CNN runs again on the third
+  // changed frame, and its fresh masks (the two birds) come back.
+  options.cnn_drop_change = 0;
+  options.cnn_rerun_change = 10;
+  FrameDetector rerun(options, 1);
+  const auto rerun_masks_at = [&](const cv::Mat& image, int frame) {
+    return rerun.Detect({image}, frame_t(frame)).views[0].size();
+  };
+  EXPECT_EQ(rerun_masks_at(still, 0), 2u);
+  EXPECT_EQ(rerun_masks_at(left, 1), 2u);
+  EXPECT_EQ(rerun_masks_at(left, 2), 2u);
+  EXPECT_EQ(rerun.cnn_runs(), 1);
+  EXPECT_EQ(rerun_masks_at(left, 3), 2u);  // third changed frame: run again
+  EXPECT_EQ(rerun.cnn_runs(), 2);
+  EXPECT_EQ(rerun.cnn_reruns(), 1);
+  EXPECT_EQ(rerun_masks_at(left, 4), 2u);  // no change against the new run's frame
+  EXPECT_EQ(rerun.cnn_runs(), 2);
+  options.cnn_change_frames = 0;
+  EXPECT_NE(testing::ErrorOf([&] { FrameDetector bad(options, 1); }).find("--cnn-change-frames 0"),
+            std::string::npos);
 }
 
 }  // namespace
