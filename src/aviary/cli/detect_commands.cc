@@ -74,7 +74,8 @@ class Detect : public Command {
                  result.cnn_runs, result.cnn_masks, result.duplicates,
                  fusion_prefer_ == "motion" ? "CNN" : "motion", fusion_prefer_);
       if (options_.cnn_rerun_change > 0) {
-        fmt::print("CNN: {} of its runs on change (--cnn-rerun-change {}, --cnn-change-frames {})\n",
+        fmt::print("CNN: {} of its runs on change (--cnn-rerun-change {}, "
+                   "--cnn-change-frames {})\n",
                    result.cnn_reruns, options_.cnn_rerun_change, options_.cnn_change_frames);
       }
       if (options_.cnn_drop_change > 0) {

@@ -48,8 +48,8 @@ struct TrackerOptions {
   // velocities differ by at most join_max_speed_change m/s. Rival joins are settled by one
   // assignment minimizing the sum of speed change / join_max_speed_change + projection
   // distance / distance gate (each in 0..1; an end left unjoined costs 2).
-  int max_gap = 10;
-  double join_distance = 0.14;
+  int max_gap = 20;
+  double join_distance = 0.2;
   double join_distance_per_frame = 0.02;
   double join_max_speed_change = 2.0;
   // Tracks spanning fewer frames are dropped (ghost trajectories).
@@ -64,7 +64,7 @@ struct TrackerOptions {
   // begins; in a closed aviary that bird was there from the first frame (the WILD protocol
   // reads every hypothesis at a sequence's first frame). What this adds does not count
   // towards min_track_frames. 0: off.
-  int extend_start = 10;
+  int extend_start = 20;
 
   // InputError naming the option (in its --flag form) for a non-finite, negative or absurd
   // value.

@@ -93,15 +93,15 @@ TEST(Tracker, MissedFramesAreFilledAlongTheFlight) {
 
 TEST(Tracker, AGapLongerThanMaxGapSplitsTheTrack) {
   const Path a = [](int f) { return Eigen::Vector3d(1.0 + 1.0 * f / 40, 1.0, 1.5); };
-  auto frames = Empty(60);
-  for (int f = 0; f < 60; ++f) {
-    if (f >= 20 && f < 32) continue;  // 12 missed frames > max_gap = 10
+  auto frames = Empty(70);
+  for (int f = 0; f < 70; ++f) {
+    if (f >= 20 && f < 42) continue;  // 22 missed frames > max_gap = 20
     Add(frames, f, a(f));
   }
   const auto tracks = TrackCandidates(frames, TrackerOptions{});
   ASSERT_EQ(tracks.size(), 2u);
   EXPECT_EQ(tracks[0].last_frame(), frame_t(19));
-  EXPECT_EQ(tracks[1].first_frame(), frame_t(32));
+  EXPECT_EQ(tracks[1].first_frame(), frame_t(42));
   EXPECT_EQ(tracks[0].id, track_t(0));  // ids in start order
   EXPECT_EQ(tracks[1].id, track_t(1));
 }
@@ -139,7 +139,7 @@ TEST(TrackletLinker, AmbiguityStopsTheTrackletConservatively) {
 // What the WILD protocol reads at a sequence's first frame: tracks there. Bird A is seen at
 // frame 0, missed on frames 1-2 (its one-point tracklet is dropped), seen again from frame 3;
 // bird B is first seen at frame 4; bird C flies in view at frame 30; a ghost flickers at
-// frames 2..9 (8 frames). With extend_start (default 10) A and B start at frame 0 -- A
+// frames 2..9 (8 frames). With extend_start (default 20) A and B start at frame 0 -- A
 // through its frame-0 candidate, B held at its first position -- C still starts at 30, and
 // the ghost stays dropped (the frames the extension adds do not count).
 TEST(Tracker, TracksSeenJustAfterTheFirstFrameAreFollowedBackToIt) {
