@@ -1,7 +1,9 @@
 // Tracking time per frame for 15, 50 and 100 simultaneous birds: simulated candidates along
 // random smooth 3D flight paths in the 6 x 2.4 x 2.4 m aviary at 40 Hz, with 1.5 cm noise,
 // 5% misses and 0.3 ghosts a frame; the whole tracker (LPT + re-tracking + track assembly)
-// through the streaming API, as `aviary track` runs it.
+// through the streaming API, as `aviary track` runs it. Second argument 1: the defaults'
+// reach before it was doubled (`--max-gap 10 --join-distance 0.14 --extend-start 10`), as a
+// baseline in the same process.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -55,9 +57,15 @@ std::vector<aviary::CandidateFrame> Scene(int birds, int frames, unsigned seed) 
 void BM_TrackPerFrame(benchmark::State& state) {
   const int birds = static_cast<int>(state.range(0));
   const auto frames = Scene(birds, 4000, 11);
+  aviary::TrackerOptions options;
+  if (state.range(1) == 1) {
+    options.max_gap = 10;
+    options.join_distance = 0.14;
+    options.extend_start = 10;
+  }
   long tracks = 0;
   for (auto _ : state) {
-    aviary::Tracker tracker(aviary::TrackerOptions{});
+    aviary::Tracker tracker(options);
     for (const auto& f : frames) {
       tracker.Push(f);
       tracks += static_cast<long>(tracker.TakeFinished().size());
@@ -70,7 +78,10 @@ void BM_TrackPerFrame(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["tracks_per_run"] = static_cast<double>(tracks) / state.iterations();
 }
-BENCHMARK(BM_TrackPerFrame)->Arg(15)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackPerFrame)
+    ->ArgsProduct({{15, 50, 100}, {0, 1}})
+    ->ArgNames({"birds", "old_reach"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
