@@ -326,8 +326,12 @@ TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
   options.cnn_change_frames = 3;
   options.cnn_every = 10;
   FrameDetector later(options, 1);
+  // Masks of a one-view detector at one frame.
+  const auto masks_of = [](FrameDetector& d, const cv::Mat& image, int frame) {
+    return d.Detect({image}, frame_t(frame)).views[0].size();
+  };
   const auto masks_at = [&](const cv::Mat& image, int frame) {
-    return later.Detect({image}, frame_t(frame)).views[0].size();
+    return masks_of(later, image, frame);
   };
   EXPECT_EQ(masks_at(still, 0), 2u);
   EXPECT_EQ(masks_at(left, 1), 2u);   // changed once
@@ -347,7 +351,7 @@ TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
   options.cnn_rerun_change = 10;
   FrameDetector rerun(options, 1);
   const auto rerun_masks_at = [&](const cv::Mat& image, int frame) {
-    return rerun.Detect({image}, frame_t(frame)).views[0].size();
+    return masks_of(rerun, image, frame);
   };
   EXPECT_EQ(rerun_masks_at(still, 0), 2u);
   EXPECT_EQ(rerun_masks_at(left, 1), 2u);
