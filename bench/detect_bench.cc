@@ -82,7 +82,9 @@ BENCHMARK(BM_Decode)->Unit(benchmark::kMillisecond);
 void BM_Motion(benchmark::State& state) {
   MultiViewReader reader(*TheScene().recording);
   const int views = static_cast<int>(reader.camera_count());
-  MotionDetector detector(MotionDetectorOptions{}, views);
+  MotionDetectorOptions options;
+  options.colour = state.range(0) != 0;  // the model on the BGR frame (1) or on its grey (0)
+  MotionDetector detector(options, views);
   std::vector<cv::Mat> images;
   for (int f = 0; f < 20; ++f) {  // a short warm-up: the model's start-up is not timed
     ReadLooping(reader, images);
@@ -107,7 +109,7 @@ void BM_Motion(benchmark::State& state) {
   state.counters["motion_over_decode"] = Ms(motion) / Ms(decode);
   state.counters["masks_per_view_frame"] = double(masks) / view_frames;
 }
-BENCHMARK(BM_Motion)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Motion)->ArgName("colour")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_OnnxTestModel(benchmark::State& state) {
   MultiViewReader reader(*TheScene().recording);

@@ -8,6 +8,7 @@
 #include "aviary/cli/command.h"
 #include "aviary/cli/stage_options.h"
 #include "aviary/detect/detect_recording.h"
+#include "aviary/detect/recorded_segmenter.h"
 #include "aviary/detect/segmenter.h"
 #include "aviary/io/recording.h"
 #include "aviary/detect/detection_eval.h"
@@ -29,21 +30,63 @@ class Detect : public Command {
     RegisterFusionOptions(r, &options_, &no_motion_, &fusion_prefer_);
     r.Add("start", &options_.start, "first frame to detect");
     r.Add("frames", &options_.frames, "frames to detect from --start (-1: to the end)");
-    RegisterMotionOptions(r, &m, &no_shadow_detection_);
+    r.Add("cnn_out", &options_.cnn_out,
+          "also write the CNN masks that went into the fusion on every frame to this file (a "
+          "detections file, for --cnn-in)",
+          "--cnn-out");
+    r.Add("cnn_in", &cnn_in_,
+          "replay the CNN masks of a --cnn-out file instead of running a model (re-tune "
+          "background subtraction, fusion and the CNN filters without the network); the "
+          "file's masks already follow its own run's --cnn-every",
+          "--cnn-in");
+    RegisterMotionOptions(r, &m, &motion_flags_);
   }
 
   void Run(const OptionRegistry& r) override {
-    options_.motion.detect_shadows = !no_shadow_detection_;
+    motion_flags_.Apply(&options_.motion);
     options_.use_motion = !no_motion_;
     options_.fusion_prefer = ParseFusionPrefer(fusion_prefer_);
     options_.motion.Check();
     segmenter_.Check();
-    if (no_motion_ && model_.empty()) {
-      ThrowInput("--no-motion needs --model: without either detector nothing would be found");
+    if (no_motion_ && model_.empty() && cnn_in_.empty()) {
+      ThrowInput("--no-motion needs --model or --cnn-in: without either detector nothing would "
+                 "be found");
     }
     const Recording recording = Recording::Open(recording_);
     if (fs::is_directory(out_)) ThrowInput("--out {} is a directory", out_.string());
-    if (model_.empty()) {
+    if (!options_.cnn_out.empty()) {
+      if (model_.empty() && cnn_in_.empty()) {
+        ThrowInput("--cnn-out needs --model (or --cnn-in): without a CNN there is nothing to "
+                   "write");
+      }
+      if (fs::weakly_canonical(options_.cnn_out) == fs::weakly_canonical(out_)) {
+        ThrowInput("--cnn-out {} is the --out file", options_.cnn_out.string());
+      }
+      if (fs::is_directory(options_.cnn_out)) {
+        ThrowInput("--cnn-out {} is a directory", options_.cnn_out.string());
+      }
+    }
+    if (!cnn_in_.empty()) {
+      if (!model_.empty()) ThrowInput("--cnn-in and --model: give one CNN, not both");
+      if (options_.cnn_every != 1 || options_.cnn_rerun_change > 0 ||
+          options_.cnn_drop_change > 0) {
+        ThrowInput("--cnn-in replays the masks as recorded, on every frame (their run's "
+                   "--cnn-every and stale-mask rules are in them): --cnn-every must be 1 and "
+                   "--cnn-rerun-change and --cnn-drop-change 0");
+      }
+      std::vector<DetectionCamera> cameras;
+      for (const auto& c : recording.cameras()) cameras.push_back({c.name, c.width, c.height});
+      const SegmenterFactory recorded =
+          RecordedSegmenters(cnn_in_, cameras, segmenter_.score_threshold);
+      const double elongation = segmenter_.max_elongation;
+      options_.segmenter = [recorded, elongation] {
+        return WithShapeFilter(recorded(), elongation);
+      };
+      spdlog::info("CNN masks replayed from {} (score >= {}{}), {}", cnn_in_.string(),
+                   segmenter_.score_threshold,
+                   elongation > 0 ? fmt::format(", elongation < {}", elongation) : "",
+                   no_motion_ ? "alone (--no-motion)" : "fused with background subtraction");
+    } else if (model_.empty()) {
       spdlog::info("no --model given: CNN detection off, background subtraction only");
     } else {
       std::string backend;
@@ -87,8 +130,9 @@ class Detect : public Command {
   }
 
  private:
-  fs::path recording_, out_, model_;
-  bool no_shadow_detection_ = false, no_motion_ = false;
+  fs::path recording_, out_, model_, cnn_in_;
+  MotionFlags motion_flags_;
+  bool no_motion_ = false;
   std::string fusion_prefer_ = "motion";
   SegmenterOptions segmenter_;
   DetectRecordingOptions options_;

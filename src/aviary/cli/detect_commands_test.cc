@@ -149,9 +149,12 @@ TEST(DetectCli, ModelFusedAndAlone) {
   writer.release();
   const std::string model =
       (fs::path(AVIARY_SOURCE_DIR) / "src/aviary/detect/testdata/colour_blobs.onnx").string();
+  const fs::path cnn_out = dir / "cnn-out.rle";
   RunResult r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
-                                           "--start 20 --preroll 20 --score-threshold 0.9 --fusion-prefer cnn",
-                                           rec.string(), (dir / "fused.rle").string(), model));
+                                           "--start 20 --preroll 20 --score-threshold 0.9 "
+                                           "--fusion-prefer cnn --cnn-out '{}'",
+                                           rec.string(), (dir / "fused.rle").string(), model,
+                                           cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("CNN detection: onnx " + model + " (score >= 0.9, mask > 0.5), "
                                "fused with background subtraction (overlap >= 0.5, cnn masks kept)"));
@@ -165,6 +168,53 @@ TEST(DetectCli, ModelFusedAndAlone) {
     EXPECT_TRUE(frame.views[0][0].bbox().contains({130, 60}));
     EXPECT_EQ(frame.views[0][1].source, InstanceMask::kMotion);
   }
+  // The CNN's masks as they went into the fusion, one per frame (the red disc), replayed
+  // by --cnn-in with the same other options: the same detections, without the model.
+  const auto recorded = ReadDetections(cnn_out);
+  ASSERT_EQ(recorded.size(), 20u);
+  for (const auto& frame : recorded) {
+    ASSERT_EQ(frame.views[0].size(), 1u);
+    EXPECT_EQ(frame.views[0][0].source, InstanceMask::kCnn);
+    EXPECT_TRUE(frame.views[0][0].bbox().contains({130, 60}));
+  }
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
+                                 "--preroll 20 --fusion-prefer cnn",
+                                 rec.string(), (dir / "replayed.rle").string(), cnn_out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("CNN masks replayed from " + cnn_out.string() + " (score >= 0.5)"));
+  EXPECT_THAT(r.out, HasSubstr("CNN: ran on 20 view-frames, 20 masks; 0 motion masks dropped"));
+  const auto fused = ReadDetections(dir / "fused.rle");
+  const auto replayed = ReadDetections(dir / "replayed.rle");
+  ASSERT_EQ(replayed.size(), fused.size());
+  for (std::size_t i = 0; i < fused.size(); ++i) {
+    EXPECT_EQ(replayed[i].frame, fused[i].frame);
+    EXPECT_EQ(replayed[i].views, fused[i].views) << "frame " << fused[i].frame;
+  }
+  // A higher score threshold at replay drops the recorded masks (the disc scores < 1).
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
+                                 "--preroll 20 --score-threshold 1",
+                                 rec.string(), (dir / "none.rle").string(), cnn_out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("CNN: ran on 20 view-frames, 0 masks"));
+  // Bad combinations and a file for other frames: a clear message, nothing written.
+  const fs::path bad = dir / "bad.rle";
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {fmt::format("--cnn-in '{}' --model '{}'", cnn_out.string(), model),
+            "--cnn-in and --model: give one CNN, not both"},
+           {fmt::format("--cnn-in '{}' --start 20 --cnn-every 5", cnn_out.string()),
+            "--cnn-every must be 1"},
+           {fmt::format("--cnn-in '{}' --start 10", cnn_out.string()),
+            "no frame 10 (its next frame is 20"},
+           {fmt::format("--cnn-out '{}'", (dir / "x.rle").string()), "--cnn-out needs --model"},
+           {fmt::format("--model '{}' --cnn-out '{}'", model, bad.string()),
+            "is the --out file"}}) {
+    r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' {}", rec.string(),
+                                   bad.string(), args));
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_THAT(r.err, HasSubstr(message)) << args;
+    EXPECT_FALSE(fs::exists(bad)) << args;
+  }
+
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' --no-motion",
                                  rec.string(), (dir / "cnn.rle").string(), model));
   ASSERT_EQ(r.status, 0) << r.err;

@@ -8,7 +8,18 @@
 
 namespace aviary::cli {
 
-void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no_shadow_detection) {
+void MotionFlags::Apply(MotionDetectorOptions* m) const {
+  m->detect_shadows = !no_shadow_detection;
+  if (input == "colour") {
+    m->colour = true;
+  } else if (input == "grey") {
+    m->colour = false;
+  } else {
+    ThrowInput("--background-input must be colour or grey (got '{}')", input);
+  }
+}
+
+void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFlags* flags) {
   r.Add("preroll", &m->preroll,
         "frames before --start that the background models learn first (fewer when --start "
         "is smaller; none from frame 0)");
@@ -16,9 +27,13 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no
   r.Add("motion.var_threshold", &m->var_threshold,
         "MOG2 squared Mahalanobis distance to the background model", "--var-threshold");
   // A flag that turns the default off: boolean options are flags that can only be set.
-  r.Add("motion.no_shadow_detection", no_shadow_detection,
+  r.Add("motion.no_shadow_detection", &flags->no_shadow_detection,
         "turn MOG2's shadow detection off (shadows then count as foreground)",
         "--no-shadow-detection");
+  r.Add("motion.input", &flags->input,
+        "what MOG2 models: colour (the BGR frame) or grey (its grey conversion; MOG2's shadow "
+        "test then takes every darker pixel for a shadow)",
+        "--background-input");
   r.Add("motion.learning_rate", &m->learning_rate,
         "MOG2 learning rate per frame (negative: automatic, 1 / min(frames, history))",
         "--learning-rate");
@@ -119,7 +134,7 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
 }
 
 void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
-  RegisterMotionOptions(r, &run->detect.motion, &no_shadow_detection_);
+  RegisterMotionOptions(r, &run->detect.motion, &motion_flags_);
   RegisterSegmenterOptions(r, &model_, &segmenter_);
   RegisterFusionOptions(r, &run->detect, &no_motion_, &fusion_prefer_);
   r.Add("method", &method_, "pointcloud (the paper's) or stereo (mask centroids, Ling et al. 2018)");
@@ -134,7 +149,7 @@ void StageOptions::ApplyWithoutDetectors(RunOptions* run) {
 }
 
 void StageOptions::Apply(RunOptions* run) {
-  run->detect.motion.detect_shadows = !no_shadow_detection_;
+  motion_flags_.Apply(&run->detect.motion);
   run->detect.use_motion = !no_motion_;
   run->detect.fusion_prefer = ParseFusionPrefer(fusion_prefer_);
   run->method = ParseReconstructMethod(method_);

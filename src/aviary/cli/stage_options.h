@@ -16,8 +16,16 @@
 
 namespace aviary::cli {
 
+// The background-subtraction options that are not plain fields of MotionDetectorOptions on
+// the command line: a flag that turns a default off, a named choice.
+struct MotionFlags {
+  bool no_shadow_detection = false;
+  std::string input = "grey";  // --background-input: colour | grey
+  // Sets `m`'s detect_shadows and colour; InputError for an unknown --background-input.
+  void Apply(MotionDetectorOptions* m) const;
+};
 // Background subtraction: --history, --var-threshold, ... (keys motion.*).
-void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, bool* no_shadow_detection);
+void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFlags* flags);
 // The CNN: --model, --score-threshold, --mask-threshold (keys model, cnn.*).
 void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
                               SegmenterOptions* options);
@@ -54,7 +62,7 @@ class StageOptions {
   std::filesystem::path model_;
   SegmenterOptions segmenter_;
   std::string method_ = "pointcloud";
-  bool no_shadow_detection_ = false;
+  MotionFlags motion_flags_;
   bool no_motion_ = false;
   std::string fusion_prefer_ = "motion";
 };

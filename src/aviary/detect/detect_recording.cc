@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 
 #include <tbb/parallel_for.h>
 
@@ -110,11 +111,15 @@ void FrameDetector::Learn(const std::vector<cv::Mat>& images) {
 }
 
 DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t frame,
-                                     long* duplicates) {
+                                     long* duplicates, DetectionFrame* cnn_out) {
   AVIARY_CHECK(static_cast<int>(images.size()) == views_);
   DetectionFrame out;
   out.frame = frame;
   out.views.assign(views_, {});
+  if (cnn_out != nullptr) {
+    cnn_out->frame = frame;
+    cnn_out->views.assign(views_, {});
+  }
   std::vector<long> dropped(views_, 0);
   const bool run_cnn = detected_ % options_.cnn_every == 0;
   ++detected_;
@@ -173,6 +178,7 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
     }
     std::vector<InstanceMask> cnn = cnn_cache_[v];
     for (auto& m : cnn) m.frame = frame;
+    if (cnn_out != nullptr) cnn_out->views[v] = cnn;
     FusionResult fused = FuseMasks(std::move(cnn), std::move(motion), options_.motion.max_pixels,
                                    options_.fusion_overlap, options_.fusion_prefer);
     out.views[v] = std::move(fused.masks);
@@ -219,6 +225,10 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
   const int views = static_cast<int>(reader.camera_count());
   const std::vector<DetectionCamera> cameras = DetectionCamerasOf(recording, reader.camera_names());
   DetectionsWriter writer(out, cameras);
+  std::unique_ptr<DetectionsWriter> cnn_writer;
+  if (!options.cnn_out.empty() && options.segmenter) {
+    cnn_writer = std::make_unique<DetectionsWriter>(options.cnn_out, cameras);
+  }
   FrameDetector detector(options, views);
   DetectRecordingResult result;
 
@@ -237,7 +247,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     ++result.preroll;
   }
 
-  DetectionFrame frame;
+  DetectionFrame frame, cnn;
   for (long i = 0; i < count; ++i) {
     if (!reader.Read(images, &frame.frame)) {
       ThrowInput("{}: the videos end at frame {}, before the {} frames asked for",
@@ -245,7 +255,7 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
     }
     long duplicates = 0;
     const frame_t index = frame.frame;
-    frame = detector.Detect(images, index, &duplicates);
+    frame = detector.Detect(images, index, &duplicates, cnn_writer ? &cnn : nullptr);
     result.duplicates += duplicates;
     for (int v = 0; v < views; ++v) {
       result.masks += static_cast<long>(frame.views[v].size());
@@ -255,12 +265,14 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
       }
     }
     writer.Write(frame);
+    if (cnn_writer) cnn_writer->Write(cnn);
     ++result.frames;
     if (progress) progress(i + 1, count);
   }
   result.cnn_runs = detector.cnn_runs();
   result.cnn_reruns = detector.cnn_reruns();
   result.cnn_stale = detector.cnn_stale();
+  if (cnn_writer) cnn_writer->Commit();
   writer.Commit();
   return result;
 }

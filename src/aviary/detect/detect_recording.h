@@ -58,6 +58,10 @@ struct DetectorOptions {
 struct DetectRecordingOptions : DetectorOptions {
   long start = 0;    // first frame of interest
   long frames = -1;  // frames to detect from `start`; negative: to the end of the recording
+  // When not empty (and a segmenter is on): also writes there, atomically, the CNN masks that
+  // went into the fusion on every frame (FrameDetector::Detect's `cnn`), a detections file
+  // that RecordedSegmenters (`--cnn-in`) replays.
+  std::filesystem::path cnn_out;
 };
 
 struct DetectRecordingResult {
@@ -90,8 +94,10 @@ class FrameDetector {
   // Pre-roll: the background models learn the frame (nothing when use_motion is false).
   void Learn(const std::vector<cv::Mat>& images);
   // The fused masks of every view. `duplicates`: motion masks dropped as CNN duplicates.
+  // `cnn`: the CNN masks that went into the fusion, per view (those of this frame's run or the
+  // reused ones; empty views without a segmenter), uncapped.
   DetectionFrame Detect(const std::vector<cv::Mat>& images, frame_t frame,
-                        long* duplicates = nullptr);
+                        long* duplicates = nullptr, DetectionFrame* cnn = nullptr);
   // The CNN backend's Describe(); empty without a segmenter.
   std::string segmenter() const;
   // View-frames the CNN has run on so far (scheduled runs and re-runs on change).

@@ -77,7 +77,7 @@ std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& 
 
 struct MotionDetector::View {
   cv::Ptr<cv::BackgroundSubtractorMOG2> model;
-  cv::Mat grey, raw, foreground, labels, stats, centroids;
+  cv::Mat input, raw, foreground, labels, stats, centroids;
 };
 
 MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
@@ -98,12 +98,12 @@ MotionDetector& MotionDetector::operator=(MotionDetector&&) noexcept = default;
 void MotionDetector::Update(int view_index, const cv::Mat& image) {
   AVIARY_CHECK(view_index >= 0 && view_index < static_cast<int>(views_.size()));
   View& view = *views_[view_index];
-  if (image.channels() == 3) {
-    cv::cvtColor(image, view.grey, cv::COLOR_BGR2GRAY);
+  if (image.channels() == 3 && !options_.colour) {
+    cv::cvtColor(image, view.input, cv::COLOR_BGR2GRAY);
   } else {
-    view.grey = image;
+    view.input = image;  // colour: the BGR frame as it is (a grey recording stays grey)
   }
-  view.model->apply(view.grey, view.raw, options_.learning_rate);
+  view.model->apply(view.input, view.raw, options_.learning_rate);
   // MOG2 marks shadows 127 and foreground 255: only 255 is foreground.
   cv::threshold(view.raw, view.foreground, 200, 255, cv::THRESH_BINARY);
   if (options_.open_size > 1) {

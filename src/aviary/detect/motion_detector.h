@@ -19,6 +19,11 @@ struct MotionDetectorOptions {
   int history = 500;            // frames the MOG2 model remembers
   double var_threshold = 64;    // squared Mahalanobis distance for "matches the background"
   bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
+  // The model learns the BGR frame (true) or its grey conversion (false). On one channel
+  // MOG2's shadow test has no colour to check (its colour distortion is 0 by construction):
+  // every pixel darker than the background by a ratio in [0.5, 1] is a "shadow", and dark
+  // birds flying in front of lighter walls vanish with the shadows (docs/detect.md).
+  bool colour = false;
   double learning_rate = -1;    // per-frame update rate; negative: 1 / min(frames seen, history)
   int open_size = 3;            // square kernel side (pixels) of the opening; 0 or 1: none
   int close_size = 5;           // square kernel side of the closing that follows; 0 or 1: none

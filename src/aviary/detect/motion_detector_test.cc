@@ -128,6 +128,31 @@ TEST(MotionDetector, ShadowPixelsAreNotForeground) {
   EXPECT_EQ(detector.Detect(0, bright, frame_t(51)).size(), 1u);
 }
 
+TEST(MotionDetector, ColourKeepsADarkBirdThatGreyTakesForAShadow) {
+  // A brown square (BGR 40, 70, 110: grey 79) over a green wall (60, 160, 70: grey 122), ratio
+  // 0.65 in grey. On one channel MOG2's shadow test has no colour to check and calls it a
+  // shadow; on BGR its colour is far from a darkened green. A real shadow (the wall at 0.6 of
+  // its light, same hue) stays a shadow in both.
+  const cv::Mat wall(60, 80, CV_8UC3, cv::Scalar(60, 160, 70));
+  cv::Mat bird = wall.clone(), shadow = wall.clone();
+  bird(cv::Rect(20, 20, 20, 20)).setTo(cv::Scalar(40, 70, 110));
+  shadow(cv::Rect(20, 20, 20, 20)).setTo(cv::Scalar(36, 96, 42));
+  for (const bool colour : {false, true}) {
+    MotionDetectorOptions options;
+    options.colour = colour;
+    MotionDetector detector(options, 1);
+    for (int f = 0; f < 50; ++f) detector.Learn(0, wall);
+    EXPECT_TRUE(detector.Detect(0, shadow, frame_t(50)).empty()) << "colour " << colour;
+    const auto masks = detector.Detect(0, bird, frame_t(51));
+    if (!colour) {
+      EXPECT_TRUE(masks.empty()) << "grey: the dark bird is a shadow";
+    } else {
+      ASSERT_EQ(masks.size(), 1u);
+      EXPECT_NEAR(masks[0].area(), 400, 40);
+    }
+  }
+}
+
 TEST(MotionDetector, BadOptionsNameTheFlag) {
   MotionDetectorOptions options;
   options.max_pixels = 0;
