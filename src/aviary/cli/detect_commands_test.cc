@@ -70,8 +70,9 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_GT(result["flying"]["truths"].get<long>(), 0);
   EXPECT_GT(result["perched"]["truths"].get<long>(), 0);
   // Background subtraction finds what moves and loses birds that sit still: the paper's point.
-  // Measured for this scene: flying 0.94, perched 0.013; the margins leave room for codec and
-  // library versions.
+  // Measured for this scene (colour background models, the default): flying precision 0.943,
+  // recall 0.933, perched recall 0.016 (grey: 0.948, 0.937, 0.013); the margins leave room for
+  // codec and library versions.
   EXPECT_GT(result["flying"]["recall"].get<double>(),
             result["perched"]["recall"].get<double>() + 0.4);
   EXPECT_GT(result["flying"]["recall"].get<double>(), 0.6);

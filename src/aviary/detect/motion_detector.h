@@ -23,7 +23,7 @@ struct MotionDetectorOptions {
   // MOG2's shadow test has no colour to check (its colour distortion is 0 by construction):
   // every pixel darker than the background by a ratio in [0.5, 1] is a "shadow", and dark
   // birds flying in front of lighter walls vanish with the shadows (docs/detect.md).
-  bool colour = false;
+  bool colour = true;
   double learning_rate = -1;    // per-frame update rate; negative: 1 / min(frames seen, history)
   int open_size = 3;            // square kernel side (pixels) of the opening; 0 or 1: none
   int close_size = 5;           // square kernel side of the closing that follows; 0 or 1: none
