@@ -3,7 +3,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "aviary/util/error.h"
 #include "aviary/util/testing.h"
 
 namespace aviary {
@@ -11,6 +10,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::ErrorOf;
 
 InstanceMask Mask(int view, long frame, InstanceMask::Source source, float score, int row) {
   InstanceMask mask;
@@ -20,15 +20,6 @@ InstanceMask Mask(int view, long frame, InstanceMask::Source source, float score
   mask.score = score;
   mask.runs = {{row, 2, 6}, {row + 1, 3, 5}};
   return mask;
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 // Two views, frames 5 and 7 (6 has no line: a file for other frames than asked).
