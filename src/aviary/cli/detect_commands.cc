@@ -74,10 +74,8 @@ class Detect : public Command {
                    "--cnn-every and stale-mask rules are in them): --cnn-every must be 1 and "
                    "--cnn-rerun-change and --cnn-drop-change 0");
       }
-      std::vector<DetectionCamera> cameras;
-      for (const auto& c : recording.cameras()) cameras.push_back({c.name, c.width, c.height});
-      const SegmenterFactory recorded =
-          RecordedSegmenters(cnn_in_, cameras, segmenter_.score_threshold);
+      const SegmenterFactory recorded = RecordedSegmenters(
+          cnn_in_, DetectionCamerasOf(recording), segmenter_.score_threshold);
       const double elongation = segmenter_.max_elongation;
       options_.segmenter = [recorded, elongation] {
         return WithShapeFilter(recorded(), elongation);

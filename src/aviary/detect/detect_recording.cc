@@ -215,6 +215,12 @@ std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording,
   return cameras;
 }
 
+std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording) {
+  std::vector<std::string> names;
+  for (const auto& camera : recording.cameras()) names.push_back(camera.name);
+  return DetectionCamerasOf(recording, names);
+}
+
 DetectRecordingResult DetectRecording(const Recording& recording, const std::filesystem::path& out,
                                       const DetectRecordingOptions& options,
                                       const std::function<void(long, long)>& progress) {

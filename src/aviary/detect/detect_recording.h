@@ -82,6 +82,8 @@ long FramesToProcess(const Recording& recording, long total, long start, long fr
 // The cameras of `reader` (its order), with their sizes, as a detections file lists them.
 std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording,
                                                 const std::vector<std::string>& names);
+// Every camera of the recording, in its order (the order MultiViewReader reads them in).
+std::vector<DetectionCamera> DetectionCamerasOf(const Recording& recording);
 
 // The detectors of every view of one recording, frame by frame: background subtraction and/or
 // a CNN segmenter per view, fused, capped. Views run in parallel (TBB); each view's models are

@@ -18,13 +18,15 @@ class RecordedMasks {
                 double min_score)
       : reader_(path), min_score_(min_score) {
     if (reader_.cameras() != cameras) {
-      std::string want, got;
-      for (const auto& c : cameras) want += fmt::format(" {} {}x{}", c.name, c.width, c.height);
-      for (const auto& c : reader_.cameras()) {
-        got += fmt::format(" {} {}x{}", c.name, c.width, c.height);
-      }
+      const auto list = [](const std::vector<DetectionCamera>& cams) {
+        std::string text;
+        for (const auto& c : cams) {
+          text += fmt::format("{}{} {}x{}", text.empty() ? "" : " ", c.name, c.width, c.height);
+        }
+        return text.empty() ? std::string("none") : text;
+      };
       ThrowInput("--cnn-in {}: its cameras ({}) are not the recording's ({})", path.string(),
-                 got.empty() ? " none" : got.substr(1), want.substr(1));
+                 list(reader_.cameras()), list(cameras));
     }
   }
 
