@@ -76,12 +76,13 @@ class Detect : public Command {
       }
       const SegmenterFactory recorded = RecordedSegmenters(
           cnn_in_, DetectionCamerasOf(recording), segmenter_.score_threshold);
-      const double elongation = segmenter_.max_elongation;
-      options_.segmenter = [recorded, elongation] {
-        return WithShapeFilter(recorded(), elongation);
+      const double elongation = segmenter_.max_elongation, opening = segmenter_.opening;
+      options_.segmenter = [recorded, elongation, opening] {
+        return WithShapeFilter(recorded(), elongation, opening);
       };
-      spdlog::info("CNN masks replayed from {} (score >= {}{}), {}", cnn_in_.string(),
+      spdlog::info("CNN masks replayed from {} (score >= {}{}{}), {}", cnn_in_.string(),
                    segmenter_.score_threshold,
+                   opening > 0 ? fmt::format(", opened by {}", opening) : "",
                    elongation > 0 ? fmt::format(", elongation < {}", elongation) : "",
                    no_motion_ ? "alone (--no-motion)" : "fused with background subtraction");
     } else if (model_.empty()) {

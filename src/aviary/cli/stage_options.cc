@@ -82,6 +82,11 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
         "CNN instances more elongated than this (sqrt of their pixel covariance's eigenvalue "
         "ratio: perches and poles are bars, birds are compact) are dropped (0: none)",
         "--cnn-max-elongation");
+  r.Add("cnn.opening", &c->opening,
+        "open each CNN instance by a disc of this share of its largest inscribed radius and keep "
+        "each piece left as an instance: cuts off the perch or pole a mask spilled onto, splits "
+        "thin joins (0: off; before --cnn-max-elongation)",
+        "--cnn-opening");
 }
 
 void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motion,
@@ -125,7 +130,7 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
   const SegmenterFactory load = [model, options, learned, learned_options] {
     return WithShapeFilter(
         learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options),
-        options.max_elongation);
+        options.max_elongation, options.opening);
   };
   // A bad file fails here, with its name, before any frame is decoded.
   const std::unique_ptr<InstanceSegmenter> probe = load();

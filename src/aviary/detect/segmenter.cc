@@ -10,6 +10,7 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "aviary/detect/motion_detector.h"
 #include "aviary/util/error.h"
 
 namespace aviary {
@@ -163,6 +164,11 @@ void SegmenterOptions::Check() const {
     ThrowInput("--cnn-max-elongation must be 0 (no filter) or in [1, 1e6] (got {})",
                max_elongation);
   }
+  if (!(opening >= 0 && opening <= 1)) {
+    ThrowInput("--cnn-opening must be in [0, 1] (0: off; a share of each instance's inscribed "
+               "radius; got {})",
+               opening);
+  }
   if (input_width < 0 || input_height < 0 || (input_width > 0) != (input_height > 0)) {
     ThrowInput("--cnn-width and --cnn-height must both be positive or both 0 (got {} and {})",
                input_width, input_height);
@@ -290,29 +296,82 @@ namespace {
 
 class ShapeFilteredSegmenter : public InstanceSegmenter {
  public:
-  ShapeFilteredSegmenter(std::unique_ptr<InstanceSegmenter> inner, double max_elongation)
-      : inner_(std::move(inner)), max_elongation_(max_elongation) {}
+  ShapeFilteredSegmenter(std::unique_ptr<InstanceSegmenter> inner, double max_elongation,
+                         double opening)
+      : inner_(std::move(inner)), max_elongation_(max_elongation), opening_(opening) {}
   std::string Describe() const override {
-    return fmt::format("{} with instances elongated over {} dropped", inner_->Describe(),
-                       max_elongation_);
+    std::string text = inner_->Describe();
+    if (opening_ > 0) {
+      text += fmt::format(", instances opened by {} of their inscribed radius", opening_);
+    }
+    if (max_elongation_ > 0) {
+      text += fmt::format(", instances elongated over {} dropped", max_elongation_);
+    }
+    return text;
   }
   std::vector<InstanceMask> Segment(const cv::Mat& bgr, camera_t camera, frame_t frame) override {
     std::vector<InstanceMask> found = inner_->Segment(bgr, camera, frame);
-    std::erase_if(found, [&](const InstanceMask& m) { return MaskElongation(m) > max_elongation_; });
+    if (opening_ > 0) {
+      std::vector<InstanceMask> pieces;
+      for (const InstanceMask& mask : found) {
+        for (InstanceMask& piece : OpenMask(mask, opening_)) pieces.push_back(std::move(piece));
+      }
+      found = std::move(pieces);
+    }
+    if (max_elongation_ > 0) {
+      std::erase_if(found,
+                    [&](const InstanceMask& m) { return MaskElongation(m) > max_elongation_; });
+    }
     return found;
   }
 
  private:
   std::unique_ptr<InstanceSegmenter> inner_;
   double max_elongation_;
+  double opening_;
 };
 
 }  // namespace
 
+std::vector<InstanceMask> OpenMask(const InstanceMask& mask, double fraction) {
+  if (fraction <= 0 || mask.step != 1 || mask.runs.empty()) return {mask};
+  // The mask drawn in its bounding box with a one-pixel empty border, so that the distance
+  // transform and the erosion see its outline everywhere.
+  const cv::Rect box = mask.bbox();
+  cv::Mat image = cv::Mat::zeros(box.height + 2, box.width + 2, CV_8UC1);
+  for (const MaskRun& run : mask.runs) {
+    image.row(run.row - box.y + 1)
+        .colRange(run.col_begin - box.x + 1, run.col_end - box.x + 1)
+        .setTo(255);
+  }
+  cv::Mat distance;
+  cv::distanceTransform(image, distance, cv::DIST_L2, cv::DIST_MASK_5);
+  double inscribed = 0;
+  cv::minMaxLoc(distance, nullptr, &inscribed);
+  const int radius = static_cast<int>(std::lround(fraction * inscribed));
+  if (radius < 1) return {mask};
+  cv::morphologyEx(image, image, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE,
+                                             cv::Size(2 * radius + 1, 2 * radius + 1)));
+  cv::Mat labels, stats, centroids;
+  cv::connectedComponentsWithStats(image, labels, stats, centroids, 8, CV_32S);
+  std::vector<InstanceMask> pieces = MasksFromLabels(labels, stats, 1, mask.camera, mask.frame);
+  for (InstanceMask& piece : pieces) {
+    piece.source = mask.source;
+    piece.score = mask.score;
+    for (MaskRun& run : piece.runs) {
+      run.row += box.y - 1;
+      run.col_begin += box.x - 1;
+      run.col_end += box.x - 1;
+    }
+  }
+  return pieces;
+}
+
 std::unique_ptr<InstanceSegmenter> WithShapeFilter(std::unique_ptr<InstanceSegmenter> segmenter,
-                                                   double max_elongation) {
-  if (max_elongation <= 0) return segmenter;
-  return std::make_unique<ShapeFilteredSegmenter>(std::move(segmenter), max_elongation);
+                                                   double max_elongation, double opening) {
+  if (max_elongation <= 0 && opening <= 0) return segmenter;
+  return std::make_unique<ShapeFilteredSegmenter>(std::move(segmenter), max_elongation, opening);
 }
 
 std::unique_ptr<InstanceSegmenter> LoadSegmenter(const fs::path& model,

@@ -42,6 +42,12 @@ struct SegmenterOptions {
   // compact (measured under 3 for nearly all of them); perches, poles and their shadows, which
   // a CNN trained on few scenes takes for birds, are bars (docs/detect.md "Shape filter").
   double max_elongation = 0;
+  // Every backend, before the elongation filter: each instance is opened (erosion then
+  // dilation) by a disc of radius `opening` x its largest inscribed radius, and each
+  // connected piece left is an instance of its own (OpenMask); 0: off. A bird's body is its
+  // thickest part; a mask that spilled onto the perch under it, a pole behind it or a
+  // neighbour across a thin join loses those parts (docs/detect.md "Opening CNN masks").
+  double opening = 0;
 
   // InputError naming the option ("--score-threshold ...") when a value is out of range.
   void Check() const;
@@ -59,10 +65,19 @@ class InstanceSegmenter {
                                             frame_t frame) = 0;
 };
 
-// `segmenter` with its instances filtered by `options.max_elongation` (the segmenter itself when
-// that is 0). Describe() says so.
+// The pieces of `mask` opened by a disc (cv::MORPH_ELLIPSE, 2r + 1 pixels across) of radius
+// r = round(fraction x the mask's largest inscribed radius: the maximum of its Euclidean
+// distance transform), one instance per 8-connected piece, in OpenCV's label order, with the
+// mask's camera, frame, source and score. Parts thinner than 2r (tails, legs, a perch the
+// mask spilled onto) go; a join thinner than 2r splits the mask; a mask thinner than 2r
+// everywhere (a one-pixel line at 0.5) vanishes. Returns the mask itself when fraction is 0,
+// r rounds (half away from zero) to 0, or the mask is subsampled (step > 1) or empty.
+std::vector<InstanceMask> OpenMask(const InstanceMask& mask, double fraction);
+
+// `segmenter` with its instances opened by `opening` (OpenMask; 0: not) and then filtered by
+// `max_elongation` (0: no filter); the segmenter itself when both are 0. Describe() says so.
 std::unique_ptr<InstanceSegmenter> WithShapeFilter(std::unique_ptr<InstanceSegmenter> segmenter,
-                                                   double max_elongation);
+                                                   double max_elongation, double opening = 0);
 
 // Makes one segmenter (one per view or per thread: backends are not thread-safe).
 using SegmenterFactory = std::function<std::unique_ptr<InstanceSegmenter>()>;

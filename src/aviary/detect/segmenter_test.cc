@@ -208,6 +208,98 @@ InstanceMask Box(int x, int y, int w, int h) {
   return m;
 }
 
+// A disc of radius R centred at (cx, cy), as an instance mask.
+InstanceMask Disc(int cx, int cy, int radius) {
+  InstanceMask m;
+  m.source = InstanceMask::kCnn;
+  for (int r = cy - radius; r <= cy + radius; ++r) {
+    const double dy = r - cy;
+    const int half = static_cast<int>(std::floor(std::sqrt(radius * radius - dy * dy)));
+    m.runs.push_back({r, cx - half, cx + half + 1});
+  }
+  return m;
+}
+
+// Union of masks of one view, as a mask (runs merged row by row).
+InstanceMask Union(const std::vector<InstanceMask>& parts) {
+  cv::Mat image = cv::Mat::zeros(200, 300, CV_8UC1);
+  for (const auto& p : parts) {
+    for (const auto& run : p.runs) image.row(run.row).colRange(run.col_begin, run.col_end).setTo(1);
+  }
+  InstanceMask m;
+  m.source = InstanceMask::kCnn;
+  m.score = 0.93f;
+  for (int r = 0; r < image.rows; ++r) {
+    for (int c = 0; c < image.cols;) {
+      if (!image.at<uchar>(r, c)) { ++c; continue; }
+      int e = c;
+      while (e < image.cols && image.at<uchar>(r, e)) ++e;
+      m.runs.push_back({r, c, e});
+      c = e;
+    }
+  }
+  return m;
+}
+
+int Overlap(const InstanceMask& a, const InstanceMask& b) {
+  int n = 0;
+  for (const auto& p : a.runs) {
+    for (const auto& q : b.runs) {
+      if (p.row != q.row) continue;
+      n += std::max(0, std::min(p.col_end, q.col_end) - std::max(p.col_begin, q.col_begin));
+    }
+  }
+  return n;
+}
+
+TEST(Segmenter, OpeningCutsThePerchOffTheBirdAndSplitsThinJoins) {
+  // A "bird" (disc r = 20 at (60, 60)) whose mask spilled onto a "perch" (a 8-pixel bar from
+  // x = 60 to 250 under it): the opening at 0.5 (disc r = 10) keeps the body, drops the bar.
+  const InstanceMask bird = Disc(60, 60, 20);
+  const InstanceMask spilled = Union({bird, Box(60, 76, 190, 8)});
+  EXPECT_GT(MaskElongation(spilled), 2.0);
+  const auto pieces = OpenMask(spilled, 0.5);
+  ASSERT_EQ(pieces.size(), 1u);
+  EXPECT_EQ(pieces[0].source, InstanceMask::kCnn);
+  EXPECT_FLOAT_EQ(pieces[0].score, 0.93f);
+  const double area = pieces[0].area(), bird_area = bird.area();
+  EXPECT_NEAR(area / bird_area, 1.0, 0.03);  // the disc opened by a smaller disc is itself
+  EXPECT_GE(Overlap(pieces[0], bird), 0.97 * bird_area);
+  EXPECT_LT(pieces[0].bbox().br().x, 82);  // nothing of the bar beyond the disc is left
+  EXPECT_LT(MaskElongation(pieces[0]), 1.1);
+
+  // Two discs joined by a 4-pixel neck: two instances, one per disc.
+  const InstanceMask pair = Union({Disc(60, 100, 15), Disc(110, 100, 15), Box(70, 98, 30, 4)});
+  const auto split = OpenMask(pair, 0.5);
+  ASSERT_EQ(split.size(), 2u);
+  EXPECT_GE(Overlap(split[0], Disc(60, 100, 15)), 0.95 * Disc(60, 100, 15).area());
+  EXPECT_GE(Overlap(split[1], Disc(110, 100, 15)), 0.95 * Disc(110, 100, 15).area());
+
+  // Off, too thin to open (r rounds to 0) or subsampled: the mask itself. A one-pixel line
+  // (inscribed radius 1) at 0.5 has r = 1 and is opened away entirely.
+  EXPECT_EQ(OpenMask(spilled, 0), std::vector<InstanceMask>{spilled});
+  EXPECT_EQ(OpenMask(Box(0, 0, 30, 1), 0.4), std::vector<InstanceMask>{Box(0, 0, 30, 1)});
+  EXPECT_TRUE(OpenMask(Box(0, 0, 30, 1), 0.5).empty());
+  InstanceMask grid = spilled;
+  grid.step = 2;
+  EXPECT_EQ(OpenMask(grid, 0.5), std::vector<InstanceMask>{grid});
+
+  // Through the segmenter wrapper, before the elongation filter: the spilled mask alone would
+  // be dropped at 2 (elongation over 2), its opened body is kept.
+  const std::vector<InstanceMask> one = {spilled};
+  auto both = WithShapeFilter(std::make_unique<FixedSegmenter>(one), 2, 0.5);
+  EXPECT_THAT(both->Describe(), ::testing::HasSubstr("opened by 0.5"));
+  EXPECT_EQ(both->Segment(cv::Mat(), camera_t(0), frame_t(0)).size(), 1u);
+  EXPECT_TRUE(WithShapeFilter(std::make_unique<FixedSegmenter>(one), 2)
+                  ->Segment(cv::Mat(), camera_t(0), frame_t(0))
+                  .empty());
+  SegmenterOptions o;
+  o.opening = 1.5;
+  EXPECT_THAT(testing::ErrorOf([&] { o.Check(); }), ::testing::HasSubstr("--cnn-opening"));
+  o.opening = std::nan("");
+  EXPECT_THAT(testing::ErrorOf([&] { o.Check(); }), ::testing::HasSubstr("--cnn-opening"));
+}
+
 TEST(Segmenter, ShapeFilterDropsBarsKeepsCompactInstances) {
   const std::vector<InstanceMask> masks = {Box(0, 0, 20, 12), Box(40, 0, 60, 6),
                                            Box(0, 30, 12, 40)};  // 1.67, 10 and 3.33 elongated
