@@ -111,9 +111,10 @@ class Detect : public Command {
                out_.string(), result.frames, recording.cameras().size(), result.masks,
                result.capped_masks, result.preroll);
     if (options_.segmenter) {
-      fmt::print("CNN: ran on {} view-frames, {} masks; {} {} masks dropped as duplicates of a "
+      fmt::print("CNN: {} {} view-frames, {} masks; {} {} masks dropped as duplicates of a "
                  "{} mask\n",
-                 result.cnn_runs, result.cnn_masks, result.duplicates,
+                 cnn_in_.empty() ? "ran on" : "replayed on", result.cnn_runs, result.cnn_masks,
+                 result.duplicates,
                  fusion_prefer_ == "motion" ? "CNN" : "motion", fusion_prefer_);
       if (options_.cnn_rerun_change > 0) {
         fmt::print("CNN: {} of its runs on change (--cnn-rerun-change {}, "

@@ -183,7 +183,8 @@ TEST(DetectCli, ModelFusedAndAlone) {
                                  rec.string(), (dir / "replayed.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("CNN masks replayed from " + cnn_out.string() + " (score >= 0.5)"));
-  EXPECT_THAT(r.out, HasSubstr("CNN: ran on 20 view-frames, 20 masks; 0 motion masks dropped"));
+  EXPECT_THAT(r.out,
+              HasSubstr("CNN: replayed on 20 view-frames, 20 masks; 0 motion masks dropped"));
   const auto fused = ReadDetections(dir / "fused.rle");
   const auto replayed = ReadDetections(dir / "replayed.rle");
   ASSERT_EQ(replayed.size(), fused.size());
@@ -196,7 +197,20 @@ TEST(DetectCli, ModelFusedAndAlone) {
                                  "--preroll 20 --score-threshold 1",
                                  rec.string(), (dir / "none.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("CNN: ran on 20 view-frames, 0 masks"));
+  EXPECT_THAT(r.out, HasSubstr("CNN: replayed on 20 view-frames, 0 masks"));
+  // The opening applies to replayed masks too: the disc, opened by a smaller disc, stays one.
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
+                                 "--preroll 20 --cnn-opening 0.5",
+                                 rec.string(), (dir / "opened.rle").string(), cnn_out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("opened by 0.5"));
+  EXPECT_THAT(r.out, HasSubstr("CNN: replayed on 20 view-frames, 20 masks"));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
+                                 "--cnn-opening 2",
+                                 rec.string(), (dir / "bad.rle").string(), cnn_out.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--cnn-opening must be in [0, 1]"));
+  EXPECT_FALSE(fs::exists(dir / "bad.rle"));
   // Bad combinations and a file for other frames: a clear message, nothing written.
   const fs::path bad = dir / "bad.rle";
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
