@@ -1,8 +1,6 @@
 #include "aviary/detect/fusion.h"
 
 #include <algorithm>
-#include <cstdint>
-#include <cstring>
 
 #include <opencv2/core.hpp>
 
@@ -22,19 +20,6 @@ long ExpandedArea(const InstanceMask& mask) {
   return static_cast<long>(mask.area()) * mask.step * mask.step;
 }
 
-// Paints the mask (blocks expanded) into `canvas`, whose top-left pixel is `origin`.
-void Paint(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas) {
-  const int s = mask.step;
-  for (const auto& run : mask.runs) {
-    const int x0 = std::max(0, run.col_begin - origin.x);
-    const int x1 = std::min(canvas->cols, run.col_end - 1 + s - origin.x);
-    if (x1 <= x0) continue;
-    const int y0 = std::max(0, run.row - origin.y);
-    const int y1 = std::min(canvas->rows, run.row + s - origin.y);
-    for (int y = y0; y < y1; ++y) std::memset(canvas->ptr<std::uint8_t>(y) + x0, 1, x1 - x0);
-  }
-}
-
 }  // namespace
 
 double OverlapOverSmaller(const InstanceMask& a, const InstanceMask& b) {
@@ -45,8 +30,8 @@ double OverlapOverSmaller(const InstanceMask& a, const InstanceMask& b) {
   // Rasterizing both over the boxes' intersection only: masks are at most a few thousand
   // pixels, and the intersection is no larger than the smaller mask's box.
   cv::Mat pa = cv::Mat::zeros(common.size(), CV_8UC1), pb = pa.clone();
-  Paint(a, common.tl(), &pa);
-  Paint(b, common.tl(), &pb);
+  PaintMask(a, common.tl(), &pa);
+  PaintMask(b, common.tl(), &pb);
   cv::Mat both;
   cv::bitwise_and(pa, pb, both);
   return std::min(1.0, double(cv::countNonZero(both)) / double(smaller));

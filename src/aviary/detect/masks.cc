@@ -1,11 +1,14 @@
 #include "aviary/detect/masks.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <charconv>
 #include <string_view>
 
 #include <fmt/format.h>
+#include <opencv2/core.hpp>
 
 #include "aviary/util/error.h"
 
@@ -55,6 +58,19 @@ cv::Rect InstanceMask::bbox() const {
     x1 = std::max(x1, run.col_end);
   }
   return {x0, runs.front().row, x1 - x0, runs.back().row - runs.front().row + 1};
+}
+
+void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas) {
+  AVIARY_CHECK(canvas->type() == CV_8UC1);
+  const int s = mask.step;
+  for (const auto& run : mask.runs) {
+    const int x0 = std::max(0, run.col_begin - origin.x);
+    const int x1 = std::min(canvas->cols, run.col_end - 1 + s - origin.x);
+    if (x1 <= x0) continue;
+    const int y0 = std::max(0, run.row - origin.y);
+    const int y1 = std::min(canvas->rows, run.row + s - origin.y);
+    for (int y = y0; y < y1; ++y) std::memset(canvas->ptr<std::uint8_t>(y) + x0, 1, x1 - x0);
+  }
 }
 
 double MaskElongation(const InstanceMask& mask) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
 #include "aviary/util/atomic_file.h"
@@ -50,6 +51,11 @@ const char* ToString(InstanceMask::Source source);
 // disc gives 1, a filled w x h rectangle max(w, h) / min(w, h), a one-pixel line its length
 // (the square's own variance, 1/12, keeps it finite). 1 for an empty mask.
 double MaskElongation(const InstanceMask& mask);
+
+// Sets to 1 the pixels of the CV_8UC1 `canvas` that `mask` covers (each kept pixel of a
+// subsampled mask as its step x step block), `origin` being the image coordinates of the
+// canvas's top-left pixel; what falls outside the canvas is clipped.
+void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas);
 
 struct DetectionCamera {
   std::string name;  // no white space

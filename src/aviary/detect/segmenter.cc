@@ -339,11 +339,7 @@ std::vector<InstanceMask> OpenMask(const InstanceMask& mask, double fraction) {
   // transform and the erosion see its outline everywhere.
   const cv::Rect box = mask.bbox();
   cv::Mat image = cv::Mat::zeros(box.height + 2, box.width + 2, CV_8UC1);
-  for (const MaskRun& run : mask.runs) {
-    image.row(run.row - box.y + 1)
-        .colRange(run.col_begin - box.x + 1, run.col_end - box.x + 1)
-        .setTo(255);
-  }
+  PaintMask(mask, box.tl() - cv::Point(1, 1), &image);
   cv::Mat distance;
   cv::distanceTransform(image, distance, cv::DIST_L2, cv::DIST_MASK_5);
   double inscribed = 0;

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aviary/detect/fusion.h"
+#include "aviary/detect/motion_detector.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/testing.h"
 
@@ -220,36 +221,20 @@ InstanceMask Disc(int cx, int cy, int radius) {
   return m;
 }
 
-// Union of masks of one view, as a mask (runs merged row by row).
+// The union of masks that touch, as one mask of score 0.93.
 InstanceMask Union(const std::vector<InstanceMask>& parts) {
-  cv::Mat image = cv::Mat::zeros(200, 300, CV_8UC1);
-  for (const auto& p : parts) {
-    for (const auto& run : p.runs) image.row(run.row).colRange(run.col_begin, run.col_end).setTo(1);
-  }
-  InstanceMask m;
+  cv::Mat image = cv::Mat::zeros(200, 300, CV_8UC1), labels, stats, centroids;
+  for (const auto& p : parts) PaintMask(p, {0, 0}, &image);
+  EXPECT_EQ(cv::connectedComponentsWithStats(image, labels, stats, centroids, 8, CV_32S), 2);
+  InstanceMask m = MasksFromLabels(labels, stats, 1, camera_t(0), frame_t(0)).at(0);
   m.source = InstanceMask::kCnn;
   m.score = 0.93f;
-  for (int r = 0; r < image.rows; ++r) {
-    for (int c = 0; c < image.cols;) {
-      if (!image.at<uchar>(r, c)) { ++c; continue; }
-      int e = c;
-      while (e < image.cols && image.at<uchar>(r, e)) ++e;
-      m.runs.push_back({r, c, e});
-      c = e;
-    }
-  }
   return m;
 }
 
+// Pixels two dense masks share.
 int Overlap(const InstanceMask& a, const InstanceMask& b) {
-  int n = 0;
-  for (const auto& p : a.runs) {
-    for (const auto& q : b.runs) {
-      if (p.row != q.row) continue;
-      n += std::max(0, std::min(p.col_end, q.col_end) - std::max(p.col_begin, q.col_begin));
-    }
-  }
-  return n;
+  return static_cast<int>(std::lround(OverlapOverSmaller(a, b) * std::min(a.area(), b.area())));
 }
 
 TEST(Segmenter, OpeningCutsThePerchOffTheBirdAndSplitsThinJoins) {
