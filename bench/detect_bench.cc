@@ -4,7 +4,8 @@
 // held to one thread; FFmpeg's H.264 decoder may still use threads of its own.
 //   BM_Decode        decoding alone (MultiViewReader, every view of a frame);
 //   BM_Motion        decoding + MOG2 + clean-up + components, with the two timed apart in the
-//                    same loop: counters decode_ms, motion_ms and motion_over_decode;
+//                    same loop: counters decode_ms, motion_ms and motion_over_decode; on the
+//                    grey or the colour frame, without or with hysteresis (weak:9);
 //   BM_OnnxTestModel the test ONNX model (src/aviary/detect/testdata/colour_blobs.onnx) on
 //                    decoded frames: inference + decoding of its outputs.
 #include <chrono>
@@ -84,6 +85,7 @@ void BM_Motion(benchmark::State& state) {
   const int views = static_cast<int>(reader.camera_count());
   MotionDetectorOptions options;
   options.colour = state.range(0) != 0;  // the model on the BGR frame (1) or on its grey (0)
+  options.weak_var_threshold = static_cast<double>(state.range(1));  // hysteresis (0: off)
   MotionDetector detector(options, views);
   std::vector<cv::Mat> images;
   for (int f = 0; f < 20; ++f) {  // a short warm-up: the model's start-up is not timed
@@ -109,7 +111,12 @@ void BM_Motion(benchmark::State& state) {
   state.counters["motion_over_decode"] = Ms(motion) / Ms(decode);
   state.counters["masks_per_view_frame"] = double(masks) / view_frames;
 }
-BENCHMARK(BM_Motion)->ArgName("colour")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Motion)
+    ->ArgNames({"colour", "weak"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 9})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_OnnxTestModel(benchmark::State& state) {
   MultiViewReader reader(*TheScene().recording);

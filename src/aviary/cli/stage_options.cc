@@ -26,6 +26,10 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
   r.Add("motion.history", &m->history, "MOG2 history, frames", "--history");
   r.Add("motion.var_threshold", &m->var_threshold,
         "MOG2 squared Mahalanobis distance to the background model", "--var-threshold");
+  r.Add("motion.weak_var_threshold", &m->weak_var_threshold,
+        "hysteresis: a second MOG2 model at this lower threshold; its foreground components "
+        "that touch the first model's are kept (low-contrast birds found whole; 0: off)",
+        "--weak-var-threshold");
   // A flag that turns the default off: boolean options are flags that can only be set.
   r.Add("motion.no_shadow_detection", &flags->no_shadow_detection,
         "turn MOG2's shadow detection off (shadows then count as foreground)",

@@ -12,6 +12,10 @@ namespace aviary {
 void MotionDetectorOptions::Check() const {
   if (history < 1) ThrowInput("--history must be >= 1 (got {})", history);
   if (!(var_threshold > 0)) ThrowInput("--var-threshold must be > 0 (got {})", var_threshold);
+  if (!(weak_var_threshold >= 0 && weak_var_threshold < var_threshold)) {
+    ThrowInput("--weak-var-threshold must be 0 (off) or in (0, --var-threshold = {}) (got {})",
+               var_threshold, weak_var_threshold);
+  }
   if (!(learning_rate <= 1)) ThrowInput("--learning-rate must be <= 1 (got {})", learning_rate);
   if (open_size < 0 || open_size > 51) {
     ThrowInput("--open-size must be in 0..51 (got {})", open_size);
@@ -77,8 +81,31 @@ std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& 
 
 struct MotionDetector::View {
   cv::Ptr<cv::BackgroundSubtractorMOG2> model;
+  cv::Ptr<cv::BackgroundSubtractorMOG2> weak_model;  // hysteresis only
   cv::Mat input, raw, foreground, labels, stats, centroids;
+  cv::Mat weak_raw, weak_foreground;
+  std::vector<std::uint8_t> touched;  // per label of the union: has a strong pixel
 };
+
+namespace {
+
+// MOG2's output (0 background, 127 shadow, 255 foreground) -> the cleaned-up foreground.
+void CleanForeground(const cv::Mat& raw, const MotionDetectorOptions& options, cv::Mat* out) {
+  // Shadows are 127 and foreground 255: only 255 is foreground.
+  cv::threshold(raw, *out, 200, 255, cv::THRESH_BINARY);
+  if (options.open_size > 1) {
+    const cv::Mat kernel = cv::getStructuringElement(
+        cv::MORPH_ELLIPSE, cv::Size(options.open_size, options.open_size));
+    cv::morphologyEx(*out, *out, cv::MORPH_OPEN, kernel);
+  }
+  if (options.close_size > 1) {
+    const cv::Mat kernel = cv::getStructuringElement(
+        cv::MORPH_ELLIPSE, cv::Size(options.close_size, options.close_size));
+    cv::morphologyEx(*out, *out, cv::MORPH_CLOSE, kernel);
+  }
+}
+
+}  // namespace
 
 MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
     : options_(options) {
@@ -87,6 +114,10 @@ MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
     auto view = std::make_unique<View>();
     view->model = cv::createBackgroundSubtractorMOG2(options_.history, options_.var_threshold,
                                                      options_.detect_shadows);
+    if (options_.weak_var_threshold > 0) {
+      view->weak_model = cv::createBackgroundSubtractorMOG2(
+          options_.history, options_.weak_var_threshold, options_.detect_shadows);
+    }
     views_.push_back(std::move(view));
   }
 }
@@ -95,7 +126,7 @@ MotionDetector::~MotionDetector() = default;
 MotionDetector::MotionDetector(MotionDetector&&) noexcept = default;
 MotionDetector& MotionDetector::operator=(MotionDetector&&) noexcept = default;
 
-void MotionDetector::Update(int view_index, const cv::Mat& image) {
+void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   AVIARY_CHECK(view_index >= 0 && view_index < static_cast<int>(views_.size()));
   View& view = *views_[view_index];
   if (image.channels() == 3 && !options_.colour) {
@@ -104,25 +135,36 @@ void MotionDetector::Update(int view_index, const cv::Mat& image) {
     view.input = image;  // colour: the BGR frame as it is (a grey recording stays grey)
   }
   view.model->apply(view.input, view.raw, options_.learning_rate);
-  // MOG2 marks shadows 127 and foreground 255: only 255 is foreground.
-  cv::threshold(view.raw, view.foreground, 200, 255, cv::THRESH_BINARY);
-  if (options_.open_size > 1) {
-    const cv::Mat kernel = cv::getStructuringElement(
-        cv::MORPH_ELLIPSE, cv::Size(options_.open_size, options_.open_size));
-    cv::morphologyEx(view.foreground, view.foreground, cv::MORPH_OPEN, kernel);
+  if (view.weak_model) view.weak_model->apply(view.input, view.weak_raw, options_.learning_rate);
+  if (!masks) return;
+  CleanForeground(view.raw, options_, &view.foreground);
+  if (!view.weak_model) return;
+  // Hysteresis, as in Canny's edge linking: the components of (weak | strong) that hold a
+  // strong pixel. OpenCV has no hysteresis of masks, hence these few lines.
+  CleanForeground(view.weak_raw, options_, &view.weak_foreground);
+  cv::bitwise_or(view.weak_foreground, view.foreground, view.weak_foreground);
+  const int count = cv::connectedComponents(view.weak_foreground, view.labels, 8, CV_32S);
+  view.touched.assign(count, 0);
+  for (int r = 0; r < view.labels.rows; ++r) {
+    const int* label = view.labels.ptr<int>(r);
+    const std::uint8_t* strong = view.foreground.ptr<std::uint8_t>(r);
+    for (int c = 0; c < view.labels.cols; ++c) {
+      if (strong[c] != 0) view.touched[label[c]] = 1;
+    }
   }
-  if (options_.close_size > 1) {
-    const cv::Mat kernel = cv::getStructuringElement(
-        cv::MORPH_ELLIPSE, cv::Size(options_.close_size, options_.close_size));
-    cv::morphologyEx(view.foreground, view.foreground, cv::MORPH_CLOSE, kernel);
+  view.touched[0] = 0;
+  for (int r = 0; r < view.labels.rows; ++r) {
+    const int* label = view.labels.ptr<int>(r);
+    std::uint8_t* out = view.foreground.ptr<std::uint8_t>(r);
+    for (int c = 0; c < view.labels.cols; ++c) out[c] = view.touched[label[c]] ? 255 : 0;
   }
 }
 
-void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image); }
+void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image, false); }
 
 std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& image,
                                                  frame_t frame) {
-  Update(view_index, image);
+  Update(view_index, image, true);
   View& view = *views_[view_index];
   cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids, 8,
                                    CV_32S);

@@ -18,6 +18,12 @@ namespace aviary {
 struct MotionDetectorOptions {
   int history = 500;            // frames the MOG2 model remembers
   double var_threshold = 64;    // squared Mahalanobis distance for "matches the background"
+  // Hysteresis (0: off): a second MOG2 model with this lower threshold runs beside the first;
+  // a component of its cleaned-up foreground is kept when it touches the first model's
+  // foreground. A low-contrast bird (the grey-brown females against the floor) that the
+  // strict model sees only in specks is then found whole, while the weak model's noise specks,
+  // which touch nothing, are not (docs/detect.md, "Hysteresis").
+  double weak_var_threshold = 0;
   bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
   // MOG2's shadow test has no colour to check (its colour distortion is 0 by construction):
@@ -59,12 +65,14 @@ class MotionDetector {
   // Updates the model and returns the instances of the frame's foreground, in OpenCV's
   // label order (deterministic for a given image), each capped at max_pixels.
   std::vector<InstanceMask> Detect(int view, const cv::Mat& image, frame_t frame);
-  // The cleaned-up foreground (255) of the last Learn/Detect of `view` (tests, inspection).
+  // The cleaned-up (and hysteresis) foreground (255) of the last Detect of `view` (tests,
+  // inspection).
   const cv::Mat& foreground(int view) const;
 
  private:
   struct View;
-  void Update(int view, const cv::Mat& image);
+  // Feeds the model(s); with `masks`, also builds the cleaned-up (and hysteresis) foreground.
+  void Update(int view, const cv::Mat& image, bool masks);
   MotionDetectorOptions options_;
   std::vector<std::unique_ptr<View>> views_;
 };

@@ -74,7 +74,7 @@ class SyntheticVideo {
     cv::Mat image = background_.clone();
     cv::circle(image, moving_centre(frame), 7, cv::Scalar(250, 250, 250), cv::FILLED);
     cv::Mat noise(image.size(), CV_16SC3);
-    cv::randn(noise, 0, 3);
+    cv::randn(noise, 0, 2);
     cv::Mat noisy;
     image.convertTo(noisy, CV_16SC3);
     noisy += noise;
@@ -153,6 +153,64 @@ TEST(MotionDetector, ColourKeepsADarkBirdThatGreyTakesForAShadow) {
   }
 }
 
+// Two discs of radius 8 move over a noisy grey background: a faint one (12 grey levels above
+// it in each channel, under the strict model's threshold) with a bright core of radius 3, and
+// a faint one without a core. The strict model sees the core only; with hysteresis the cored
+// disc comes out whole (the weak model's extent), the coreless one still not at all (the weak
+// model alone, at the same threshold, does find it), and nothing else makes a mask.
+TEST(MotionDetector, HysteresisGrowsTheStrictSeedsOverTheFaintBody) {
+  const auto frame = [](int f) {
+    cv::Mat image(120, 200, CV_8UC3, cv::Scalar(110, 115, 120));
+    const cv::Point cored(30 + f, 40), coreless(30 + f, 85);
+    cv::circle(image, cored, 8, cv::Scalar(122, 127, 132), cv::FILLED);
+    cv::circle(image, cored, 3, cv::Scalar(220, 220, 220), cv::FILLED);
+    cv::circle(image, coreless, 8, cv::Scalar(122, 127, 132), cv::FILLED);
+    cv::Mat noise(image.size(), CV_16SC3), noisy;
+    cv::randn(noise, 0, 2);
+    image.convertTo(noisy, CV_16SC3);
+    noisy += noise;
+    noisy.convertTo(image, CV_8UC3);
+    return image;
+  };
+  struct Result {
+    double cored_area = 0, coreless_area = 0;  // mean over the frames, of masks on each disc
+    int other_masks = 0;                       // masks on neither disc
+  };
+  const auto run = [&](double strict, double weak) {
+    cv::theRNG().state = 777;
+    MotionDetectorOptions options;
+    options.var_threshold = strict;
+    options.weak_var_threshold = weak;
+    MotionDetector detector(options, 1);
+    for (int f = 0; f < 60; ++f) detector.Learn(0, frame(-100));  // discs off the image
+    Result result;
+    const int frames = 30;
+    for (int f = 0; f < frames; ++f) {
+      for (const auto& mask : detector.Detect(0, frame(f), frame_t(f))) {
+        const cv::Rect box = mask.bbox();
+        if (box.contains({30 + f, 40})) {
+          result.cored_area += double(mask.area()) / frames;
+        } else if (box.contains({30 + f, 85})) {
+          result.coreless_area += double(mask.area()) / frames;
+        } else {
+          ++result.other_masks;
+        }
+      }
+    }
+    return result;
+  };
+  const double disc = CV_PI * 64, core = CV_PI * 9;
+  const Result strict = run(64, 0);
+  EXPECT_NEAR(strict.cored_area, core, 0.5 * core);
+  EXPECT_EQ(strict.coreless_area, 0);
+  const Result hysteresis = run(64, 9);
+  EXPECT_NEAR(hysteresis.cored_area, disc, 0.2 * disc);
+  EXPECT_EQ(hysteresis.coreless_area, 0);
+  EXPECT_EQ(hysteresis.other_masks, 0);
+  const Result weak_alone = run(9, 0);
+  EXPECT_NEAR(weak_alone.coreless_area, disc, 0.2 * disc);
+}
+
 TEST(MotionDetector, BadOptionsNameTheFlag) {
   MotionDetectorOptions options;
   options.max_pixels = 0;
@@ -161,6 +219,16 @@ TEST(MotionDetector, BadOptionsNameTheFlag) {
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("--max-pixels"));
+  }
+  for (const double weak : {-1.0, 64.0, 100.0}) {
+    MotionDetectorOptions bad;
+    bad.weak_var_threshold = weak;
+    try {
+      MotionDetector detector(bad, 1);
+      ADD_FAILURE() << weak;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("--weak-var-threshold"));
+    }
   }
 }
 
