@@ -1,9 +1,9 @@
 // The tracker on a simulated scene, as docs/track.md reports it. Makes candidates from the
 // scene's truth (body centres + noise, misses, ghosts: testing::CandidatesFromTruth), writes
 // them for `aviary track`, and runs the WILD protocol on every motion sequence: the tracker on
-// the sequence's frames only (TrackCandidates), the hypothesis nearest the start head at the
-// first frame, its position at the last frame (WildEndPoint); and the oracle (the leaf of the
-// sequence's tracklet tree nearest the true end). Prints both AC tables.
+// the sequence's frames only (TrackCandidates, then SpliceDepartures), the hypothesis nearest
+// the start head at the first frame, its position at the last frame (WildEndPoint); and the
+// oracle (the leaf of the sequence's tracklet tree nearest the true end). Prints both tables.
 //   track_scene SIM_DIR OUT_DIR [NOISE_M MISS_RATE GHOSTS_PER_FRAME SEED]
 #include <fmt/format.h>
 
@@ -13,6 +13,7 @@
 #include <filesystem>
 
 #include "aviary/cli/track_testing.h"
+#include "aviary/track/departures.h"
 #include "aviary/track/oracle.h"
 #include "aviary/track/track.h"
 #include "aviary/util/atomic_file.h"
@@ -53,7 +54,9 @@ int main(int argc, char** argv) {
       const std::vector<CandidateFrame> slice(frames.begin() + (s.start_frame.value() - first),
                                               frames.begin() + (s.end_frame.value() - first) + 1);
       tracked_frames += static_cast<long>(slice.size());
-      const auto tracks = TrackCandidates(slice, options);
+      // As `aviary wild benchmark` does: departures spliced (track/departures.h).
+      const auto tracks = SpliceDepartures(TrackCandidates(slice, options), s.end_frame,
+                                           options.min_track_frames, DepartureOptions{});
       if (const auto end = WildEndPoint(tracks, s.start_frame, s.start_head, s.end_frame)) {
         tracked.push_back({s.seq_id, *end, ""});
         tracked_csv += fmt::format("{},{},{},{}\n", s.seq_id, end->x(), end->y(), end->z());

@@ -145,6 +145,16 @@ class WildBenchmark : public Command {
     r.Add("tracks_dir", &bench_.tracks_dir,
           "write every sequence's tracks to DIR/seq_<seq_id>_tracks.csv (DIR is created)");
     r.Add("merge_distance", &bench_.merge_distance, "merge candidates closer than this, metres");
+    r.Add("departure_radius", &bench_.departures.radius,
+          "departures: a track starting within this of a track that then stays and fades is the "
+          "bird flying off, the other its ghost on the perch (metres; 0: off; docs/track.md)");
+    r.Add("departure_stay_distance", &bench_.departures.stay_distance,
+          "departures: the ghost stays within this of the perch, metres");
+    r.Add("departure_distance", &bench_.departures.depart_distance,
+          "departures: the bird flies farther than this from the perch, metres");
+    r.Add("departure_ghost_frames", &bench_.departures.ghost_frames,
+          "departures: the ghost ends within this many frames of the take-off (or at the "
+          "sequence's end)");
     r.Add("failure_distance", &bench_.failure_distance,
           "failure analysis: a sequence fails beyond this distance, metres");
     r.Add("match_distance", &bench_.match_distance,

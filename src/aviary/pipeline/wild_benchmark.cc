@@ -106,6 +106,7 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
                                      const WildBenchmarkOptions& options,
                                      const MotSequence* truth) {
   options.tracker.Check();
+  options.departures.Check();
   if (candidates.empty()) ThrowInput("wild benchmark: no candidate frames");
   const long base = candidates.front().frame.value();
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -134,7 +135,9 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     out.length = seq.length();
     out.distance = std::numeric_limits<double>::infinity();
 
-    const std::vector<Track> tracks = TrackCandidates(slice, options.tracker);
+    const std::vector<Track> tracks =
+        SpliceDepartures(TrackCandidates(slice, options.tracker), seq.end_frame,
+                         options.tracker.min_track_frames, options.departures);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
                   options.tracker.fps);

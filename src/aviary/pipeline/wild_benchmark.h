@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "aviary/reconstruct/candidates.h"
+#include "aviary/track/departures.h"
 #include "aviary/track/track.h"
 #include "aviary/wild/dataset.h"
 #include "aviary/wild/evaluate.h"
@@ -41,6 +42,8 @@ const char* ToString(WildFailure failure);
 
 struct WildBenchmarkOptions {
   TrackerOptions tracker;
+  // Applied to each sequence's tracks before the hypothesis is chosen (track/departures.h).
+  DepartureOptions departures;
   double merge_distance = 0;  // MergeNearbyCandidates before tracking; 0: none
   bool oracle = false;
   // Failure analysis (only with truth): a sequence fails beyond failure_distance; the

@@ -1,0 +1,43 @@
+// Departures: a bird leaves its perch and leaves a ghost behind. For a few dozen frames after
+// a take-off the empty perch keeps a 3D candidate: the CNN's mask, reused until its next run
+// (--cnn-every), and background subtraction's "revealed background" (the model had learnt the
+// perched bird, so the empty perch now differs from it). The tracker then holds two tracks
+// there: one that stays on the ghost and ends when the ghost fades, and one that flies off
+// (started at the take-off, or followed back to the first frame by the start rule on the same
+// candidates as the first). Which of them is the bird is a coin toss for the nearest-track
+// rule of the WILD protocol; on the 5-minute scene about half of the failures were hypotheses
+// that stayed on the perch while the bird flew (docs/track.md, "Departures").
+//
+// SpliceDepartures settles it with what a ghost does and a bird does not: a track B that
+// starts next to a track A (within `radius` of A at B's first frame), flies more than
+// `depart_distance` away from that point, while A stays within `stay_distance` of it and
+// ends within `ghost_frames` frames (the ghost fades) or at the end of the input. Then the
+// bird is B: A's points before B's first frame are joined to B (keeping A's id), and what is
+// left of A becomes its own track from the first frame where B is more than `radius` from
+// it (dropped if shorter than the tracker's min_track_frames). A perched neighbour next to a
+// bird that takes off does not end within ghost_frames, and keeps its track.
+#pragma once
+
+#include <vector>
+
+#include "aviary/track/track.h"
+
+namespace aviary {
+
+struct DepartureOptions {
+  double radius = 0.2;           // metres; 0: off
+  double stay_distance = 0.3;    // metres
+  double depart_distance = 0.5;  // metres
+  int ghost_frames = 60;         // 1.5 s at 40 Hz
+  // InputError naming the flag (--departure-...) for a negative, non-finite or absurd value.
+  void Check() const;
+};
+
+// `tracks`: the tracks of one frame range (TrackCandidates), `last_frame` that range's last
+// frame, `min_track_frames` the tracker's. Returns the tracks after splicing, with ids
+// renumbered 0, 1, ... in the tracker's order (first frame, then first position x, y, z).
+// Deterministic. Off (returned as given) when options.radius is 0.
+std::vector<Track> SpliceDepartures(std::vector<Track> tracks, frame_t last_frame,
+                                    int min_track_frames, const DepartureOptions& options);
+
+}  // namespace aviary

@@ -1,0 +1,119 @@
+#include "aviary/track/departures.h"
+
+#include <gtest/gtest.h>
+
+#include "aviary/util/error.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+const Eigen::Vector3d kPerch(2.0, 1.0, 2.0);
+
+// A track over frames [first, last] at position(frame).
+template <typename F>
+Track MakeTrack(long id, long first, long last, F position) {
+  Track t;
+  t.id = track_t(id);
+  for (long f = first; f <= last; ++f) {
+    TrackPoint p;
+    p.frame = frame_t(f);
+    p.position = position(f);
+    t.points.push_back(p);
+  }
+  return t;
+}
+
+// Flies off along x at 2.4 m/s (6 cm a frame) from the perch, starting at frame `from`.
+Eigen::Vector3d Flight(long f, long from) {
+  return kPerch + Eigen::Vector3d(2.4 * double(f - from) / 40, 0, 0);
+}
+
+const Track* AtFrame(const std::vector<Track>& tracks, long frame, const Eigen::Vector3d& x) {
+  const Track* best = nullptr;
+  double d = 1e9;
+  for (const Track& t : tracks) {
+    const TrackPoint* p = t.At(frame_t(frame));
+    if (p != nullptr && (p->position - x).norm() < d) d = (p->position - x).norm(), best = &t;
+  }
+  return best;
+}
+
+TEST(SpliceDepartures, TheBirdIsTheTrackThatFliesNotTheOneThatStaysAndFades) {
+  // A: perched from 0, its candidate stays on the empty perch after the take-off at 50 and
+  // fades at 90 (a reused CNN mask). B: the flight, from 50 to 120.
+  std::vector<Track> tracks = {MakeTrack(0, 0, 90, [](long) -> Eigen::Vector3d { return kPerch; }),
+                               MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
+  const auto out = SpliceDepartures(tracks, frame_t(120), 10, DepartureOptions{});
+  ASSERT_EQ(out.size(), 2u);
+  const Track* bird = AtFrame(out, 0, kPerch);
+  ASSERT_NE(bird, nullptr);
+  EXPECT_EQ(bird->first_frame(), frame_t(0));
+  EXPECT_EQ(bird->last_frame(), frame_t(120));
+  EXPECT_NEAR((bird->points.back().position - Flight(120, 50)).norm(), 0, 1e-12);
+  // The ghost: A from where the bird is over 0.2 m away (frame 54: 0.24 m).
+  const Track& ghost = out[0].first_frame() == frame_t(0) ? out[1] : out[0];
+  EXPECT_EQ(ghost.first_frame(), frame_t(54));
+  EXPECT_EQ(ghost.last_frame(), frame_t(90));
+  EXPECT_EQ(out[0].id, track_t(0));  // renumbered in the tracker's order
+  EXPECT_EQ(out[1].id, track_t(1));
+  EXPECT_EQ(out[0].first_frame(), frame_t(0));
+
+  // Off: as given.
+  DepartureOptions off;
+  off.radius = 0;
+  EXPECT_EQ(SpliceDepartures(tracks, frame_t(120), 10, off), tracks);
+}
+
+TEST(SpliceDepartures, BothFollowedBackToTheFirstFrameTheFlightWins) {
+  // The WILD case: the start rule followed the flight back to the sequence's first frame on
+  // the perch's own candidates, so two tracks sit on the perch there. After the splice only
+  // the flight does; the ghost begins once the two are apart.
+  std::vector<Track> tracks = {
+      MakeTrack(0, 0, 60, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(1, 0, 70, [](long f) -> Eigen::Vector3d { return f < 10 ? kPerch : Flight(f, 10); })};
+  const auto out = SpliceDepartures(tracks, frame_t(70), 10, DepartureOptions{});
+  ASSERT_EQ(out.size(), 2u);
+  int at_start = 0;
+  for (const Track& t : out) at_start += t.At(frame_t(0)) != nullptr;
+  EXPECT_EQ(at_start, 1);
+  const Track* bird = AtFrame(out, 0, kPerch);
+  ASSERT_NE(bird, nullptr);
+  EXPECT_EQ(bird->last_frame(), frame_t(70));
+  EXPECT_GT((bird->points.back().position - kPerch).norm(), 1.0);
+}
+
+TEST(SpliceDepartures, APerchedNeighbourThatStaysKeepsItsTrack) {
+  // The neighbour sits on (lasting far beyond ghost_frames before the input ends): B is
+  // another bird taking off next to it, not its ghost's twin.
+  std::vector<Track> tracks = {MakeTrack(0, 0, 300, [](long) -> Eigen::Vector3d { return kPerch; }),
+                               MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
+  EXPECT_EQ(SpliceDepartures(tracks, frame_t(400), 10, DepartureOptions{}), tracks);
+  // A track that moves away from the perch after B's start is not a ghost either.
+  std::vector<Track> moving = {
+      MakeTrack(0, 0, 90, [](long f) -> Eigen::Vector3d { return f < 60 ? kPerch : Flight(f, 60); }),
+      MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
+  EXPECT_EQ(SpliceDepartures(moving, frame_t(120), 10, DepartureOptions{}), moving);
+  // B starting farther than the radius from A is someone else.
+  std::vector<Track> far = {
+      MakeTrack(0, 0, 90, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50) + Eigen::Vector3d(0, 0.3, 0); })};
+  EXPECT_EQ(SpliceDepartures(far, frame_t(120), 10, DepartureOptions{}), far);
+}
+
+TEST(SpliceDepartures, BadOptionsNameTheFlag) {
+  DepartureOptions o;
+  o.radius = -1;
+  EXPECT_NE(testing::ErrorOf([&] { o.Check(); }).find("--departure-radius"), std::string::npos);
+  o = {};
+  o.stay_distance = std::nan("");
+  EXPECT_NE(testing::ErrorOf([&] { o.Check(); }).find("--departure-stay-distance"),
+            std::string::npos);
+  o = {};
+  o.ghost_frames = -3;
+  EXPECT_NE(testing::ErrorOf([&] { o.Check(); }).find("--departure-ghost-frames"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace aviary
