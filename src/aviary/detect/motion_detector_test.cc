@@ -74,7 +74,7 @@ class SyntheticVideo {
     cv::Mat image = background_.clone();
     cv::circle(image, moving_centre(frame), 7, cv::Scalar(250, 250, 250), cv::FILLED);
     cv::Mat noise(image.size(), CV_16SC3);
-    cv::randn(noise, 0, 2);
+    cv::randn(noise, 0, 3);
     cv::Mat noisy;
     image.convertTo(noisy, CV_16SC3);
     noisy += noise;
