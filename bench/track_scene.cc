@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
                                               frames.begin() + (s.end_frame.value() - first) + 1);
       tracked_frames += static_cast<long>(slice.size());
       // As `aviary wild benchmark` does: departures spliced (track/departures.h).
-      const auto tracks = SpliceDepartures(TrackCandidates(slice, options), s.end_frame,
+      const auto tracks = SpliceDepartures(TrackCandidates(slice, options),
                                            options.min_track_frames, DepartureOptions{});
       if (const auto end = WildEndPoint(tracks, s.start_frame, s.start_head, s.end_frame)) {
         tracked.push_back({s.seq_id, *end, ""});

@@ -136,7 +136,7 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     out.distance = std::numeric_limits<double>::infinity();
 
     const std::vector<Track> tracks =
-        SpliceDepartures(TrackCandidates(slice, options.tracker), seq.end_frame,
+        SpliceDepartures(TrackCandidates(slice, options.tracker),
                          options.tracker.min_track_frames, options.departures);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,

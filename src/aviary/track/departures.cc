@@ -32,7 +32,7 @@ const TrackPoint* PointAt(const Track& t, long frame) {
 }
 
 // Does `b` depart from `a` (the rule in the header)? `a` must have a point at b's first frame.
-bool Departs(const Track& a, const Track& b, long last_frame, const DepartureOptions& o) {
+bool Departs(const Track& a, const Track& b, const DepartureOptions& o) {
   const long b0 = b.first_frame().value();
   if (b0 < a.first_frame().value()) return false;
   const TrackPoint* at = PointAt(a, b0);
@@ -40,7 +40,7 @@ bool Departs(const Track& a, const Track& b, long last_frame, const DepartureOpt
   const Eigen::Vector3d perch = at->position;
   if ((b.points.front().position - perch).norm() > o.radius) return false;
   const long a_end = a.last_frame().value();
-  if (a_end - b0 > o.ghost_frames && a_end < last_frame) return false;
+  if (a_end - b0 > o.ghost_frames) return false;  // sat on longer than a ghost lasts: a bird
   for (long f = b0; f <= a_end; ++f) {
     if ((PointAt(a, f)->position - perch).norm() > o.stay_distance) return false;
   }
@@ -52,11 +52,12 @@ bool Departs(const Track& a, const Track& b, long last_frame, const DepartureOpt
 
 }  // namespace
 
-std::vector<Track> SpliceDepartures(std::vector<Track> tracks, frame_t last_frame,
-                                    int min_track_frames, const DepartureOptions& options) {
+std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_frames,
+                                    const DepartureOptions& options) {
   options.Check();
   if (options.radius <= 0) return tracks;
-  std::sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) { return a.id < b.id; });
+  std::sort(tracks.begin(), tracks.end(),
+            [](const Track& a, const Track& b) { return a.id < b.id; });
   const std::size_t n = tracks.size();
   std::vector<bool> used(n, false);  // a track is A or B of at most one departure
   std::vector<Track> out;
@@ -67,7 +68,7 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, frame_t last_fram
     // The earliest departure from A (then the lowest id): deterministic.
     std::size_t best = n;
     for (std::size_t j = 0; j < n; ++j) {
-      if (j == i || used[j] || !Departs(a, tracks[j], last_frame.value(), options)) continue;
+      if (j == i || used[j] || !Departs(a, tracks[j], options)) continue;
       if (best == n || tracks[j].first_frame() < tracks[best].first_frame()) best = j;
     }
     if (best == n) continue;

@@ -11,7 +11,8 @@
 // SpliceDepartures settles it with what a ghost does and a bird does not: a track B that
 // starts next to a track A (within `radius` of A at B's first frame), flies more than
 // `depart_distance` away from that point, while A stays within `stay_distance` of it and
-// ends within `ghost_frames` frames (the ghost fades) or at the end of the input. Then the
+// ends within `ghost_frames` frames (the ghost fades; a track that sits on longer is a bird,
+// whether the input ends there or not). Then the
 // bird is B: A's points before B's first frame are joined to B (keeping A's id), and what is
 // left of A becomes its own track from the first frame where B is more than `radius` from
 // it (dropped if shorter than the tracker's min_track_frames). A perched neighbour next to a
@@ -33,11 +34,11 @@ struct DepartureOptions {
   void Check() const;
 };
 
-// `tracks`: the tracks of one frame range (TrackCandidates), `last_frame` that range's last
-// frame, `min_track_frames` the tracker's. Returns the tracks after splicing, with ids
-// renumbered 0, 1, ... in the tracker's order (first frame, then first position x, y, z).
-// Deterministic. Off (returned as given) when options.radius is 0.
-std::vector<Track> SpliceDepartures(std::vector<Track> tracks, frame_t last_frame,
-                                    int min_track_frames, const DepartureOptions& options);
+// `tracks`: the tracks of one frame range (TrackCandidates), `min_track_frames` the
+// tracker's. Returns the tracks after splicing, with ids renumbered 0, 1, ... in the
+// tracker's order (first frame, then first position x, y, z). Deterministic. Off (returned
+// as given) when options.radius is 0.
+std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_frames,
+                                    const DepartureOptions& options);
 
 }  // namespace aviary

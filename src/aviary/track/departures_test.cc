@@ -42,9 +42,10 @@ const Track* AtFrame(const std::vector<Track>& tracks, long frame, const Eigen::
 TEST(SpliceDepartures, TheBirdIsTheTrackThatFliesNotTheOneThatStaysAndFades) {
   // A: perched from 0, its candidate stays on the empty perch after the take-off at 50 and
   // fades at 90 (a reused CNN mask). B: the flight, from 50 to 120.
-  std::vector<Track> tracks = {MakeTrack(0, 0, 90, [](long) -> Eigen::Vector3d { return kPerch; }),
-                               MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
-  const auto out = SpliceDepartures(tracks, frame_t(120), 10, DepartureOptions{});
+  std::vector<Track> tracks = {
+      MakeTrack(0, 0, 90, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
+  const auto out = SpliceDepartures(tracks, 10, DepartureOptions{});
   ASSERT_EQ(out.size(), 2u);
   const Track* bird = AtFrame(out, 0, kPerch);
   ASSERT_NE(bird, nullptr);
@@ -62,17 +63,18 @@ TEST(SpliceDepartures, TheBirdIsTheTrackThatFliesNotTheOneThatStaysAndFades) {
   // Off: as given.
   DepartureOptions off;
   off.radius = 0;
-  EXPECT_EQ(SpliceDepartures(tracks, frame_t(120), 10, off), tracks);
+  EXPECT_EQ(SpliceDepartures(tracks, 10, off), tracks);
 }
 
 TEST(SpliceDepartures, BothFollowedBackToTheFirstFrameTheFlightWins) {
   // The WILD case: the start rule followed the flight back to the sequence's first frame on
   // the perch's own candidates, so two tracks sit on the perch there. After the splice only
   // the flight does; the ghost begins once the two are apart.
-  std::vector<Track> tracks = {
-      MakeTrack(0, 0, 60, [](long) -> Eigen::Vector3d { return kPerch; }),
-      MakeTrack(1, 0, 70, [](long f) -> Eigen::Vector3d { return f < 10 ? kPerch : Flight(f, 10); })};
-  const auto out = SpliceDepartures(tracks, frame_t(70), 10, DepartureOptions{});
+  std::vector<Track> tracks = {MakeTrack(0, 0, 60, [](long) -> Eigen::Vector3d { return kPerch; }),
+                               MakeTrack(1, 0, 70, [](long f) -> Eigen::Vector3d {
+                                 return f < 10 ? kPerch : Flight(f, 10);
+                               })};
+  const auto out = SpliceDepartures(tracks, 10, DepartureOptions{});
   ASSERT_EQ(out.size(), 2u);
   int at_start = 0;
   for (const Track& t : out) at_start += t.At(frame_t(0)) != nullptr;
@@ -86,19 +88,27 @@ TEST(SpliceDepartures, BothFollowedBackToTheFirstFrameTheFlightWins) {
 TEST(SpliceDepartures, APerchedNeighbourThatStaysKeepsItsTrack) {
   // The neighbour sits on (lasting far beyond ghost_frames before the input ends): B is
   // another bird taking off next to it, not its ghost's twin.
-  std::vector<Track> tracks = {MakeTrack(0, 0, 300, [](long) -> Eigen::Vector3d { return kPerch; }),
-                               MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
-  EXPECT_EQ(SpliceDepartures(tracks, frame_t(400), 10, DepartureOptions{}), tracks);
+  std::vector<Track> tracks = {
+      MakeTrack(0, 0, 300, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
+  EXPECT_EQ(SpliceDepartures(tracks, 10, DepartureOptions{}), tracks);
+  // Nor when the input ends with it: it sat on past the ghost frames after B's start.
+  std::vector<Track> to_the_end = {
+      MakeTrack(0, 0, 200, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(1, 50, 200, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
+  EXPECT_EQ(SpliceDepartures(to_the_end, 10, DepartureOptions{}), to_the_end);
   // A track that moves away from the perch after B's start is not a ghost either.
   std::vector<Track> moving = {
-      MakeTrack(0, 0, 90, [](long f) -> Eigen::Vector3d { return f < 60 ? kPerch : Flight(f, 60); }),
+      MakeTrack(0, 0, 90,
+                [](long f) -> Eigen::Vector3d { return f < 60 ? kPerch : Flight(f, 60); }),
       MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50); })};
-  EXPECT_EQ(SpliceDepartures(moving, frame_t(120), 10, DepartureOptions{}), moving);
+  EXPECT_EQ(SpliceDepartures(moving, 10, DepartureOptions{}), moving);
   // B starting farther than the radius from A is someone else.
-  std::vector<Track> far = {
-      MakeTrack(0, 0, 90, [](long) -> Eigen::Vector3d { return kPerch; }),
-      MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d { return Flight(f, 50) + Eigen::Vector3d(0, 0.3, 0); })};
-  EXPECT_EQ(SpliceDepartures(far, frame_t(120), 10, DepartureOptions{}), far);
+  std::vector<Track> far = {MakeTrack(0, 0, 90, [](long) -> Eigen::Vector3d { return kPerch; }),
+                            MakeTrack(1, 50, 120, [](long f) -> Eigen::Vector3d {
+                              return Flight(f, 50) + Eigen::Vector3d(0, 0.3, 0);
+                            })};
+  EXPECT_EQ(SpliceDepartures(far, 10, DepartureOptions{}), far);
 }
 
 TEST(SpliceDepartures, BadOptionsNameTheFlag) {
