@@ -11,12 +11,12 @@
 // SpliceDepartures settles it with what a ghost does and a bird does not: a track B that
 // starts next to a track A (within `radius` of A at B's first frame), flies more than
 // `depart_distance` away from that point, while A stays within `stay_distance` of it and
-// ends within `ghost_frames` frames (the ghost fades; a track that sits on longer is a bird,
-// whether the input ends there or not). Then the
-// bird is B: A's points before B's first frame are joined to B (keeping A's id), and what is
-// left of A becomes its own track from the first frame where B is more than `radius` from
-// it (dropped if shorter than the tracker's min_track_frames). A perched neighbour next to a
-// bird that takes off does not end within ghost_frames, and keeps its track.
+// ends within `ghost_frames` frames of B's first frame (the ghost fades; a track that sits on
+// longer is a bird, whether the input ends there or not). Then the bird is B: A's points
+// before B's first frame are joined to B (keeping A's id), and what is left of A becomes its
+// own track from the first frame where B is more than `radius` from it (dropped if shorter
+// than the tracker's min_track_frames). A perched neighbour next to a bird that takes off
+// does not end within ghost_frames, and keeps its track.
 #pragma once
 
 #include <vector>
