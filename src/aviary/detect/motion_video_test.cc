@@ -23,64 +23,73 @@ const cv::Rect kLawn(0, 400, 380, 176);
 const cv::Rect kFacade(320, 0, 260, 100);
 
 TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
-  const auto path = testing::SharedDataDir() / "opencv-vtest" / "vtest.avi";
-  cv::VideoCapture video(path.string(), cv::CAP_FFMPEG);
-  ASSERT_TRUE(video.isOpened()) << path << " cannot be opened";
-  MotionDetectorOptions options;  // the defaults, except that whole blobs are measured
-  options.max_pixels = std::numeric_limits<int>::max();
-  MotionDetector detector(options, 1);
-  cv::Mat frame;
-  constexpr int kWarmup = 100, kDetected = 200;
-  constexpr int kPedestrianMin = 300, kPedestrianMax = 6000;  // pixels
-  for (int f = 0; f < kWarmup; ++f) {
-    ASSERT_TRUE(video.read(frame)) << "frame " << f;
-    ASSERT_EQ(frame.size(), cv::Size(768, 576));
-    detector.Learn(0, frame);
-  }
-  int fewest = std::numeric_limits<int>::max(), most = 0, largest = 0;
-  long pedestrian_blobs = 0, upright = 0, lawn = 0, facade = 0, foreground = 0;
-  for (int f = kWarmup; f < kWarmup + kDetected; ++f) {
-    ASSERT_TRUE(video.read(frame)) << "frame " << f;
-    const auto masks = detector.Detect(0, frame, frame_t(f));
-    int pedestrians = 0;
-    for (const auto& m : masks) {
-      EXPECT_EQ(m.step, 1);
-      largest = std::max(largest, m.area());
-      if (m.area() >= kPedestrianMin && m.area() <= kPedestrianMax) {
-        ++pedestrians;
-        upright += m.bbox().height > m.bbox().width;
-      }
+  // The defaults, then with hysteresis (--weak-var-threshold 9): the same bounds hold, the
+  // weak model's noise stays out on real video too.
+  for (const double weak : {0.0, 9.0}) {
+    SCOPED_TRACE(weak);
+    const auto path = testing::SharedDataDir() / "opencv-vtest" / "vtest.avi";
+    cv::VideoCapture video(path.string(), cv::CAP_FFMPEG);
+    ASSERT_TRUE(video.isOpened()) << path << " cannot be opened";
+    MotionDetectorOptions options;  // the defaults, except that whole blobs are measured
+    options.weak_var_threshold = weak;
+    options.max_pixels = std::numeric_limits<int>::max();
+    MotionDetector detector(options, 1);
+    cv::Mat frame;
+    constexpr int kWarmup = 100, kDetected = 200;
+    constexpr int kPedestrianMin = 300, kPedestrianMax = 6000;  // pixels
+    for (int f = 0; f < kWarmup; ++f) {
+      ASSERT_TRUE(video.read(frame)) << "frame " << f;
+      ASSERT_EQ(frame.size(), cv::Size(768, 576));
+      detector.Learn(0, frame);
     }
-    fewest = std::min(fewest, pedestrians);
-    most = std::max(most, pedestrians);
-    pedestrian_blobs += pedestrians;
-    const cv::Mat& fg = detector.foreground(0);
-    foreground += cv::countNonZero(fg);
-    lawn += cv::countNonZero(fg(kLawn));
-    facade += cv::countNonZero(fg(kFacade));
+    int fewest = std::numeric_limits<int>::max(), most = 0, largest = 0;
+    long pedestrian_blobs = 0, upright = 0, lawn = 0, facade = 0, foreground = 0;
+    for (int f = kWarmup; f < kWarmup + kDetected; ++f) {
+      ASSERT_TRUE(video.read(frame)) << "frame " << f;
+      const auto masks = detector.Detect(0, frame, frame_t(f));
+      int pedestrians = 0;
+      for (const auto& m : masks) {
+        EXPECT_EQ(m.step, 1);
+        largest = std::max(largest, m.area());
+        if (m.area() >= kPedestrianMin && m.area() <= kPedestrianMax) {
+          ++pedestrians;
+          upright += m.bbox().height > m.bbox().width;
+        }
+      }
+      fewest = std::min(fewest, pedestrians);
+      most = std::max(most, pedestrians);
+      pedestrian_blobs += pedestrians;
+      const cv::Mat& fg = detector.foreground(0);
+      foreground += cv::countNonZero(fg);
+      lawn += cv::countNonZero(fg(kLawn));
+      facade += cv::countNonZero(fg(kFacade));
+    }
+    const double per_frame = double(pedestrian_blobs) / kDetected;
+    const double upright_fraction = double(upright) / double(pedestrian_blobs);
+    const double lawn_fraction = double(lawn) / (double(kLawn.area()) * kDetected);
+    const double facade_fraction = double(facade) / (double(kFacade.area()) * kDetected);
+    const double frame_fraction = double(foreground) / (768.0 * 576 * kDetected);
+    std::printf(
+        "vtest frames %d..%d, weak threshold %g: pedestrian-size blobs per frame %.2f (fewest %d, "
+        "most %d, "
+        "%.3f taller than wide), largest blob %d px, foreground %.5f of the frame, %.6f of the "
+        "lawn, %.6f of the "
+        "facade\n",
+        kWarmup, kWarmup + kDetected - 1, weak, per_frame, fewest, most, upright_fraction, largest,
+        frame_fraction, lawn_fraction, facade_fraction);
+    // Five to eight people are on the square in these frames; some walk in pairs and merge.
+    EXPECT_GE(fewest, 1);
+    EXPECT_GE(per_frame, 4.0);
+    EXPECT_LE(most, 12);
+    // People are upright: their blobs are taller than wide (pairs side by side may not be).
+    EXPECT_GE(upright_fraction, 0.8);
+    // No blob grows to a crowd or a lighting change.
+    EXPECT_LE(largest, 2 * kPedestrianMax);
+    // Static background: almost no foreground.
+    EXPECT_LT(lawn_fraction, 1e-4);
+    EXPECT_LT(facade_fraction, 1e-3);
+    EXPECT_LT(frame_fraction, 0.03);
   }
-  const double per_frame = double(pedestrian_blobs) / kDetected;
-  const double upright_fraction = double(upright) / double(pedestrian_blobs);
-  const double lawn_fraction = double(lawn) / (double(kLawn.area()) * kDetected);
-  const double facade_fraction = double(facade) / (double(kFacade.area()) * kDetected);
-  const double frame_fraction = double(foreground) / (768.0 * 576 * kDetected);
-  std::printf("vtest frames %d..%d: pedestrian-size blobs per frame %.2f (fewest %d, most %d, "
-              "%.3f taller than wide), largest blob %d px, foreground %.5f of the frame, %.6f of the lawn, %.6f of the "
-              "facade\n",
-              kWarmup, kWarmup + kDetected - 1, per_frame, fewest, most, upright_fraction, largest,
-              frame_fraction, lawn_fraction, facade_fraction);
-  // Five to eight people are on the square in these frames; some walk in pairs and merge.
-  EXPECT_GE(fewest, 1);
-  EXPECT_GE(per_frame, 4.0);
-  EXPECT_LE(most, 12);
-  // People are upright: their blobs are taller than wide (pairs side by side may not be).
-  EXPECT_GE(upright_fraction, 0.8);
-  // No blob grows to a crowd or a lighting change.
-  EXPECT_LE(largest, 2 * kPedestrianMax);
-  // Static background: almost no foreground.
-  EXPECT_LT(lawn_fraction, 1e-4);
-  EXPECT_LT(facade_fraction, 1e-3);
-  EXPECT_LT(frame_fraction, 0.03);
 }
 
 }  // namespace
