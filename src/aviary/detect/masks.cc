@@ -1,10 +1,10 @@
 #include "aviary/detect/masks.h"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <cmath>
-#include <charconv>
 #include <string_view>
 
 #include <fmt/format.h>

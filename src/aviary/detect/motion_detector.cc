@@ -138,12 +138,19 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   if (view.weak_model) view.weak_model->apply(view.input, view.weak_raw, options_.learning_rate);
   if (!masks) return;
   CleanForeground(view.raw, options_, &view.foreground);
-  if (!view.weak_model) return;
+  if (!view.weak_model) {
+    cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids, 8,
+                                     CV_32S);
+    return;
+  }
   // Hysteresis, as in Canny's edge linking: the components of (weak | strong) that hold a
-  // strong pixel. OpenCV has no hysteresis of masks, hence these few lines.
+  // strong pixel. OpenCV has no hysteresis of masks, hence these few lines. The union's
+  // labels serve the instances too: an untouched component gets area 0, which
+  // MasksFromLabels skips (min_area >= 1), so the foreground is not labelled twice.
   CleanForeground(view.weak_raw, options_, &view.weak_foreground);
   cv::bitwise_or(view.weak_foreground, view.foreground, view.weak_foreground);
-  const int count = cv::connectedComponents(view.weak_foreground, view.labels, 8, CV_32S);
+  const int count = cv::connectedComponentsWithStats(view.weak_foreground, view.labels,
+                                                     view.stats, view.centroids, 8, CV_32S);
   view.touched.assign(count, 0);
   for (int r = 0; r < view.labels.rows; ++r) {
     const int* label = view.labels.ptr<int>(r);
@@ -153,6 +160,9 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
     }
   }
   view.touched[0] = 0;
+  for (int label = 1; label < count; ++label) {
+    if (!view.touched[label]) view.stats.at<int>(label, cv::CC_STAT_AREA) = 0;
+  }
   for (int r = 0; r < view.labels.rows; ++r) {
     const int* label = view.labels.ptr<int>(r);
     std::uint8_t* out = view.foreground.ptr<std::uint8_t>(r);
@@ -164,10 +174,8 @@ void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image,
 
 std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& image,
                                                  frame_t frame) {
-  Update(view_index, image, true);
+  Update(view_index, image, true);  // also labels the foreground's components
   View& view = *views_[view_index];
-  cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids, 8,
-                                   CV_32S);
   std::vector<InstanceMask> masks =
       MasksFromLabels(view.labels, view.stats, options_.min_area, camera_t(view_index), frame);
   for (auto& mask : masks) CapMaskPixels(&mask, options_.max_pixels);

@@ -71,7 +71,8 @@ class MotionDetector {
 
  private:
   struct View;
-  // Feeds the model(s); with `masks`, also builds the cleaned-up (and hysteresis) foreground.
+  // Feeds the model(s); with `masks`, also builds the cleaned-up (and hysteresis) foreground
+  // and labels its components (labels, stats) for Detect.
   void Update(int view, const cv::Mat& image, bool masks);
   MotionDetectorOptions options_;
   std::vector<std::unique_ptr<View>> views_;

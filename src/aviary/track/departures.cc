@@ -61,7 +61,6 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
   const std::size_t n = tracks.size();
   std::vector<bool> used(n, false);  // a track is A or B of at most one departure
   std::vector<Track> out;
-  std::vector<bool> consumed(n, false);  // B's that were joined to an A
   for (std::size_t i = 0; i < n; ++i) {
     if (used[i]) continue;
     const Track& a = tracks[i];
@@ -73,8 +72,7 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
     }
     if (best == n) continue;
     used[i] = used[best] = true;
-    consumed[best] = true;
-    const Track& b = tracks[best];
+    Track& b = tracks[best];
     const long b0 = b.first_frame().value();
     Track bird;
     bird.id = a.id;
@@ -93,10 +91,11 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
       if (apart) ghost.points.push_back(p);
     }
     tracks[i] = std::move(bird);
+    b.points.clear();  // joined to the bird
     if (static_cast<int>(ghost.points.size()) >= min_track_frames) out.push_back(std::move(ghost));
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!consumed[i]) out.push_back(std::move(tracks[i]));
+  for (Track& t : tracks) {
+    if (!t.points.empty()) out.push_back(std::move(t));
   }
   // The tracker's id order: first frame, then first position.
   std::sort(out.begin(), out.end(), [](const Track& a, const Track& b) {
