@@ -210,6 +210,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "veto_margin", &o->veto_margin,
            "pointcloud: a third view inactive at the point but this near (px) an active pixel "
            "abstains instead of vetoing (0: off)");
+  AddStage(r, p, "weak_max_vetoes", &o->weak_max_vetoes,
+           "pointcloud: keep points that fail the trifocal check but have the confirmations "
+           "and at most this many vetoes, as weak points counted per candidate (0: off)");
   AddStage(r, p, "eps_epi", &o->eps_epi,
            "pointcloud: largest distance of q to p's epipolar line (px)");
   AddStage(r, p, "max_samples_per_mask", &o->max_samples_per_mask,
@@ -276,6 +279,9 @@ void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::str
   AddStage(r, p, "extend_start", &o->extend_start,
            "a track beginning within this many frames of the first frame is followed back "
            "through the candidates to it, and held where none is near (0: off)");
+  AddStage(r, p, "max_weak_share", &o->max_weak_share,
+           "tracks whose candidates' points are more than this share weak points "
+           "(--weak-max-vetoes) are not output (1: keep all)");
 }
 
 }  // namespace aviary::cli

@@ -44,9 +44,13 @@ class TrackCommand : public Command {
     Tracker tracker(options_);
     TracksWriter writer(out_, options_.fps);
     std::vector<MotDetection> mot;
-    long points = 0, filled = 0;
+    long points = 0, filled = 0, weak = 0;
     const auto keep = [&](std::vector<Track> tracks) {
       for (const Track& t : tracks) {
+        if (IsWeakTrack(t, options_.max_weak_share)) {
+          ++weak;
+          continue;
+        }
         writer.Write(t);
         points += static_cast<long>(t.points.size());
         for (const TrackPoint& p : t.points) {
@@ -84,10 +88,11 @@ class TrackCommand : public Command {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     fmt::print(
         "wrote {}: {} tracks over {} frames, mean length {:.1f} frames ({} points, {} "
-        "filled), in {:.2f} s ({:.3f} ms a frame){}\n",
+        "filled), in {:.2f} s ({:.3f} ms a frame){}{}\n",
         out_.string(), writer.tracks(), total,
         writer.tracks() ? static_cast<double>(points) / writer.tracks() : 0.0, points, filled,
-        seconds, 1000 * seconds / total, mot_.empty() ? "" : "; MOT3D in " + mot_.string());
+        seconds, 1000 * seconds / total, mot_.empty() ? "" : "; MOT3D in " + mot_.string(),
+        weak > 0 ? fmt::format("; {} weak tracks dropped (--max-weak-share)", weak) : "");
   }
 
  private:

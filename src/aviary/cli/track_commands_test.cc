@@ -86,6 +86,50 @@ TEST(TrackCli, TracksASimulatedSceneWell) {
   EXPECT_GT(periods.size(), 5u);  // 15 birds perch most of the time
 }
 
+TEST(TrackCli, TracksOfWeakPointsAreDroppedWithMaxWeakShare) {
+  testing::TempDir dir;
+  const fs::path sim = dir / "sim", cands = dir / "candidates.csv";
+  RunResult r = RunAviary(
+      dir, fmt::format("simulate --seed 2 --duration 10 --no-render --out '{}'", sim.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::vector<CandidateFrame> frames =
+      testing::CandidatesFromTruth(sim / "truth" / "trajectories.csv", {});
+  // A crossing of two birds' rays that stays where it is (two perched birds): a candidate
+  // of weak points only, on every frame, far from every bird.
+  for (auto& f : frames) {
+    Candidate ghost;
+    ghost.position_in_world = Eigen::Vector3d(3.0, 1.2, 1.0);
+    ghost.n_points = 40;
+    ghost.weak_points = 40;
+    ghost.extent = Eigen::Vector3d(0.05, 0.05, 0.05);
+    f.candidates.push_back(ghost);
+  }
+  WriteCandidates(cands, frames);
+  const auto tracks_of = [&](const std::string& extra, std::string* out) {
+    const fs::path t = dir / "t.csv";
+    RunResult run = RunAviary(dir, fmt::format("track --candidates '{}' --out '{}' {}",
+                                               cands.string(), t.string(), extra));
+    EXPECT_EQ(run.status, 0) << run.err;
+    *out = run.out;
+    return ReadTracks(t).tracks;
+  };
+  const auto near_ghost = [](const std::vector<Track>& tracks) {
+    int n = 0;
+    for (const Track& t : tracks) {
+      n += (t.points.front().position - Eigen::Vector3d(3.0, 1.2, 1.0)).norm() < 0.05;
+    }
+    return n;
+  };
+  std::string out;
+  const auto all = tracks_of("", &out);
+  EXPECT_EQ(near_ghost(all), 1);
+  EXPECT_THAT(out, ::testing::Not(HasSubstr("weak tracks dropped")));
+  const auto kept = tracks_of("--max-weak-share 0.5", &out);
+  EXPECT_EQ(near_ghost(kept), 0);
+  EXPECT_EQ(kept.size() + 1, all.size());  // the birds' tracks (no weak point) all stay
+  EXPECT_THAT(out, HasSubstr("1 weak tracks dropped (--max-weak-share)"));
+}
+
 TEST(TrackCli, BadInputIsRefusedAndNothingWritten) {
   testing::TempDir dir;
   const fs::path out = dir / "tracks.csv";

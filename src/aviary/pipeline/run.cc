@@ -66,10 +66,13 @@ class BackEnd {
   BackEnd(const Rig& rig, const std::vector<DetectionCamera>& cameras, const RunOptions& options,
           const std::filesystem::path& dir, frame_t first, frame_t last, RunSummary* summary)
       : reconstructor_(MakeReconstructor(options.method, rig, cameras, options.reconstruct)),
-        candidates_(dir / "candidates.csv", first, last),
+        candidates_(dir / "candidates.csv", first, last,
+                    options.method == ReconstructMethod::kPointcloud &&
+                        options.reconstruct.weak_max_vetoes > 0),
         tracks_(dir / "tracks.csv", options.tracker.fps),
         mot_(dir / "tracks_mot3d.txt"),
         tracker_(options.tracker),
+        tracker_options_(options.tracker),
         summary_(summary) {}
 
   void Push(const DetectionFrame& detections) {
@@ -108,6 +111,10 @@ class BackEnd {
   }
   void WriteTracks(const std::vector<Track>& tracks) {
     for (const Track& t : tracks) {
+      if (IsWeakTrack(t, tracker_options_.max_weak_share)) {
+        ++summary_->weak_tracks;
+        continue;
+      }
       tracks_.Write(t);
       mot_.Write(t);
       ++summary_->tracks;
@@ -120,6 +127,7 @@ class BackEnd {
   TracksWriter tracks_;
   Mot3dStream mot_;
   Tracker tracker_;
+  TrackerOptions tracker_options_;
   RunSummary* summary_;
 };
 
@@ -284,6 +292,7 @@ std::string RunSummaryJson(const RunSummary& s) {
   j["candidates"] = s.candidates;
   j["tracks"] = s.tracks;
   j["track_points"] = s.track_points;
+  j["weak_tracks"] = s.weak_tracks;
   j["segmenter"] = s.segmenter;
   j["seconds"] = {{"wall", s.wall_seconds},
                   {"decode", s.decode_seconds},

@@ -47,6 +47,7 @@ struct RunSummary {
   long candidates = 0;   // 3D candidates, all frames
   long tracks = 0;
   long track_points = 0;
+  long weak_tracks = 0;  // tracks not written: mostly weak points (--max-weak-share)
   // Wall time of the whole run, and the time spent in each stage summed over frames (the
   // stages overlap, so they add up to more than the wall time on several cores). Decoding
   // runs on one thread: decode_seconds is what plain decoding of these frames costs.

@@ -135,9 +135,10 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     out.length = seq.length();
     out.distance = std::numeric_limits<double>::infinity();
 
+    std::vector<Track> all = TrackCandidates(slice, options.tracker);
+    std::erase_if(all, [&](const Track& t) { return IsWeakTrack(t, options.tracker.max_weak_share); });
     const std::vector<Track> tracks =
-        SpliceDepartures(TrackCandidates(slice, options.tracker),
-                         options.tracker.min_track_frames, options.departures);
+        SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
                   options.tracker.fps);

@@ -16,18 +16,21 @@ namespace {
 
 constexpr std::string_view kMagic = "# aviary-candidates 1";
 constexpr std::string_view kHeader = "frame,x,y,z,n_points,extent_x,extent_y,extent_z";
+constexpr std::string_view kWeakHeader =
+    "frame,x,y,z,n_points,extent_x,extent_y,extent_z,weak_points";
 constexpr std::string_view kTrailer = "# end";
 
 }  // namespace
 
-CandidatesWriter::CandidatesWriter(const std::filesystem::path& path, frame_t first, frame_t last)
-    : file_(path), first_(first), last_(last) {
+CandidatesWriter::CandidatesWriter(const std::filesystem::path& path, frame_t first, frame_t last,
+                                   bool weak_column)
+    : file_(path), first_(first), last_(last), weak_column_(weak_column) {
   if (last < first || first.value() < 0) {
     ThrowInput("{}: frame range {}..{} is empty or negative", path.string(), first.value(),
                last.value());
   }
   file_.stream() << kMagic << " frames " << first.value() << ' ' << last.value() << '\n'
-                 << kHeader << '\n';
+                 << (weak_column ? kWeakHeader : kHeader) << '\n';
 }
 
 void CandidatesWriter::Write(const CandidateFrame& frame) {
@@ -38,10 +41,14 @@ void CandidatesWriter::Write(const CandidateFrame& frame) {
   for (const Candidate& c : frame.candidates) {
     AVIARY_CHECK(c.position_in_world.allFinite() && c.extent.allFinite());
     AVIARY_CHECK(c.n_points >= 1 && (c.extent.array() >= 0).all());
+    AVIARY_CHECK(c.weak_points >= 0 && c.weak_points <= c.n_points);
+    AVIARY_CHECK(weak_column_ || c.weak_points == 0);
     out << frame.frame.value() << ',' << CsvNumber(c.position_in_world.x()) << ','
         << CsvNumber(c.position_in_world.y()) << ',' << CsvNumber(c.position_in_world.z()) << ','
         << c.n_points << ',' << CsvNumber(c.extent.x()) << ',' << CsvNumber(c.extent.y()) << ','
-        << CsvNumber(c.extent.z()) << '\n';
+        << CsvNumber(c.extent.z());
+    if (weak_column_) out << ',' << c.weak_points;
+    out << '\n';
   }
 }
 
@@ -71,10 +78,11 @@ CandidatesReader::CandidatesReader(const std::filesystem::path& path) : path_(pa
   first_ = frame_t(a);
   last_ = frame_t(b);
   next_frame_ = a;
-  if (!std::getline(in_, line) || TrimSpace(line) != kHeader) {
+  if (!std::getline(in_, line) || (TrimSpace(line) != kHeader && TrimSpace(line) != kWeakHeader)) {
     ++line_number_;
-    Fail(fmt::format("expected the header '{}'", kHeader));
+    Fail(fmt::format("expected the header '{}' (or with ',weak_points')", kHeader));
   }
+  columns_ = TrimSpace(line) == kWeakHeader ? 9 : 8;
   ++line_number_;
   have_row_ = NextRow();
 }
@@ -102,13 +110,14 @@ bool CandidatesReader::NextRow() {
       if (comma == std::string_view::npos) break;
       start = comma + 1;
     }
-    if (fields.size() != 8) {
-      Fail(fmt::format("expected 8 fields ({}), found {}", kHeader, fields.size()));
+    if (fields.size() != columns_) {
+      Fail(fmt::format("expected {} fields ({}), found {}", columns_,
+                       columns_ == 9 ? kWeakHeader : kHeader, fields.size()));
     }
-    static const char* kNames[] = {"frame", "x", "y", "z", "n_points", "extent_x", "extent_y",
-                                   "extent_z"};
-    double v[8];
-    for (int i = 0; i < 8; ++i) {
+    static const char* kNames[] = {"frame",    "x",        "y",        "z",          "n_points",
+                                   "extent_x", "extent_y", "extent_z", "weak_points"};
+    double v[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (std::size_t i = 0; i < columns_; ++i) {
       const char* b = fields[i].data();
       const char* e = b + fields[i].size();
       auto r = std::from_chars(b, e, v[i]);
@@ -116,8 +125,8 @@ bool CandidatesReader::NextRow() {
         Fail(fmt::format("field '{}' is '{}'; expected a finite number", kNames[i], fields[i]));
       }
     }
-    if (v[0] != std::floor(v[0]) || v[4] != std::floor(v[4])) {
-      Fail("'frame' and 'n_points' must be integers");
+    if (v[0] != std::floor(v[0]) || v[4] != std::floor(v[4]) || v[8] != std::floor(v[8])) {
+      Fail("'frame', 'n_points' and 'weak_points' must be integers");
     }
     long long frame = static_cast<long long>(v[0]);
     if (frame < first_.value() || frame > last_.value()) {
@@ -129,10 +138,12 @@ bool CandidatesReader::NextRow() {
     }
     if (v[4] < 1) Fail("'n_points' must be >= 1");
     if (v[5] < 0 || v[6] < 0 || v[7] < 0) Fail("extents must be >= 0");
+    if (v[8] < 0 || v[8] > v[4]) Fail("'weak_points' must be in 0..n_points");
     row_frame_ = frame;
     row_.position_in_world = {v[1], v[2], v[3]};
     row_.n_points = static_cast<int>(v[4]);
     row_.extent = {v[5], v[6], v[7]};
+    row_.weak_points = static_cast<int>(v[8]);
     return true;
   }
   Fail("missing trailer '# end': the file is truncated");
@@ -169,7 +180,7 @@ std::vector<Candidate> MergeNearbyCandidates(std::vector<Candidate> candidates, 
     Eigen::Vector3d sum = seed.position_in_world * seed.n_points;
     Eigen::Vector3d lo = seed.position_in_world - seed.extent / 2;
     Eigen::Vector3d hi = seed.position_in_world + seed.extent / 2;
-    long n = seed.n_points;
+    long n = seed.n_points, weak = seed.weak_points;
     for (std::size_t j = i + 1; j < candidates.size(); ++j) {
       if (used[j]) continue;
       const Candidate& c = candidates[j];
@@ -177,12 +188,14 @@ std::vector<Candidate> MergeNearbyCandidates(std::vector<Candidate> candidates, 
       used[j] = true;
       sum += c.position_in_world * c.n_points;
       n += c.n_points;
+      weak += c.weak_points;
       lo = lo.cwiseMin(c.position_in_world - c.extent / 2);
       hi = hi.cwiseMax(c.position_in_world + c.extent / 2);
     }
     Candidate out;
     out.position_in_world = sum / static_cast<double>(n);
     out.n_points = static_cast<int>(n);
+    out.weak_points = static_cast<int>(weak);
     out.extent = hi - lo;
     merged.push_back(out);
   }
@@ -200,7 +213,11 @@ std::vector<CandidateFrame> ReadCandidates(const std::filesystem::path& path) {
 
 void WriteCandidates(const std::filesystem::path& path, const std::vector<CandidateFrame>& frames) {
   if (frames.empty()) ThrowInput("{}: no frames to write", path.string());
-  CandidatesWriter writer(path, frames.front().frame, frames.back().frame);
+  bool weak = false;
+  for (const auto& f : frames) {
+    for (const auto& c : f.candidates) weak = weak || c.weak_points > 0;
+  }
+  CandidatesWriter writer(path, frames.front().frame, frames.back().frame, weak);
   for (const auto& f : frames) writer.Write(f);
   writer.Commit();
 }

@@ -20,6 +20,9 @@ struct Candidate {
   Eigen::Vector3d position_in_world = Eigen::Vector3d::Zero();  // centre, metres
   int n_points = 1;  // 3D points behind it (pointcloud) or views triangulated (stereo)
   Eigen::Vector3d extent = Eigen::Vector3d::Zero();  // axis-aligned size of its cloud, metres
+  // Of n_points, those that passed only the weak trifocal rule (pointcloud with
+  // --weak-max-vetoes; docs/reconstruct.md "Weak points"); 0 otherwise.
+  int weak_points = 0;
   bool operator==(const Candidate&) const = default;
 };
 
@@ -33,8 +36,10 @@ struct CandidateFrame {
 // range is declared up front, so that frames without candidates are part of the file too.
 class CandidatesWriter {
  public:
-  // InputError when last < first.
-  CandidatesWriter(const std::filesystem::path& path, frame_t first, frame_t last);
+  // InputError when last < first. `weak_column`: the file has the optional 9th column
+  // weak_points (docs/formats.md); without it every candidate must have weak_points 0.
+  CandidatesWriter(const std::filesystem::path& path, frame_t first, frame_t last,
+                   bool weak_column = false);
   // Frames must lie in [first, last] and be strictly increasing; frames not written are empty.
   // Every candidate must be finite with n_points >= 1 and extents >= 0 (AVIARY_CHECK).
   void Write(const CandidateFrame& frame);
@@ -43,6 +48,7 @@ class CandidatesWriter {
  private:
   AtomicFile file_;
   frame_t first_, last_;
+  bool weak_column_ = false;
   long long last_written_ = -1;
 };
 
@@ -68,6 +74,7 @@ class CandidatesReader {
   long long next_frame_ = 0;  // the frame Read() returns next
   bool have_row_ = false, done_ = false;
   long long row_frame_ = -1;
+  std::size_t columns_ = 8;  // 9 with the weak_points column
   Candidate row_;
 };
 
@@ -77,7 +84,7 @@ class CandidatesReader {
 // predicted). Greedy and deterministic: candidates in order of decreasing n_points (ties by
 // position) each absorb every remaining one whose centre lies within `distance` of theirs;
 // the result's centre is the point-weighted mean, its extent the union of the boxes, its
-// n_points the sum. distance <= 0 leaves the list as it is.
+// n_points and weak_points the sums. distance <= 0 leaves the list as it is.
 std::vector<Candidate> MergeNearbyCandidates(std::vector<Candidate> candidates, double distance);
 
 // The whole file in memory (tests, the WILD benchmark's shared candidates).

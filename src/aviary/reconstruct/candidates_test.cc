@@ -1,5 +1,9 @@
 #include "aviary/reconstruct/candidates.h"
 
+#include <fstream>
+#include <iterator>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "aviary/util/atomic_file.h"
@@ -10,6 +14,11 @@ using testing::ErrorOf;
 using testing::TempDir;
 namespace {
 
+std::string Slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 TEST(Candidates, RoundTripKeepsEmptyFramesAndExactNumbers) {
   TempDir dir;
   std::vector<CandidateFrame> frames(4);
@@ -19,6 +28,36 @@ TEST(Candidates, RoundTripKeepsEmptyFramesAndExactNumbers) {
   frames[3].candidates.push_back({{3, 1.2, 1.1}, 7, {0.2, 0.2, 0.1}});
   WriteCandidates(dir.path() / "c.csv", frames);
   EXPECT_EQ(ReadCandidates(dir.path() / "c.csv"), frames);
+}
+
+TEST(Candidates, TheWeakPointsColumnRoundTripsAndIsChecked) {
+  TempDir dir;
+  std::vector<CandidateFrame> frames(2);
+  for (int i = 0; i < 2; ++i) frames[i].frame = frame_t(i);
+  frames[0].candidates.push_back({{1, 2, 1}, 120, {0.1, 0.05, 0.07}, 30});
+  frames[1].candidates.push_back({{1, 2, 1.01}, 90, {0.1, 0.05, 0.07}, 0});
+  WriteCandidates(dir.path() / "w.csv", frames);  // a weak point: the column is written
+  EXPECT_NE(Slurp(dir.path() / "w.csv").find("extent_z,weak_points\n"),
+            std::string::npos);
+  EXPECT_EQ(ReadCandidates(dir.path() / "w.csv"), frames);
+  frames[0].candidates[0].weak_points = 0;  // none: the 8-column file of before
+  WriteCandidates(dir.path() / "s.csv", frames);
+  EXPECT_EQ(Slurp(dir.path() / "s.csv").find("weak_points"), std::string::npos);
+  EXPECT_EQ(ReadCandidates(dir.path() / "s.csv"), frames);
+  auto write = [&](const std::string& text) {
+    WriteFileAtomically(dir.path() / "c.csv", text);
+    return ErrorOf([&] { ReadCandidates(dir.path() / "c.csv"); });
+  };
+  const std::string head =
+      "# aviary-candidates 1 frames 0 5\n"
+      "frame,x,y,z,n_points,extent_x,extent_y,extent_z,weak_points\n";
+  EXPECT_EQ(write(head + "0,1,2,1,3,0,0,0,3\n# end\n"), "(no error)");
+  EXPECT_NE(write(head + "0,1,2,1,3,0,0,0,4\n# end\n").find("c.csv:3: 'weak_points' must be in 0..n_points"),
+            std::string::npos);
+  EXPECT_NE(write(head + "0,1,2,1,3,0,0,0,1.5\n# end\n").find("must be integers"),
+            std::string::npos);
+  EXPECT_NE(write(head + "0,1,2,1,3,0,0,0\n# end\n").find("expected 9 fields"),
+            std::string::npos);
 }
 
 TEST(Candidates, BadFilesNameTheLine) {
@@ -61,6 +100,9 @@ TEST(Candidates, MergeNearbyJoinsFragmentsOfOneCloudOnly) {
   EXPECT_NEAR(merged[0].position_in_world.x(), (1.00 * 300 + 1.06 * 100) / 400, 1e-12);
   EXPECT_NEAR(merged[0].extent.x(), 1.08 - 0.95, 1e-12);  // union of the two boxes
   EXPECT_EQ(merged[1].n_points, 250);
+  c[1].weak_points = 40;  // the fragment's weak points stay counted in the merge
+  c[0].weak_points = 10;
+  EXPECT_EQ(MergeNearbyCandidates(c, 0.08)[0].weak_points, 50);
   EXPECT_EQ(MergeNearbyCandidates(c, 0).size(), 3u);
   EXPECT_EQ(MergeNearbyCandidates(c, 0.5).size(), 1u);
 }

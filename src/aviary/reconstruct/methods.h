@@ -67,16 +67,12 @@ class PointGrid {
 std::vector<char> GhostFilter(const std::vector<Eigen::Vector3f>& points, const PointGrid* previous,
                               const PointGrid* next);
 
-// Candidates from a labelled cloud: one per cluster, in label order (median centre per axis,
-// point count, axis-aligned extent of the central 90% of the points: 5th to 95th percentile).
-std::vector<Candidate> CandidatesFromClusters(const std::vector<Eigen::Vector3f>& points,
-                                              const std::vector<int>& labels);
-
 // Where a point of the cloud came from: the mask pair (view_a, mask_a), (view_b, mask_b) whose
 // pixels it triangulates (indices into the frame's views and their mask lists).
 struct PointSource {
   std::uint8_t view_a = 0, view_b = 0;
   std::uint16_t mask_a = 0, mask_b = 0;
+  bool weak = false;  // passed only the weak trifocal rule (ReconstructOptions::weak_max_vetoes)
 };
 
 struct SourcedCloud {
@@ -87,6 +83,13 @@ struct SourcedCloud {
     sources.clear();
   }
 };
+
+// Candidates from a labelled cloud: one per cluster, in label order (median centre per axis,
+// point count, axis-aligned extent of the central 90% of the points: 5th to 95th percentile;
+// with `sources`, the weak points counted).
+std::vector<Candidate> CandidatesFromClusters(const std::vector<Eigen::Vector3f>& points,
+                                              const std::vector<int>& labels,
+                                              const std::vector<PointSource>* sources = nullptr);
 
 // Within one camera pair, the points of a mask pair (a, b) of two birds' masks are rays that
 // happen to cross (two birds on one epipolar band, confirmed by a third view that sees some

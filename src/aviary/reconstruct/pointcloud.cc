@@ -158,7 +158,7 @@ class Pointcloud : public Reconstructor {
     }
     CandidateFrame out;
     out.frame = current_.frame;
-    out.candidates = CandidatesFromClusters(kept.points, kept.labels);
+    out.candidates = CandidatesFromClusters(kept.points, kept.labels, &sources);
     if (points_callback_) points_callback_(kept);
     return out;
   }
@@ -306,7 +306,8 @@ class Pointcloud : public Reconstructor {
             // Trifocal check: views that see X vote, active (confirm) or not (veto); a view
             // that does not see X does not vote.
             int confirming = 0, vetoes = 0;
-            for (int v = 0; v < static_cast<int>(views_.size()) && vetoes <= options_.max_vetoes; ++v) {
+            const int most_vetoes = std::max(options_.max_vetoes, options_.weak_max_vetoes);
+            for (int v = 0; v < static_cast<int>(views_.size()) && vetoes <= most_vetoes; ++v) {
               if (v == g.i || v == g.j) continue;
               const Camera& cv = views_[v].camera();
               if (!cv.Sees(x)) continue;
@@ -317,11 +318,17 @@ class Pointcloud : public Reconstructor {
                 ++vetoes;
               }
             }
-            if (confirming >= options_.min_confirming_views + options_.confirmations_per_veto * vetoes &&
-                vetoes <= options_.max_vetoes) {
+            const bool strong =
+                confirming >= options_.min_confirming_views + options_.confirmations_per_veto * vetoes &&
+                vetoes <= options_.max_vetoes;
+            const bool weak = !strong && options_.weak_max_vetoes > 0 &&
+                              confirming >= options_.min_confirming_views &&
+                              vetoes <= options_.weak_max_vetoes;
+            if (strong || weak) {
               out->points.push_back(x.cast<float>());
               out->sources.push_back({static_cast<std::uint8_t>(g.i), static_cast<std::uint8_t>(g.j),
-                                      static_cast<std::uint16_t>(ma), static_cast<std::uint16_t>(mb)});
+                                      static_cast<std::uint16_t>(ma), static_cast<std::uint16_t>(mb),
+                                      weak});
             }
           }
         }
@@ -426,8 +433,10 @@ std::vector<char> GhostFilter(const std::vector<Eigen::Vector3f>& points, const 
 }
 
 std::vector<Candidate> CandidatesFromClusters(const std::vector<Eigen::Vector3f>& points,
-                                              const std::vector<int>& labels) {
+                                              const std::vector<int>& labels,
+                                              const std::vector<PointSource>* sources) {
   AVIARY_CHECK(points.size() == labels.size());
+  AVIARY_CHECK(sources == nullptr || sources->size() == points.size());
   const std::vector<std::vector<int>> members = ClusterMembers(labels);
   std::vector<Candidate> out;
   std::vector<double> values;
@@ -435,6 +444,9 @@ std::vector<Candidate> CandidatesFromClusters(const std::vector<Eigen::Vector3f>
     if (m.empty()) continue;
     Candidate c;
     c.n_points = static_cast<int>(m.size());
+    if (sources != nullptr) {
+      for (int k : m) c.weak_points += (*sources)[k].weak;
+    }
     for (int axis = 0; axis < 3; ++axis) {
       values.clear();
       for (int k : m) values.push_back(points[k][axis]);

@@ -55,6 +55,13 @@ void ReconstructOptions::Check() const {
   if (min_confirming_views < 0) ThrowInput("--min-confirming-views is {}; expected >= 0", min_confirming_views);
   if (min_cluster_points < 1) ThrowInput("--min-cluster-points is {}; expected >= 1", min_cluster_points);
   if (confirmations_per_veto < 0) ThrowInput("--confirmations-per-veto is {}; expected >= 0", confirmations_per_veto);
+  if (weak_max_vetoes < 0 || weak_max_vetoes > 64) {
+    ThrowInput("--weak-max-vetoes is {}; expected 0..64", weak_max_vetoes);
+  }
+  if (weak_max_vetoes > 0 && weak_max_vetoes < max_vetoes) {
+    ThrowInput("--weak-max-vetoes is {}; expected 0 (off) or at least --max-vetoes ({})",
+               weak_max_vetoes, max_vetoes);
+  }
   if (veto_margin < 0 || veto_margin > 1000) ThrowInput("--veto-margin is {}; expected 0..1000 pixels", veto_margin);
   if (max_vetoes < 0) ThrowInput("--max-vetoes is {}; expected >= 0", max_vetoes);
   if (max_matches_per_pixel < 1) ThrowInput("--max-matches-per-pixel is {}; expected >= 1", max_matches_per_pixel);
@@ -130,7 +137,8 @@ ReconstructSummary ReconstructDetections(const std::filesystem::path& detections
     }
     ThrowInput("{}: no frames to reconstruct", detections.string());
   }
-  CandidatesWriter writer(out, frame_t(first), frame_t(last));
+  CandidatesWriter writer(out, frame_t(first), frame_t(last),
+                         method == ReconstructMethod::kPointcloud && options.weak_max_vetoes > 0);
   const auto write = [&](const CandidateFrame& c) {
     summary.candidates += static_cast<long>(c.candidates.size());
     writer.Write(c);

@@ -52,6 +52,14 @@ struct ReconstructOptions {
   // Pointcloud: a third view whose pixel is inactive but within this many pixels of an
   // active one abstains instead of vetoing (a perch or pole cutting the bird's mask; 0: off).
   int veto_margin = 0;
+  // Pointcloud, weak points: a point that fails the check above but has min_confirming_views
+  // confirmations and at most this many vetoes (no extra confirmation per veto) is kept as a
+  // *weak* point; a candidate counts its weak points (Candidate::weak_points) and the tracker
+  // can drop tracks made mostly of them (--max-weak-share). A bird that the detector missed in
+  // two of the views that see it is vetoed twice: its points are weak, not lost; crossings of
+  // two birds' rays are weak too, and make tracks of weak points only. 0: off (every point
+  // must pass the check). docs/reconstruct.md "Weak points".
+  int weak_max_vetoes = 0;
   // Pointcloud method.
   double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
   int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)

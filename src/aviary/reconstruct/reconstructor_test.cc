@@ -233,6 +233,58 @@ TEST(TriangulateRays, MatchesTheDlt) {
   }
 }
 
+TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
+  const Rig rig = TestRig();
+  const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
+  std::vector<int> seeing;
+  for (std::size_t v = 0; v < rig.size(); ++v) {
+    if (rig.cameras()[v].Sees(bird)) seeing.push_back(static_cast<int>(v));
+  }
+  ASSERT_GE(seeing.size(), 5u);
+  // The detector missed `bird` in two of the views that see it; `other` is seen everywhere.
+  std::vector<DetectionFrame> frames;
+  for (long f = 0; f < 3; ++f) {
+    DetectionFrame frame = SphereFrame(rig, f, {other}, kRadius);
+    const DetectionFrame b = SphereFrame(rig, f, {bird}, kRadius);
+    for (std::size_t v = 0; v < rig.size(); ++v) {
+      if (static_cast<int>(v) == seeing[0] || static_cast<int>(v) == seeing[1]) continue;
+      for (const auto& m : b.views[v]) frame.views[v].push_back(m);
+    }
+    frames.push_back(std::move(frame));
+  }
+  ReconstructOptions options;
+  options.threads = 1;
+  const auto near = [](const CandidateFrame& f, const Eigen::Vector3d& x) -> const Candidate* {
+    for (const auto& c : f.candidates) {
+      if ((c.position_in_world - x).norm() < 0.03) return &c;
+    }
+    return nullptr;
+  };
+  auto strict = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+  const auto lost = RunAll(*strict, frames);
+  ASSERT_EQ(lost.size(), 3u);
+  for (const auto& f : lost) {
+    EXPECT_EQ(near(f, bird), nullptr);  // two vetoes: every point of the bird fails
+    ASSERT_NE(near(f, other), nullptr);
+    EXPECT_EQ(near(f, other)->weak_points, 0);
+  }
+  options.weak_max_vetoes = 2;
+  auto weak = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+  const auto found = RunAll(*weak, frames);
+  ASSERT_EQ(found.size(), 3u);
+  for (const auto& f : found) {
+    const Candidate* c = near(f, bird);
+    ASSERT_NE(c, nullptr) << "frame " << f.frame.value();
+    EXPECT_GT(c->weak_points, c->n_points / 2);  // mostly weak: the two views veto most points
+    ASSERT_NE(near(f, other), nullptr);
+    // Seen by every view: its points pass, but for stray pairs at the edge of its visual hull
+    // that two views veto (dropped without the weak rule).
+    EXPECT_LT(near(f, other)->weak_points, near(f, other)->n_points / 4)
+        << near(f, other)->n_points;
+    EXPECT_LT(NearestDistance(f, other), 0.01);
+  }
+}
+
 TEST(Reconstruct, BadInputNamesTheProblem) {
   const Rig rig = TestRig();
   auto cams = CamerasOf(rig);
@@ -275,6 +327,13 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad = {};
   bad.mask_split_views = -2;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--mask-split-views is -2"), std::string::npos);
+  bad = {};
+  bad.weak_max_vetoes = -1;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--weak-max-vetoes is -1"), std::string::npos);
+  bad.max_vetoes = 2;
+  bad.weak_max_vetoes = 1;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("at least --max-vetoes (2)"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -65,6 +65,14 @@ struct TrackerOptions {
   // reads every hypothesis at a sequence's first frame). What this adds does not count
   // towards min_track_frames. 0: off.
   int extend_start = 20;
+  // Tracks whose candidates' points are more than this share weak points (pointcloud with
+  // --weak-max-vetoes: points that passed only the weak trifocal rule) are not output
+  // (IsWeakTrack): a crossing of two birds' rays makes tracks of weak points only, a bird the
+  // detector misses in some views makes weak points while it sits and strong ones once the
+  // views see it. The tracker itself keeps them (ids included: a dropped track leaves a gap
+  // in the ids); the writers of `aviary track` and `aviary run` and the WILD benchmark drop
+  // them. 1: keep every track.
+  double max_weak_share = 1.0;
 
   // InputError naming the option (in its --flag form) for a non-finite, negative or absurd
   // value.
@@ -76,6 +84,7 @@ struct TrackPoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // smoothed, world metres
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // smoothed, m/s
   int n_points = 0;     // of the candidate behind it; 0 for a filled point
+  int weak_points = 0;  // of those, weak (Candidate::weak_points)
   double extent = 0;    // largest side of the candidate's extent box, metres; 0 when filled
   bool filled = false;  // interpolated across a gap, no candidate behind it
   bool operator==(const TrackPoint&) const = default;
@@ -155,6 +164,11 @@ class Tracker {
 // The batch call: every track of `frames` (a frame range in increasing order), sorted by id.
 std::vector<Track> TrackCandidates(const std::vector<CandidateFrame>& frames,
                                    const TrackerOptions& options);
+
+// Whether `track` is made mostly of weak points: the weak points of its candidates are more
+// than `max_weak_share` of all their points (filled points count for nothing). False when
+// max_weak_share >= 1 or the track has no points from candidates.
+bool IsWeakTrack(const Track& track, double max_weak_share);
 
 // The WILD protocol on tracks: the track with a point at start_frame nearest `start_point`,
 // and its position at end_frame (its last position if it ends before). nullopt when no track

@@ -346,6 +346,28 @@ TEST(Tracker, ADenseFlockStaysBoundedAndStreamingStillEqualsBatch) {
   RecordProperty("most_held", static_cast<int>(most_held));
 }
 
+TEST(Tracker, TracksOfWeakPointsAreRecognisedByTheirShare) {
+  // Two perched birds 1 m apart: one made of strong points, one of candidates 80% weak.
+  auto frames = Empty(40);
+  for (int f = 0; f < 40; ++f) {
+    Add(frames, f, Eigen::Vector3d(1, 1, 1));
+    Add(frames, f, Eigen::Vector3d(2, 1, 1));
+    frames[f].candidates.back().weak_points = 16;
+  }
+  const auto tracks = TrackCandidates(frames, TrackerOptions{});
+  ASSERT_EQ(tracks.size(), 2u);
+  const Track* strong = TrackAt(tracks, 20, Eigen::Vector3d(1, 1, 1));
+  const Track* weak = TrackAt(tracks, 20, Eigen::Vector3d(2, 1, 1));
+  ASSERT_TRUE(strong && weak && strong != weak);
+  EXPECT_EQ(weak->At(frame_t(20))->weak_points, 16);
+  EXPECT_FALSE(IsWeakTrack(*strong, 0.5));
+  EXPECT_TRUE(IsWeakTrack(*weak, 0.5));
+  EXPECT_TRUE(IsWeakTrack(*weak, 0.79));
+  EXPECT_FALSE(IsWeakTrack(*weak, 0.8));  // exactly 80%: not more than the share
+  EXPECT_FALSE(IsWeakTrack(*weak, 1.0));  // 1: off
+  EXPECT_TRUE(IsWeakTrack(*weak, 0.0) && !IsWeakTrack(*strong, 0.0));
+}
+
 TEST(Tracker, BadInputIsRefusedClearly) {
   TrackerOptions o;
   o.link_distance = -0.1;
@@ -359,6 +381,10 @@ TEST(Tracker, BadInputIsRefusedClearly) {
   o = {};
   o.extend_start = -2;
   EXPECT_NE(ErrorOf([&] { o.Check(); }).find("--extend-start"), std::string::npos);
+  o = {};
+  o.max_weak_share = 1.5;
+  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("--max-weak-share must be in [0, 1] (got 1.5)"),
+            std::string::npos);
   Tracker tracker{TrackerOptions{}};
   auto frames = Empty(3);
   tracker.Push(frames[2]);

@@ -96,6 +96,19 @@ void TrackerOptions::Check() const {
   if (extend_start < 0 || extend_start > 10000) {
     ThrowInput("--extend-start must be in 0..10000 frames (got {})", extend_start);
   }
+  if (!(max_weak_share >= 0 && max_weak_share <= 1)) {
+    ThrowInput("--max-weak-share must be in [0, 1] (got {})", max_weak_share);
+  }
+}
+
+bool IsWeakTrack(const Track& track, double max_weak_share) {
+  if (max_weak_share >= 1) return false;
+  long points = 0, weak = 0;
+  for (const TrackPoint& p : track.points) {
+    points += p.n_points;
+    weak += p.weak_points;
+  }
+  return points > 0 && static_cast<double>(weak) > max_weak_share * static_cast<double>(points);
 }
 
 const TrackPoint* Track::At(frame_t frame) const {

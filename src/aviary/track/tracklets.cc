@@ -105,6 +105,7 @@ TrackPoint RawPoint(frame_t frame, const Candidate& c) {
   p.frame = frame;
   p.position = c.position_in_world;
   p.n_points = c.n_points;
+  p.weak_points = c.weak_points;
   p.extent = c.extent.maxCoeff();
   return p;
 }
