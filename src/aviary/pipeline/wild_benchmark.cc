@@ -136,7 +136,9 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     out.distance = std::numeric_limits<double>::infinity();
 
     std::vector<Track> all = TrackCandidates(slice, options.tracker);
-    std::erase_if(all, [&](const Track& t) { return IsWeakTrack(t, options.tracker.max_weak_share); });
+    std::erase_if(all, [&](const Track& t) {
+      return IsWeakTrack(t, options.tracker.max_weak_share);
+    });
     const std::vector<Track> tracks =
         SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures);
     if (!options.tracks_dir.empty()) {

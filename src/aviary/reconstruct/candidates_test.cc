@@ -52,7 +52,8 @@ TEST(Candidates, TheWeakPointsColumnRoundTripsAndIsChecked) {
       "# aviary-candidates 1 frames 0 5\n"
       "frame,x,y,z,n_points,extent_x,extent_y,extent_z,weak_points\n";
   EXPECT_EQ(write(head + "0,1,2,1,3,0,0,0,3\n# end\n"), "(no error)");
-  EXPECT_NE(write(head + "0,1,2,1,3,0,0,0,4\n# end\n").find("c.csv:3: 'weak_points' must be in 0..n_points"),
+  EXPECT_NE(write(head + "0,1,2,1,3,0,0,0,4\n# end\n")
+                .find("c.csv:3: 'weak_points' must be in 0..n_points"),
             std::string::npos);
   EXPECT_NE(write(head + "0,1,2,1,3,0,0,0,1.5\n# end\n").find("must be integers"),
             std::string::npos);

@@ -318,17 +318,18 @@ class Pointcloud : public Reconstructor {
                 ++vetoes;
               }
             }
-            const bool strong =
-                confirming >= options_.min_confirming_views + options_.confirmations_per_veto * vetoes &&
-                vetoes <= options_.max_vetoes;
+            const int needed =
+                options_.min_confirming_views + options_.confirmations_per_veto * vetoes;
+            const bool strong = confirming >= needed && vetoes <= options_.max_vetoes;
             const bool weak = !strong && options_.weak_max_vetoes > 0 &&
                               confirming >= options_.min_confirming_views &&
                               vetoes <= options_.weak_max_vetoes;
             if (strong || weak) {
               out->points.push_back(x.cast<float>());
-              out->sources.push_back({static_cast<std::uint8_t>(g.i), static_cast<std::uint8_t>(g.j),
-                                      static_cast<std::uint16_t>(ma), static_cast<std::uint16_t>(mb),
-                                      weak});
+              out->sources.push_back({static_cast<std::uint8_t>(g.i),
+                                      static_cast<std::uint8_t>(g.j),
+                                      static_cast<std::uint16_t>(ma),
+                                      static_cast<std::uint16_t>(mb), weak});
             }
           }
         }

@@ -329,7 +329,8 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--mask-split-views is -2"), std::string::npos);
   bad = {};
   bad.weak_max_vetoes = -1;
-  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--weak-max-vetoes is -1"), std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--weak-max-vetoes is -1"),
+            std::string::npos);
   bad.max_vetoes = 2;
   bad.weak_max_vetoes = 1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("at least --max-vetoes (2)"),
