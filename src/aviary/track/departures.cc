@@ -50,6 +50,21 @@ bool Departs(const Track& a, const Track& b, const DepartureOptions& o) {
   return false;
 }
 
+// `a` from the first frame (at or after `b0`) where `bird` is more than `radius` from it: what
+// stays on the perch once the bird has left.
+Track GhostPart(const Track& a, const Track& bird, long b0, double radius, track_t id) {
+  Track ghost;
+  ghost.id = id;
+  bool apart = false;
+  for (const TrackPoint& p : a.points) {
+    if (p.frame.value() < b0) continue;
+    const TrackPoint* q = PointAt(bird, p.frame.value());
+    apart = apart || q == nullptr || (q->position - p.position).norm() > radius;
+    if (apart) ghost.points.push_back(p);
+  }
+  return ghost;
+}
+
 }  // namespace
 
 std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_frames,
@@ -59,20 +74,31 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
   std::sort(tracks.begin(), tracks.end(),
             [](const Track& a, const Track& b) { return a.id < b.id; });
   const std::size_t n = tracks.size();
-  std::vector<bool> used(n, false);  // a track is A or B of at most one departure
-  std::vector<Track> out;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (used[i]) continue;
-    const Track& a = tracks[i];
-    // The earliest departure from A (then the lowest id): deterministic.
-    std::size_t best = n;
+  // A ghost (what stays after a departure) is never the bird of another one; the bird of a
+  // departure may be the A of a later one (it landed, and took off again).
+  std::vector<bool> ghost(n, false);
+  const auto drop_short = [&](Track& t) {
+    if (static_cast<int>(t.points.size()) < min_track_frames) t.points.clear();
+  };
+  // Departures one at a time, the earliest take-off first (then the lowest ids): each turns
+  // one track that was not a ghost into the ghost, so at most n of them.
+  while (true) {
+    std::size_t best_a = n, best_b = n;
     for (std::size_t j = 0; j < n; ++j) {
-      if (j == i || used[j] || !Departs(a, tracks[j], options)) continue;
-      if (best == n || tracks[j].first_frame() < tracks[best].first_frame()) best = j;
+      if (ghost[j] || tracks[j].points.empty()) continue;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i == j || tracks[i].points.empty() || !Departs(tracks[i], tracks[j], options)) continue;
+        if (best_b == n || tracks[j].first_frame() < tracks[best_b].first_frame() ||
+            (tracks[j].first_frame() == tracks[best_b].first_frame() &&
+             std::tie(tracks[i].id, tracks[j].id) < std::tie(tracks[best_a].id, tracks[best_b].id))) {
+          best_a = i;
+          best_b = j;
+        }
+      }
     }
-    if (best == n) continue;
-    used[i] = used[best] = true;
-    Track& b = tracks[best];
+    if (best_b == n) break;
+    const Track b = std::move(tracks[best_b]);
+    Track& a = tracks[best_a];
     const long b0 = b.first_frame().value();
     Track bird;
     bird.id = a.id;
@@ -80,20 +106,26 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
       if (p.frame.value() < b0) bird.points.push_back(p);
     }
     bird.points.insert(bird.points.end(), b.points.begin(), b.points.end());
-    // The ghost: A from the first frame where the bird is away from it.
-    Track ghost;
-    ghost.id = b.id;
-    bool apart = false;
-    for (const TrackPoint& p : a.points) {
-      if (p.frame.value() < b0) continue;
-      const TrackPoint* q = PointAt(b, p.frame.value());
-      apart = apart || q == nullptr || (q->position - p.position).norm() > options.radius;
-      if (apart) ghost.points.push_back(p);
+    // Every other track that starts with B (both followed back to a sequence's first frame)
+    // and that B departs from the same way sat on the same perch: a second candidate there
+    // (the bird's cloud and the revealed background, or two masks of one view). It too is a
+    // ghost from where the bird is away from it. (One that started before B holds a bird
+    // before the take-off, perhaps a neighbour's: left alone.)
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k == best_a || k == best_b || tracks[k].points.empty() ||
+          tracks[k].first_frame().value() != b0 || !Departs(tracks[k], b, options)) {
+        continue;
+      }
+      tracks[k] = GhostPart(tracks[k], bird, b0, options.radius, tracks[k].id);
+      ghost[k] = true;
+      drop_short(tracks[k]);
     }
-    tracks[i] = std::move(bird);
-    b.points.clear();  // joined to the bird
-    if (static_cast<int>(ghost.points.size()) >= min_track_frames) out.push_back(std::move(ghost));
+    tracks[best_b] = GhostPart(a, bird, b0, options.radius, b.id);
+    ghost[best_b] = true;
+    drop_short(tracks[best_b]);
+    tracks[best_a] = std::move(bird);
   }
+  std::vector<Track> out;
   for (Track& t : tracks) {
     if (!t.points.empty()) out.push_back(std::move(t));
   }

@@ -16,7 +16,11 @@
 // before B's first frame are joined to B (keeping A's id), and what is left of A becomes its
 // own track from the first frame where B is more than `radius` from it (dropped if shorter
 // than the tracker's min_track_frames). A perched neighbour next to a bird that takes off
-// does not end within ghost_frames, and keeps its track.
+// does not end within ghost_frames, and keeps its track. Departures are spliced one at a
+// time, the earliest take-off first, so that a bird that lands and takes off again is one
+// track (the spliced bird can be the A of a later departure; a ghost is never a B); and every
+// other track that starts with B and that B departs from the same way (a second ghost on the
+// same perch, both followed back to a sequence's first frame) is cut to its ghost part too.
 #pragma once
 
 #include <vector>

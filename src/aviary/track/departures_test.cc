@@ -85,6 +85,53 @@ TEST(SpliceDepartures, BothFollowedBackToTheFirstFrameTheFlightWins) {
   EXPECT_GT((bird->points.back().position - kPerch).norm(), 1.0);
 }
 
+TEST(SpliceDepartures, TwoGhostsOnThePerchBothLoseTheStart) {
+  // Three tracks followed back to the first frame on one perch: the flight and two that stay
+  // (the bird's cloud split in two, or the revealed background and a reused mask). Before,
+  // only one of the two was cut and the other, nearer the perch, was the WILD hypothesis.
+  std::vector<Track> tracks = {
+      MakeTrack(0, 0, 60, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(1, 0, 55,
+                [](long) -> Eigen::Vector3d { return kPerch + Eigen::Vector3d(0, 0.01, 0); }),
+      MakeTrack(2, 0, 70, [](long f) -> Eigen::Vector3d {
+        return (f < 10 ? kPerch : Flight(f, 10)) + Eigen::Vector3d(0, 0, 0.03);
+      })};
+  const auto out = SpliceDepartures(tracks, 10, DepartureOptions{});
+  ASSERT_EQ(out.size(), 3u);
+  int at_start = 0;
+  for (const Track& t : out) at_start += t.At(frame_t(0)) != nullptr;
+  EXPECT_EQ(at_start, 1);  // only the bird
+  const Track* bird = AtFrame(out, 0, kPerch);
+  ASSERT_NE(bird, nullptr);
+  EXPECT_EQ(bird->last_frame(), frame_t(70));
+  for (const Track& t : out) {
+    if (&t != bird) EXPECT_EQ(t.first_frame(), frame_t(14)) << t.id.value();  // 0.24 m apart
+  }
+}
+
+TEST(SpliceDepartures, ABirdThatLandsAndTakesOffAgainIsOneTrack) {
+  // Perched from 0 (its ghost fades at 90), flies off at 50 and lands at frame 80 (one track
+  // for the flight and the landing), takes off again at 130 (the landing's track stays there
+  // as a ghost until 170) and flies on in another track.
+  const Eigen::Vector3d landing = Flight(80, 50);
+  std::vector<Track> tracks = {
+      MakeTrack(0, 0, 90, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(1, 50, 170, [&](long f) -> Eigen::Vector3d {
+        return f < 80 ? Flight(f, 50) : landing;
+      }),
+      MakeTrack(2, 130, 220, [&](long f) -> Eigen::Vector3d {
+        return landing + Eigen::Vector3d(0, 2.4 * double(f - 130) / 40, 0);
+      })};
+  const auto out = SpliceDepartures(tracks, 10, DepartureOptions{});
+  const Track* bird = AtFrame(out, 0, kPerch);
+  ASSERT_NE(bird, nullptr);
+  EXPECT_EQ(bird->first_frame(), frame_t(0));
+  EXPECT_EQ(bird->last_frame(), frame_t(220));  // both flights, one track
+  EXPECT_LT((bird->At(frame_t(100))->position - landing).norm(), 1e-12);
+  EXPECT_GT((bird->points.back().position - landing).norm(), 2.0);
+  ASSERT_EQ(out.size(), 3u);  // and the two ghosts: the first perch's and the landing's
+}
+
 TEST(SpliceDepartures, APerchedNeighbourThatStaysKeepsItsTrack) {
   // The neighbour sits on (lasting far beyond ghost_frames before the input ends): B is
   // another bird taking off next to it, not its ghost's twin.
