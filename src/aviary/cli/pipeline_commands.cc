@@ -156,6 +156,11 @@ class WildBenchmark : public Command {
     r.Add("departure_ghost_frames", &bench_.departures.ghost_frames,
           "departures: the ghost ends within this many frames of the take-off (or at the "
           "sequence's end)");
+    r.Add("rest_gap", &bench_.rests.max_gap,
+          "rests: a track beginning within --rest-distance of where another ended, up to this "
+          "many frames later, is the same bird resumed after a pause (0: off; docs/track.md)");
+    r.Add("rest_distance", &bench_.rests.distance,
+          "rests: the greatest distance between the end and the later start, metres");
     r.Add("failure_distance", &bench_.failure_distance,
           "failure analysis: a sequence fails beyond this distance, metres");
     r.Add("match_distance", &bench_.match_distance,

@@ -107,6 +107,7 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
                                      const MotSequence* truth) {
   options.tracker.Check();
   options.departures.Check();
+  options.rests.Check();
   if (candidates.empty()) ThrowInput("wild benchmark: no candidate frames");
   const long base = candidates.front().frame.value();
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -139,8 +140,9 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     std::erase_if(all, [&](const Track& t) {
       return IsWeakTrack(t, options.tracker.max_weak_share);
     });
-    const std::vector<Track> tracks =
-        SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures);
+    const std::vector<Track> tracks = JoinRests(
+        SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures),
+        options.tracker.fps, options.rests);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
                   options.tracker.fps);

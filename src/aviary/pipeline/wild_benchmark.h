@@ -45,6 +45,8 @@ struct WildBenchmarkOptions {
   TrackerOptions tracker;
   // Applied to each sequence's tracks before the hypothesis is chosen (track/departures.h).
   DepartureOptions departures;
+  // Then rests joined (track/departures.h, JoinRests).
+  RestOptions rests;
   double merge_distance = 0;  // MergeNearbyCandidates before tracking; 0: none
   bool oracle = false;
   // Failure analysis (only with truth): a sequence fails beyond failure_distance; the

@@ -22,6 +22,15 @@ void DepartureOptions::Check() const {
   }
 }
 
+void RestOptions::Check() const {
+  if (max_gap < 0 || max_gap > 100000) {
+    ThrowInput("--rest-gap must be in [0, 100000] frames (got {})", max_gap);
+  }
+  if (!std::isfinite(distance) || distance < 0 || distance > 5) {
+    ThrowInput("--rest-distance must be in [0, 5] metres (got {})", distance);
+  }
+}
+
 namespace {
 
 // The positions of a track are consecutive frames: the point at `frame`, or nullptr.
@@ -48,6 +57,17 @@ bool Departs(const Track& a, const Track& b, const DepartureOptions& o) {
     if ((p.position - perch).norm() > o.depart_distance) return true;
   }
   return false;
+}
+
+// The tracker's id order: first frame, then first position; ids 0, 1, ...
+void Renumber(std::vector<Track>* tracks) {
+  std::sort(tracks->begin(), tracks->end(), [](const Track& a, const Track& b) {
+    const auto& p = a.points.front().position;
+    const auto& q = b.points.front().position;
+    return std::make_tuple(a.first_frame().value(), p.x(), p.y(), p.z(), a.id.value()) <
+           std::make_tuple(b.first_frame().value(), q.x(), q.y(), q.z(), b.id.value());
+  });
+  for (std::size_t i = 0; i < tracks->size(); ++i) (*tracks)[i].id = track_t(static_cast<long>(i));
 }
 
 // `a` from the first frame (at or after `b0`) where `bird` is more than `radius` from it: what
@@ -129,14 +149,62 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
   for (Track& t : tracks) {
     if (!t.points.empty()) out.push_back(std::move(t));
   }
-  // The tracker's id order: first frame, then first position.
-  std::sort(out.begin(), out.end(), [](const Track& a, const Track& b) {
-    const auto& p = a.points.front().position;
-    const auto& q = b.points.front().position;
-    return std::make_tuple(a.first_frame().value(), p.x(), p.y(), p.z(), a.id.value()) <
-           std::make_tuple(b.first_frame().value(), q.x(), q.y(), q.z(), b.id.value());
-  });
-  for (std::size_t i = 0; i < out.size(); ++i) out[i].id = track_t(static_cast<long>(i));
+  Renumber(&out);
+  return out;
+}
+
+std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOptions& options) {
+  options.Check();
+  if (options.max_gap <= 0) return tracks;
+  AVIARY_CHECK(fps > 0);
+  std::sort(tracks.begin(), tracks.end(),
+            [](const Track& a, const Track& b) { return a.id < b.id; });
+  const std::size_t n = tracks.size();
+  // Each join removes one track (b's points go to a): at most n - 1 of them.
+  while (true) {
+    std::size_t best_a = n, best_b = n;
+    std::tuple<double, long, long, long> best_key;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (tracks[i].points.empty()) continue;
+      const TrackPoint& end = tracks[i].points.back();
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j == i || tracks[j].points.empty()) continue;
+        const TrackPoint& start = tracks[j].points.front();
+        const long gap = start.frame.value() - end.frame.value() - 1;
+        if (gap < 1 || gap > options.max_gap) continue;
+        const double d = (start.position - end.position).norm();
+        if (d > options.distance) continue;
+        const auto key = std::make_tuple(d, gap, tracks[i].id.value(), tracks[j].id.value());
+        if (best_a == n || key < best_key) {
+          best_key = key;
+          best_a = i;
+          best_b = j;
+        }
+      }
+    }
+    if (best_a == n) break;
+    Track& a = tracks[best_a];
+    Track& b = tracks[best_b];
+    const TrackPoint end = a.points.back();
+    const TrackPoint start = b.points.front();
+    const long steps = start.frame.value() - end.frame.value();
+    const Eigen::Vector3d velocity = (start.position - end.position) * fps / double(steps);
+    for (long k = 1; k < steps; ++k) {
+      TrackPoint p;
+      p.frame = frame_t(end.frame.value() + k);
+      p.position = end.position + (start.position - end.position) * (double(k) / double(steps));
+      p.velocity = velocity;
+      p.filled = true;
+      a.points.push_back(p);
+    }
+    a.points.insert(a.points.end(), b.points.begin(), b.points.end());
+    b.points.clear();
+  }
+  std::vector<Track> out;
+  for (Track& t : tracks) {
+    if (!t.points.empty()) out.push_back(std::move(t));
+  }
+  Renumber(&out);
   return out;
 }
 

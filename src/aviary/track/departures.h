@@ -38,6 +38,25 @@ struct DepartureOptions {
   void Check() const;
 };
 
+// Rests: a bird that stops (a pause on the wall mesh, the floor or a perch between two legs
+// of a trip, "0.3 to 2 s") sits still where background subtraction stops seeing it, and the
+// CNN, run every --cnn-every frames, may not find it before it flies on: its track ends, and
+// another begins where it ended, after more frames than the tracker's --max-gap joins. A
+// track that begins within `distance` of where another ended, 1 to `max_gap` frames later, is
+// the same bird resumed. Nearest pairs first (then the shortest gap, the lowest ids); each end
+// and start joins once; the frames between are filled on the straight line (filled points).
+struct RestOptions {
+  int max_gap = 60;       // frames (1.5 s at 40 Hz); 0: off
+  double distance = 0.15;  // metres
+  // InputError naming the flag (--rest-gap, --rest-distance) for a value out of range.
+  void Check() const;
+};
+
+// `tracks` of one frame range (after SpliceDepartures), `fps` the frame rate (for the filled
+// points' velocity). Returns the tracks with rests joined, ids renumbered as SpliceDepartures
+// does. Deterministic; as given when options.max_gap is 0.
+std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOptions& options);
+
 // `tracks`: the tracks of one frame range (TrackCandidates), `min_track_frames` the
 // tracker's. Returns the tracks after splicing, with ids renumbered 0, 1, ... in the
 // tracker's order (first frame, then first position x, y, z). Deterministic. Off (returned

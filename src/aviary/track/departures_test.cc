@@ -158,6 +158,70 @@ TEST(SpliceDepartures, APerchedNeighbourThatStaysKeepsItsTrack) {
   EXPECT_EQ(SpliceDepartures(far, 10, DepartureOptions{}), far);
 }
 
+TEST(JoinRests, APauseLongerThanTheTrackersGapIsJoined) {
+  // Flies to the wall (frames 0..50), sits there unseen for 29 frames, flies on from 80.
+  const Eigen::Vector3d wall = Flight(50, 0);
+  std::vector<Track> tracks = {
+      MakeTrack(3, 0, 50, [](long f) -> Eigen::Vector3d { return Flight(f, 0); }),
+      MakeTrack(7, 80, 140, [&](long f) -> Eigen::Vector3d {
+        return wall + Eigen::Vector3d(0.02, 2.4 * double(f - 80) / 40, 0);
+      })};
+  const auto out = JoinRests(tracks, 40, RestOptions{});
+  ASSERT_EQ(out.size(), 1u);
+  const Track& t = out[0];
+  EXPECT_EQ(t.id, track_t(0));
+  EXPECT_EQ(t.first_frame(), frame_t(0));
+  EXPECT_EQ(t.last_frame(), frame_t(140));
+  ASSERT_EQ(t.points.size(), 141u);
+  for (long f = 51; f < 80; ++f) {
+    const TrackPoint& p = t.points[f];
+    EXPECT_TRUE(p.filled) << f;
+    EXPECT_EQ(p.n_points, 0);
+    // On the straight line from the end (frame 50) to the start (frame 80).
+    const Eigen::Vector3d expected = wall + Eigen::Vector3d(0.02, 0, 0) * double(f - 50) / 30;
+    EXPECT_NEAR((p.position - expected).norm(), 0, 1e-12) << f;
+    EXPECT_NEAR(p.velocity.x(), 0.02 * 40 / 30, 1e-12);
+  }
+  EXPECT_FALSE(t.points[80].filled);
+  // Off: as given; farther or later than the bounds: not joined.
+  RestOptions off;
+  off.max_gap = 0;
+  EXPECT_EQ(JoinRests(tracks, 40, off), tracks);
+  RestOptions near;
+  near.distance = 0.01;
+  EXPECT_EQ(JoinRests(tracks, 40, near).size(), 2u);
+  RestOptions soon;
+  soon.max_gap = 28;  // the gap is 29 frames
+  EXPECT_EQ(JoinRests(tracks, 40, soon).size(), 2u);
+  soon.max_gap = 29;
+  EXPECT_EQ(JoinRests(tracks, 40, soon).size(), 1u);
+}
+
+TEST(JoinRests, TheNearestEndTakesTheStartAndOverlapsNeverJoin) {
+  // Two tracks end near where a third begins: the nearer end (2 cm) takes it, the other
+  // (8 cm) stays as it was. A fourth begins (frame 30) next to where the first ends (frame
+  // 40) and flies off: it overlaps it, so it is not its continuation.
+  const Eigen::Vector3d a_end = kPerch + Eigen::Vector3d(0.08, 0, 0);
+  std::vector<Track> tracks = {
+      MakeTrack(0, 0, 40, [&](long) -> Eigen::Vector3d { return a_end; }),
+      MakeTrack(1, 0, 45,
+                [](long) -> Eigen::Vector3d { return kPerch + Eigen::Vector3d(0, 0.02, 0); }),
+      MakeTrack(2, 70, 100, [](long) -> Eigen::Vector3d { return kPerch; }),
+      MakeTrack(3, 30, 90, [&](long f) -> Eigen::Vector3d {
+        return a_end + Eigen::Vector3d(0, 0, -2.4 * double(f - 30) / 40);
+      })};
+  const auto out = JoinRests(tracks, 40, RestOptions{});
+  ASSERT_EQ(out.size(), 3u);
+  const Track* joined = AtFrame(out, 100, kPerch);
+  ASSERT_NE(joined, nullptr);
+  EXPECT_EQ(joined->first_frame(), frame_t(0));
+  EXPECT_NEAR((joined->points.front().position - (kPerch + Eigen::Vector3d(0, 0.02, 0))).norm(),
+              0, 1e-12);
+  const Track* first = AtFrame(out, 0, a_end);
+  ASSERT_NE(first, nullptr);
+  EXPECT_EQ(first->last_frame(), frame_t(40));  // neither the start at 70 nor the overlap
+}
+
 TEST(SpliceDepartures, BadOptionsNameTheFlag) {
   DepartureOptions o;
   o.radius = -1;
@@ -170,6 +234,13 @@ TEST(SpliceDepartures, BadOptionsNameTheFlag) {
   o.ghost_frames = -3;
   EXPECT_NE(testing::ErrorOf([&] { o.Check(); }).find("--departure-ghost-frames"),
             std::string::npos);
+  RestOptions r;
+  r.max_gap = -1;
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--rest-gap must be in [0, 100000]"),
+            std::string::npos);
+  r = {};
+  r.distance = std::nan("");
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--rest-distance"), std::string::npos);
 }
 
 }  // namespace
