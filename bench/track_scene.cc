@@ -55,9 +55,11 @@ int main(int argc, char** argv) {
                                               frames.begin() + (s.end_frame.value() - first) + 1);
       tracked_frames += static_cast<long>(slice.size());
       // As `aviary wild benchmark` does: departures spliced, rests joined (track/departures.h).
-      const auto tracks = JoinRests(SpliceDepartures(TrackCandidates(slice, options),
-                                                     options.min_track_frames, DepartureOptions{}),
-                                    options.fps, RestOptions{});
+      const auto tracks = ExtendEnds(
+          JoinRests(SpliceDepartures(TrackCandidates(slice, options), options.min_track_frames,
+                                     DepartureOptions{}),
+                    options.fps, RestOptions{}),
+          slice, options, 40);
       if (const auto end = WildEndPoint(tracks, s.start_frame, s.start_head, s.end_frame)) {
         tracked.push_back({s.seq_id, *end, ""});
         tracked_csv += fmt::format("{},{},{},{}\n", s.seq_id, end->x(), end->y(), end->z());

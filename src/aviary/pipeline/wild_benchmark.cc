@@ -108,6 +108,9 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
   options.tracker.Check();
   options.departures.Check();
   options.rests.Check();
+  if (options.extend_end < 0 || options.extend_end > 100000) {
+    ThrowInput("--extend-end must be in [0, 100000] frames (got {})", options.extend_end);
+  }
   if (candidates.empty()) ThrowInput("wild benchmark: no candidate frames");
   const long base = candidates.front().frame.value();
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -140,9 +143,11 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     std::erase_if(all, [&](const Track& t) {
       return IsWeakTrack(t, options.tracker.max_weak_share);
     });
-    const std::vector<Track> tracks = JoinRests(
-        SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures),
-        options.tracker.fps, options.rests);
+    const std::vector<Track> tracks = ExtendEnds(
+        JoinRests(
+            SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures),
+            options.tracker.fps, options.rests),
+        slice, options.tracker, options.extend_end);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
                   options.tracker.fps);

@@ -153,6 +153,55 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
   return out;
 }
 
+std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<CandidateFrame>& frames,
+                              const TrackerOptions& tracker, int extend_end) {
+  if (extend_end < 0 || extend_end > 100000) {
+    ThrowInput("--extend-end must be in [0, 100000] frames (got {})", extend_end);
+  }
+  if (extend_end == 0 || frames.empty()) return tracks;
+  const long first = frames.front().frame.value(), last = frames.back().frame.value();
+  AVIARY_CHECK(last - first + 1 == static_cast<long>(frames.size()));
+  for (Track& t : tracks) {
+    if (t.points.empty()) continue;
+    const TrackPoint end = t.points.back();
+    const long from = end.frame.value();
+    if (from >= last || last - from > extend_end || from < first) continue;
+    TrackPoint taken = end;
+    for (long f = from + 1; f <= last; ++f) {
+      const long since = f - taken.frame.value();
+      if (since > tracker.max_gap + 1) break;
+      const double gate = tracker.link_distance + tracker.join_distance_per_frame * double(since);
+      const Eigen::Vector3d moved = taken.position + end.velocity * (double(since) / tracker.fps);
+      const Candidate* best = nullptr;
+      double best_d = gate;
+      for (const Candidate& c : frames[f - first].candidates) {
+        const double d = std::min((c.position_in_world - taken.position).norm(),
+                                  (c.position_in_world - moved).norm());
+        if (d <= best_d) best_d = d, best = &c;
+      }
+      if (best == nullptr) continue;
+      TrackPoint p;
+      p.frame = frame_t(f);
+      p.position = best->position_in_world;
+      p.velocity = (p.position - taken.position) * (tracker.fps / double(since));
+      p.n_points = best->n_points;
+      p.weak_points = best->weak_points;
+      p.extent = best->extent.maxCoeff();
+      for (long k = 1; k < since; ++k) {
+        TrackPoint q;
+        q.frame = frame_t(taken.frame.value() + k);
+        q.position = taken.position + (p.position - taken.position) * (double(k) / double(since));
+        q.velocity = p.velocity;
+        q.filled = true;
+        t.points.push_back(q);
+      }
+      t.points.push_back(p);
+      taken = p;
+    }
+  }
+  return tracks;
+}
+
 std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOptions& options) {
   options.Check();
   if (options.max_gap <= 0) return tracks;

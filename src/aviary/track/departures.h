@@ -52,6 +52,19 @@ struct RestOptions {
   void Check() const;
 };
 
+// End of the input: a bird that lands slows down beside perched birds, and the conservative
+// tracker often stops a few frames before the sequence's last frame (its tracklet ends on an
+// ambiguity or a dropped frame, and what follows is too short or too near others to be
+// joined), leaving the hypothesis on the approach, 0.1 to 0.3 m from where the bird sits. A
+// track ending within `extend_end` frames of the last frame of `frames` is followed forward,
+// as TrackerOptions::extend_start follows tracks back to the first: per later frame the
+// candidate nearest either its last point taken or that point moved on at the track's last
+// velocity, within link_distance + join_distance_per_frame x (frames since the last one
+// taken), up to max_gap frames without one; frames between are filled on the straight line.
+// The candidates taken are not exclusive (another track may hold one too). 0: off.
+std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<CandidateFrame>& frames,
+                              const TrackerOptions& tracker, int extend_end);
+
 // `tracks` of one frame range (after SpliceDepartures), `fps` the frame rate (for the filled
 // points' velocity). Returns the tracks with rests joined, ids renumbered as SpliceDepartures
 // does. Deterministic; as given when options.max_gap is 0.

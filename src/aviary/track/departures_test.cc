@@ -222,6 +222,47 @@ TEST(JoinRests, TheNearestEndTakesTheStartAndOverlapsNeverJoin) {
   EXPECT_EQ(first->last_frame(), frame_t(40));  // neither the start at 70 nor the overlap
 }
 
+TEST(ExtendEnds, ATrackThatStopsBeforeTheLastFrameFollowsTheCandidatesToIt) {
+  // The track ends at frame 30 on the approach; the landed bird's candidates are there from
+  // frame 34 to the last frame (50), 8 cm further on, with a miss at 40; a ghost 1 m away.
+  const Eigen::Vector3d landing = kPerch + Eigen::Vector3d(0.08, 0, 0);
+  std::vector<Track> tracks = {MakeTrack(0, 0, 30, [](long) -> Eigen::Vector3d { return kPerch; })};
+  std::vector<CandidateFrame> frames(51);
+  for (long f = 0; f <= 50; ++f) {
+    frames[f].frame = frame_t(f);
+    Candidate ghost;
+    ghost.position_in_world = kPerch + Eigen::Vector3d(0, 1, 0);
+    frames[f].candidates.push_back(ghost);
+    if (f >= 34 && f != 40) {
+      Candidate c;
+      c.position_in_world = landing;
+      c.n_points = 30;
+      frames[f].candidates.push_back(c);
+    }
+  }
+  TrackerOptions o;  // link 0.10 + 0.02 per frame: 0.18 m at frame 34, the bird is 0.08 away
+  const auto out = ExtendEnds(tracks, frames, o, 40);
+  ASSERT_EQ(out.size(), 1u);
+  const Track& t = out[0];
+  EXPECT_EQ(t.last_frame(), frame_t(50));
+  ASSERT_EQ(t.points.size(), 51u);
+  EXPECT_TRUE(t.points[31].filled && t.points[33].filled && t.points[40].filled);
+  EXPECT_FALSE(t.points[34].filled);
+  EXPECT_EQ(t.points[34].n_points, 30);
+  EXPECT_NEAR((t.points[32].position - (kPerch + Eigen::Vector3d(0.04, 0, 0))).norm(), 0, 1e-12);
+  EXPECT_NEAR((t.points.back().position - landing).norm(), 0, 1e-12);
+  // Off; too early an end (more than extend_end frames before the last); nothing near.
+  EXPECT_EQ(ExtendEnds(tracks, frames, o, 0), tracks);
+  EXPECT_EQ(ExtendEnds(tracks, frames, o, 19), tracks);  // 20 frames before the last
+  std::vector<CandidateFrame> far = frames;
+  for (auto& f : far) {
+    for (auto& c : f.candidates) c.position_in_world += Eigen::Vector3d(0, 0, 0.5);
+  }
+  EXPECT_EQ(ExtendEnds(tracks, far, o, 40), tracks);
+  EXPECT_NE(testing::ErrorOf([&] { ExtendEnds(tracks, frames, o, -1); }).find("--extend-end"),
+            std::string::npos);
+}
+
 TEST(SpliceDepartures, BadOptionsNameTheFlag) {
   DepartureOptions o;
   o.radius = -1;
