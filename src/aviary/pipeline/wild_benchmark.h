@@ -1,8 +1,9 @@
 // `aviary wild benchmark`: the paper's WILD protocol run end to end (DESIGN §4 wild, docs/wild.md).
 // The recording is detected and reconstructed once (candidates shared by every sequence); then
 // for every motion sequence the tracker runs on the sequence's frames only (weak tracks
-// dropped, departures spliced, rests joined, ends extended: track/departures.h), the hypothesis nearest the target's start (its body centre,
-// the midpoint of head and tail: candidates are body centres) at the first frame is taken,
+// dropped, departures spliced, rests joined, ends extended: track/departures.h), the
+// hypothesis nearest the target's start (its body centre, the midpoint of head and tail:
+// candidates are body centres) at the first frame is taken,
 // and its position at the last frame (its last position when it ends earlier) is the
 // predicted end point, scored by EvaluateWild. With
 // the oracle, every leaf of the join tree rooted at that hypothesis is a prediction and the
