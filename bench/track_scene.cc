@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
           JoinRests(SpliceDepartures(TrackCandidates(slice, options), options.min_track_frames,
                                      DepartureOptions{}),
                     options.fps, RestOptions{}),
-          slice, options, 40);
+          slice, options, EndOptions{});
       if (const auto end = WildEndPoint(tracks, s.start_frame, s.start_head, s.end_frame)) {
         tracked.push_back({s.seq_id, *end, ""});
         tracked_csv += fmt::format("{},{},{},{}\n", s.seq_id, end->x(), end->y(), end->z());

@@ -161,7 +161,7 @@ class WildBenchmark : public Command {
           "many frames later, is the same bird resumed after a pause (0: off; docs/track.md)");
     r.Add("rest_distance", &bench_.rests.distance,
           "rests: the greatest distance between the end and the later start, metres");
-    r.Add("extend_end", &bench_.extend_end,
+    r.Add("extend_end", &bench_.ends.extend_end,
           "a track ending within this many frames of a sequence's last frame is followed "
           "forward through the candidates to it (0: off; docs/track.md)");
     r.Add("failure_distance", &bench_.failure_distance,

@@ -85,6 +85,9 @@ struct MotionDetector::View {
   cv::Mat input, raw, foreground, labels, stats, centroids;
   cv::Mat weak_raw, weak_foreground;
   std::vector<std::uint8_t> touched;  // per label of the union: has a strong pixel
+  // With hysteresis, `foreground` holds the strict model's foreground until foreground() asks
+  // for the kept union (built then from labels and touched: Detect needs only the labels).
+  bool union_pending = false;
 };
 
 namespace {
@@ -138,6 +141,7 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   if (view.weak_model) view.weak_model->apply(view.input, view.weak_raw, options_.learning_rate);
   if (!masks) return;
   CleanForeground(view.raw, options_, &view.foreground);
+  view.union_pending = false;
   if (!view.weak_model) {
     cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids, 8,
                                      CV_32S);
@@ -163,11 +167,7 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   for (int label = 1; label < count; ++label) {
     if (!view.touched[label]) view.stats.at<int>(label, cv::CC_STAT_AREA) = 0;
   }
-  for (int r = 0; r < view.labels.rows; ++r) {
-    const int* label = view.labels.ptr<int>(r);
-    std::uint8_t* out = view.foreground.ptr<std::uint8_t>(r);
-    for (int c = 0; c < view.labels.cols; ++c) out[c] = view.touched[label[c]] ? 255 : 0;
-  }
+  view.union_pending = true;
 }
 
 void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image, false); }
@@ -182,6 +182,17 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
   return masks;
 }
 
-const cv::Mat& MotionDetector::foreground(int view) const { return views_.at(view)->foreground; }
+const cv::Mat& MotionDetector::foreground(int view_index) const {
+  View& view = *views_.at(view_index);
+  if (view.union_pending) {  // the kept components of the union (hysteresis)
+    for (int r = 0; r < view.labels.rows; ++r) {
+      const int* label = view.labels.ptr<int>(r);
+      std::uint8_t* out = view.foreground.ptr<std::uint8_t>(r);
+      for (int c = 0; c < view.labels.cols; ++c) out[c] = view.touched[label[c]] ? 255 : 0;
+    }
+    view.union_pending = false;
+  }
+  return view.foreground;
+}
 
 }  // namespace aviary

@@ -67,12 +67,11 @@ class BackEnd {
           const std::filesystem::path& dir, frame_t first, frame_t last, RunSummary* summary)
       : reconstructor_(MakeReconstructor(options.method, rig, cameras, options.reconstruct)),
         candidates_(dir / "candidates.csv", first, last,
-                    options.method == ReconstructMethod::kPointcloud &&
-                        options.reconstruct.weak_max_vetoes > 0),
+                    MakesWeakPoints(options.method, options.reconstruct)),
         tracks_(dir / "tracks.csv", options.tracker.fps),
         mot_(dir / "tracks_mot3d.txt"),
         tracker_(options.tracker),
-        tracker_options_(options.tracker),
+        max_weak_share_(options.tracker.max_weak_share),
         summary_(summary) {}
 
   void Push(const DetectionFrame& detections) {
@@ -111,7 +110,7 @@ class BackEnd {
   }
   void WriteTracks(const std::vector<Track>& tracks) {
     for (const Track& t : tracks) {
-      if (IsWeakTrack(t, tracker_options_.max_weak_share)) {
+      if (IsWeakTrack(t, max_weak_share_)) {
         ++summary_->weak_tracks;
         continue;
       }
@@ -127,7 +126,7 @@ class BackEnd {
   TracksWriter tracks_;
   Mot3dStream mot_;
   Tracker tracker_;
-  TrackerOptions tracker_options_;
+  double max_weak_share_;  // the tracker's: tracks mostly of weak points are not written
   RunSummary* summary_;
 };
 

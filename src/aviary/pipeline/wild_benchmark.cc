@@ -108,9 +108,7 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
   options.tracker.Check();
   options.departures.Check();
   options.rests.Check();
-  if (options.extend_end < 0 || options.extend_end > 100000) {
-    ThrowInput("--extend-end must be in [0, 100000] frames (got {})", options.extend_end);
-  }
+  options.ends.Check();
   if (candidates.empty()) ThrowInput("wild benchmark: no candidate frames");
   const long base = candidates.front().frame.value();
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -147,7 +145,7 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
         JoinRests(
             SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures),
             options.tracker.fps, options.rests),
-        slice, options.tracker, options.extend_end);
+        slice, options.tracker, options.ends);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
                   options.tracker.fps);

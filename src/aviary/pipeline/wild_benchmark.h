@@ -46,10 +46,10 @@ struct WildBenchmarkOptions {
   TrackerOptions tracker;
   // Applied to each sequence's tracks before the hypothesis is chosen (track/departures.h).
   DepartureOptions departures;
-  // Then rests joined (track/departures.h, JoinRests), then tracks that end within this many
-  // frames of the sequence's last frame followed forward to it (ExtendEnds; 0: off).
+  // Then rests joined, then tracks that end near the sequence's last frame followed forward
+  // to it (track/departures.h: JoinRests, ExtendEnds).
   RestOptions rests;
-  int extend_end = 40;
+  EndOptions ends;
   double merge_distance = 0;  // MergeNearbyCandidates before tracking; 0: none
   bool oracle = false;
   // Failure analysis (only with truth): a sequence fails beyond failure_distance; the

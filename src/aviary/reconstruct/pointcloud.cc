@@ -237,6 +237,8 @@ class Pointcloud : public Reconstructor {
     const ViewPixels& a = pixels_[g.i];
     const ViewPixels& b = pixels_[g.j];
     if (a.masks.empty() || b.masks.empty()) return;
+    // The trifocal check counts vetoes up to the larger of the two rules' bounds.
+    const int most_vetoes = std::max(options_.max_vetoes, options_.weak_max_vetoes);
     const Camera& cam_a = views_[g.i].camera();
     const Camera& cam_b = views_[g.j].camera();
     // Largest azimuth change a pixel at sine s from the axis makes when it moves eps_epi
@@ -306,7 +308,6 @@ class Pointcloud : public Reconstructor {
             // Trifocal check: views that see X vote, active (confirm) or not (veto); a view
             // that does not see X does not vote.
             int confirming = 0, vetoes = 0;
-            const int most_vetoes = std::max(options_.max_vetoes, options_.weak_max_vetoes);
             for (int v = 0; v < static_cast<int>(views_.size()) && vetoes <= most_vetoes; ++v) {
               if (v == g.i || v == g.j) continue;
               const Camera& cv = views_[v].camera();

@@ -74,6 +74,10 @@ void ReconstructOptions::Check() const {
   }
 }
 
+bool MakesWeakPoints(ReconstructMethod method, const ReconstructOptions& options) {
+  return method == ReconstructMethod::kPointcloud && options.weak_max_vetoes > 0;
+}
+
 std::unique_ptr<Reconstructor> MakeReconstructor(ReconstructMethod method, const Rig& rig,
                                                  const std::vector<DetectionCamera>& cameras,
                                                  const ReconstructOptions& options) {
@@ -137,8 +141,7 @@ ReconstructSummary ReconstructDetections(const std::filesystem::path& detections
     }
     ThrowInput("{}: no frames to reconstruct", detections.string());
   }
-  CandidatesWriter writer(out, frame_t(first), frame_t(last),
-                         method == ReconstructMethod::kPointcloud && options.weak_max_vetoes > 0);
+  CandidatesWriter writer(out, frame_t(first), frame_t(last), MakesWeakPoints(method, options));
   const auto write = [&](const CandidateFrame& c) {
     summary.candidates += static_cast<long>(c.candidates.size());
     writer.Write(c);

@@ -117,6 +117,10 @@ class Reconstructor {
   std::function<void(const FramePoints&)> points_callback_;
 };
 
+// Whether `method` with `options` can give candidates weak points (the pointcloud method with
+// weak_max_vetoes > 0): the candidates file then has its weak_points column.
+bool MakesWeakPoints(ReconstructMethod method, const ReconstructOptions& options);
+
 // `cameras` are those of the detections, in their order; each is found in `rig` by name
 // (InputError naming the first one the calibration lacks, or one whose image size differs).
 std::unique_ptr<Reconstructor> MakeReconstructor(ReconstructMethod method, const Rig& rig,

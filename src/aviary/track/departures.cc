@@ -4,6 +4,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "aviary/track/tracklets.h"
 #include "aviary/util/error.h"
 
 namespace aviary {
@@ -153,48 +154,37 @@ std::vector<Track> SpliceDepartures(std::vector<Track> tracks, int min_track_fra
   return out;
 }
 
-std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<CandidateFrame>& frames,
-                              const TrackerOptions& tracker, int extend_end) {
+void EndOptions::Check() const {
   if (extend_end < 0 || extend_end > 100000) {
     ThrowInput("--extend-end must be in [0, 100000] frames (got {})", extend_end);
   }
-  if (extend_end == 0 || frames.empty()) return tracks;
+}
+
+std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<CandidateFrame>& frames,
+                              const TrackerOptions& tracker, const EndOptions& options) {
+  options.Check();
+  if (options.extend_end == 0 || frames.empty()) return tracks;
   const long first = frames.front().frame.value(), last = frames.back().frame.value();
   AVIARY_CHECK(last - first + 1 == static_cast<long>(frames.size()));
   for (Track& t : tracks) {
     if (t.points.empty()) continue;
     const TrackPoint end = t.points.back();
     const long from = end.frame.value();
-    if (from >= last || last - from > extend_end || from < first) continue;
+    if (from >= last || last - from > options.extend_end || from < first) continue;
     TrackPoint taken = end;
     for (long f = from + 1; f <= last; ++f) {
       const long since = f - taken.frame.value();
       if (since > tracker.max_gap + 1) break;
-      const double gate = tracker.link_distance + tracker.join_distance_per_frame * double(since);
       const Eigen::Vector3d moved = taken.position + end.velocity * (double(since) / tracker.fps);
-      const Candidate* best = nullptr;
-      double best_d = gate;
-      for (const Candidate& c : frames[f - first].candidates) {
-        const double d = std::min((c.position_in_world - taken.position).norm(),
-                                  (c.position_in_world - moved).norm());
-        if (d <= best_d) best_d = d, best = &c;
-      }
+      const Candidate* best = track_internal::NearestCandidate(
+          frames[f - first].candidates, taken.position, moved,
+          tracker.link_distance + tracker.join_distance_per_frame * double(since));
       if (best == nullptr) continue;
-      TrackPoint p;
-      p.frame = frame_t(f);
-      p.position = best->position_in_world;
+      TrackPoint p = track_internal::RawPoint(frame_t(f), *best);
       p.velocity = (p.position - taken.position) * (tracker.fps / double(since));
-      p.n_points = best->n_points;
-      p.weak_points = best->weak_points;
-      p.extent = best->extent.maxCoeff();
-      for (long k = 1; k < since; ++k) {
-        TrackPoint q;
-        q.frame = frame_t(taken.frame.value() + k);
-        q.position = taken.position + (p.position - taken.position) * (double(k) / double(since));
-        q.velocity = p.velocity;
-        q.filled = true;
-        t.points.push_back(q);
-      }
+      const auto line = track_internal::LinePoints(taken.frame.value(), taken.position, f,
+                                                   p.position, p.velocity);
+      t.points.insert(t.points.end(), line.begin(), line.end());
       t.points.push_back(p);
       taken = p;
     }
@@ -238,14 +228,9 @@ std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOp
     const TrackPoint start = b.points.front();
     const long steps = start.frame.value() - end.frame.value();
     const Eigen::Vector3d velocity = (start.position - end.position) * fps / double(steps);
-    for (long k = 1; k < steps; ++k) {
-      TrackPoint p;
-      p.frame = frame_t(end.frame.value() + k);
-      p.position = end.position + (start.position - end.position) * (double(k) / double(steps));
-      p.velocity = velocity;
-      p.filled = true;
-      a.points.push_back(p);
-    }
+    const auto line = track_internal::LinePoints(end.frame.value(), end.position,
+                                                 start.frame.value(), start.position, velocity);
+    a.points.insert(a.points.end(), line.begin(), line.end());
     a.points.insert(a.points.end(), b.points.begin(), b.points.end());
     b.points.clear();
   }

@@ -61,9 +61,14 @@ struct RestOptions {
 // candidate nearest either its last point taken or that point moved on at the track's last
 // velocity, within link_distance + join_distance_per_frame x (frames since the last one
 // taken), up to max_gap frames without one; frames between are filled on the straight line.
-// The candidates taken are not exclusive (another track may hold one too). 0: off.
+// The candidates taken are not exclusive (another track may hold one too).
+struct EndOptions {
+  int extend_end = 40;  // frames; 0: off
+  // InputError naming the flag (--extend-end) for a value out of range.
+  void Check() const;
+};
 std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<CandidateFrame>& frames,
-                              const TrackerOptions& tracker, int extend_end);
+                              const TrackerOptions& tracker, const EndOptions& options);
 
 // `tracks` of one frame range (after SpliceDepartures), `fps` the frame rate (for the filled
 // points' velocity). Returns the tracks with rests joined, ids renumbered as SpliceDepartures

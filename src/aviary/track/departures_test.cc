@@ -105,7 +105,9 @@ TEST(SpliceDepartures, TwoGhostsOnThePerchBothLoseTheStart) {
   ASSERT_NE(bird, nullptr);
   EXPECT_EQ(bird->last_frame(), frame_t(70));
   for (const Track& t : out) {
-    if (&t != bird) EXPECT_EQ(t.first_frame(), frame_t(14)) << t.id.value();  // 0.24 m apart
+    if (&t != bird) {
+      EXPECT_EQ(t.first_frame(), frame_t(14)) << t.id.value();  // 0.24 m apart
+    }
   }
 }
 
@@ -241,7 +243,7 @@ TEST(ExtendEnds, ATrackThatStopsBeforeTheLastFrameFollowsTheCandidatesToIt) {
     }
   }
   TrackerOptions o;  // link 0.10 + 0.02 per frame: 0.18 m at frame 34, the bird is 0.08 away
-  const auto out = ExtendEnds(tracks, frames, o, 40);
+  const auto out = ExtendEnds(tracks, frames, o, EndOptions{40});
   ASSERT_EQ(out.size(), 1u);
   const Track& t = out[0];
   EXPECT_EQ(t.last_frame(), frame_t(50));
@@ -252,14 +254,15 @@ TEST(ExtendEnds, ATrackThatStopsBeforeTheLastFrameFollowsTheCandidatesToIt) {
   EXPECT_NEAR((t.points[32].position - (kPerch + Eigen::Vector3d(0.04, 0, 0))).norm(), 0, 1e-12);
   EXPECT_NEAR((t.points.back().position - landing).norm(), 0, 1e-12);
   // Off; too early an end (more than extend_end frames before the last); nothing near.
-  EXPECT_EQ(ExtendEnds(tracks, frames, o, 0), tracks);
-  EXPECT_EQ(ExtendEnds(tracks, frames, o, 19), tracks);  // 20 frames before the last
+  EXPECT_EQ(ExtendEnds(tracks, frames, o, EndOptions{0}), tracks);
+  EXPECT_EQ(ExtendEnds(tracks, frames, o, EndOptions{19}), tracks);  // 20 frames before the last
   std::vector<CandidateFrame> far = frames;
   for (auto& f : far) {
     for (auto& c : f.candidates) c.position_in_world += Eigen::Vector3d(0, 0, 0.5);
   }
-  EXPECT_EQ(ExtendEnds(tracks, far, o, 40), tracks);
-  EXPECT_NE(testing::ErrorOf([&] { ExtendEnds(tracks, frames, o, -1); }).find("--extend-end"),
+  EXPECT_EQ(ExtendEnds(tracks, far, o, EndOptions{40}), tracks);
+  EXPECT_NE(testing::ErrorOf([&] { ExtendEnds(tracks, frames, o, EndOptions{-1}); })
+                .find("--extend-end"),
             std::string::npos);
 }
 

@@ -355,14 +355,9 @@ void Tracker::ExtendStart(Record& head) const {
     // is noisy, and a bird taking off was perched just before); a candidate is as near as
     // the nearer of the two.
     const Eigen::Vector3d moving = anchor - velocity * ((anchor_frame - f) / options_.fps);
-    double best_distance =
-        options_.link_distance + options_.join_distance_per_frame * (anchor_frame - f - 1);
-    const Candidate* best = nullptr;
-    for (const Candidate& c : it->candidates) {
-      const double d = std::min((c.position_in_world - moving).norm(),
-                                (c.position_in_world - anchor).norm());
-      if (d <= best_distance) best_distance = d, best = &c;
-    }
+    const Candidate* best = track_internal::NearestCandidate(
+        it->candidates, moving, anchor,
+        options_.link_distance + options_.join_distance_per_frame * (anchor_frame - f - 1));
     if (best == nullptr) continue;
     taken.emplace_back(f, best);
     anchor_frame = f;
@@ -383,15 +378,9 @@ void Tracker::ExtendStart(Record& head) const {
     const long long next_frame = last ? start : taken[i + 1].first;
     const Eigen::Vector3d next =
         last ? head.start.position : taken[i + 1].second->position_in_world;
-    for (long long f = taken[i].first + 1; f < next_frame; ++f) {
-      const double s = double(f - taken[i].first) / double(next_frame - taken[i].first);
-      TrackPoint q;
-      q.frame = frame_t(f);
-      q.position = (1 - s) * p.position + s * next;
-      q.velocity = velocity;
-      q.filled = true;
-      out.push_back(q);
-    }
+    const auto line =
+        track_internal::LinePoints(taken[i].first, p.position, next_frame, next, velocity);
+    out.insert(out.end(), line.begin(), line.end());
   }
   head.first_frame = first_frame_;
 }

@@ -88,6 +88,31 @@ std::vector<TrackPoint> FillGap(const TrackletEnd& end, const TrackletEnd& start
   return filled;
 }
 
+std::vector<TrackPoint> LinePoints(long long from, const Eigen::Vector3d& a, long long to,
+                                   const Eigen::Vector3d& b, const Eigen::Vector3d& velocity) {
+  std::vector<TrackPoint> line;
+  for (long long f = from + 1; f < to; ++f) {
+    const double s = double(f - from) / double(to - from);
+    TrackPoint q;
+    q.frame = frame_t(f);
+    q.position = (1 - s) * a + s * b;
+    q.velocity = velocity;
+    q.filled = true;
+    line.push_back(q);
+  }
+  return line;
+}
+
+const Candidate* NearestCandidate(const std::vector<Candidate>& candidates,
+                                  const Eigen::Vector3d& p, const Eigen::Vector3d& q, double gate) {
+  const Candidate* best = nullptr;
+  for (const Candidate& c : candidates) {
+    const double d = std::min((c.position_in_world - p).norm(), (c.position_in_world - q).norm());
+    if (d <= gate) gate = d, best = &c;
+  }
+  return best;
+}
+
 std::vector<TrackPoint> HeldPoints(long long from, long long to, const Eigen::Vector3d& position) {
   std::vector<TrackPoint> held;
   for (long long f = from; f < to; ++f) {

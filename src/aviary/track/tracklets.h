@@ -45,6 +45,16 @@ std::vector<TrackPoint> FillGap(const TrackletEnd& end, const TrackletEnd& start
 // TrackerOptions::extend_start, before a track's earliest candidate).
 std::vector<TrackPoint> HeldPoints(long long from, long long to, const Eigen::Vector3d& position);
 
+// Points on frames from+1 .. to-1 on the straight line from `a` (at frame `from`) to `b` (at
+// frame `to`), all with `velocity`, filled = true (the start and end rules, rests).
+std::vector<TrackPoint> LinePoints(long long from, const Eigen::Vector3d& a, long long to,
+                                   const Eigen::Vector3d& b, const Eigen::Vector3d& velocity);
+
+// The candidate nearest either of two predictions (a candidate is as near as the nearer of the
+// two), if within `gate` metres; nullptr otherwise. Ties: the last one in list order.
+const Candidate* NearestCandidate(const std::vector<Candidate>& candidates,
+                                  const Eigen::Vector3d& p, const Eigen::Vector3d& q, double gate);
+
 // LPT (paper, "Tracking"; DESIGN §4 track), frame by frame. A tracklet of two points or more
 // predicts p = x + v dt from its smoothed last point; each candidate within link_distance of a
 // prediction is wanted by that tracklet. A tracklet wanting exactly one candidate that no other
