@@ -68,11 +68,13 @@ class Detect : public Command {
     }
     if (!cnn_in_.empty()) {
       if (!model_.empty()) ThrowInput("--cnn-in and --model: give one CNN, not both");
-      if (options_.cnn_every != 1 || options_.cnn_rerun_change > 0 ||
-          options_.cnn_drop_change > 0) {
-        ThrowInput("--cnn-in replays the masks as recorded, on every frame (their run's "
-                   "--cnn-every and stale-mask rules are in them): --cnn-every must be 1 and "
-                   "--cnn-rerun-change and --cnn-drop-change 0");
+      // Replayed at every --cnn-every-th frame and reused between, the masks of a file
+      // recorded on every frame (or on the same schedule from the same --start) are that
+      // run's, so the stale-mask drop can be tuned on them; a re-run would replay the same
+      // stale masks.
+      if (options_.cnn_rerun_change > 0) {
+        ThrowInput("--cnn-in replays recorded masks: --cnn-rerun-change has no CNN to run "
+                   "again (--cnn-every and --cnn-drop-change apply to the replayed masks)");
       }
       const SegmenterFactory recorded = RecordedSegmenters(
           cnn_in_, DetectionCamerasOf(recording), segmenter_.score_threshold);
@@ -123,8 +125,9 @@ class Detect : public Command {
       }
       if (options_.cnn_drop_change > 0) {
         fmt::print("CNN: {} reused masks dropped as stale (--cnn-drop-change {}, "
-                   "--cnn-change-frames {})\n",
-                   result.cnn_stale, options_.cnn_drop_change, options_.cnn_change_frames);
+                   "--cnn-drop-max-motion {}, --cnn-change-frames {})\n",
+                   result.cnn_stale, options_.cnn_drop_change, options_.cnn_drop_max_motion,
+                   options_.cnn_change_frames);
       }
     }
   }

@@ -198,6 +198,16 @@ TEST(DetectCli, ModelFusedAndAlone) {
                                  rec.string(), (dir / "none.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("CNN: replayed on 20 view-frames, 0 masks"));
+  // Replayed on every 5th frame and reused between, as a --cnn-every 5 run would; the disc
+  // does not move, so the stale-mask drop keeps it and the detections are the same.
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
+                                 "--preroll 20 --fusion-prefer cnn --cnn-every 5 "
+                                 "--cnn-drop-change 10 --cnn-drop-max-motion 0.3",
+                                 rec.string(), (dir / "every5.rle").string(), cnn_out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("CNN: replayed on 4 view-frames, 20 masks"));
+  EXPECT_THAT(r.out, HasSubstr("CNN: 0 reused masks dropped as stale"));
+  EXPECT_EQ(ReadDetections(dir / "every5.rle")[7].views, fused[7].views);
   // The opening applies to replayed masks too: the disc, opened by a smaller disc, stays one.
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
                                  "--preroll 20 --cnn-opening 0.5",
@@ -216,8 +226,10 @@ TEST(DetectCli, ModelFusedAndAlone) {
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {fmt::format("--cnn-in '{}' --model '{}'", cnn_out.string(), model),
             "--cnn-in and --model: give one CNN, not both"},
-           {fmt::format("--cnn-in '{}' --start 20 --cnn-every 5", cnn_out.string()),
-            "--cnn-every must be 1"},
+           {fmt::format("--cnn-in '{}' --start 20 --cnn-rerun-change 10", cnn_out.string()),
+            "--cnn-rerun-change has no CNN to run again"},
+           {fmt::format("--model '{}' --cnn-drop-change 10 --cnn-drop-max-motion 1.5", model),
+            "--cnn-drop-max-motion 1.5: a share in [0, 1]"},
            {fmt::format("--cnn-in '{}' --start 10", cnn_out.string()),
             "no frame 10 (its next frame is 20"},
            {fmt::format("--cnn-out '{}'", (dir / "x.rle").string()), "--cnn-out needs --model"},

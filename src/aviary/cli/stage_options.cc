@@ -109,6 +109,10 @@ void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motio
         "between --cnn-every runs, drop a reused CNN mask once the frame's mean absolute "
         "change inside it exceeds this many grey levels (the bird left; background "
         "subtraction sees it moving; 0: off)");
+  r.Add("cnn_drop_max_motion", &d->cnn_drop_max_motion,
+        "with --cnn-drop-change: a changed reused CNN mask is dropped only while background "
+        "subtraction's masks cover at most this share of it (a bird it never learnt that moved "
+        "on; one taking off after a long rest keeps its mask; 1: the change alone decides)");
   r.Add("cnn_change_frames", &d->cnn_change_frames,
         "with --cnn-rerun-change or --cnn-drop-change: act only once the change has lasted "
         "this many consecutive frames (1: at once; a take-off frame or a preening bird keeps "

@@ -5,6 +5,7 @@
 #include <limits>
 #include <memory>
 
+#include <opencv2/core.hpp>
 #include <tbb/parallel_for.h>
 
 #include "aviary/detect/fusion.h"
@@ -31,6 +32,22 @@ double ChangeInside(const InstanceMask& mask, const cv::Mat& now, const cv::Mat&
   return pixels > 0 ? static_cast<double>(sum) / (3.0 * pixels) : 0.0;
 }
 
+// The share of `mask`'s pixels (each kept pixel of a subsampled mask as its block) that are
+// set in the CV_8UC1 `painted` (image size); 0 for an empty mask.
+double CoveredShare(const InstanceMask& mask, const cv::Mat& painted) {
+  AVIARY_CHECK(painted.type() == CV_8UC1);
+  cv::Rect box = mask.bbox();
+  box.width += mask.step - 1, box.height += mask.step - 1;  // the last blocks
+  box &= cv::Rect(0, 0, painted.cols, painted.rows);
+  if (box.empty()) return 0;
+  cv::Mat own = cv::Mat::zeros(box.size(), CV_8UC1);
+  PaintMask(mask, box.tl(), &own);
+  const int area = cv::countNonZero(own);
+  if (area == 0) return 0;
+  cv::bitwise_and(own, painted(box), own);
+  return static_cast<double>(cv::countNonZero(own)) / area;
+}
+
 // Motion masks are capped after fusion when a CNN is on, so that fusion compares full masks.
 MotionDetectorOptions MotionOptionsFor(const DetectorOptions& options) {
   MotionDetectorOptions motion = options.motion;
@@ -54,6 +71,9 @@ void DetectorOptions::Check() const {
   }
   if (!(cnn_drop_change >= 0 && cnn_drop_change <= 255)) {
     ThrowInput("--cnn-drop-change {}: grey levels in [0, 255] (0: off)", cnn_drop_change);
+  }
+  if (!(cnn_drop_max_motion >= 0 && cnn_drop_max_motion <= 1)) {
+    ThrowInput("--cnn-drop-max-motion {}: a share in [0, 1] (1: off)", cnn_drop_max_motion);
   }
   if (cnn_change_frames < 1) {
     ThrowInput("--cnn-change-frames {}: expected >= 1 frame", cnn_change_frames);
@@ -140,16 +160,26 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
       for (std::size_t i = 0; i < change.size(); ++i) {
         change[i] = ChangeInside(cnn_cache_[v][i], images[v], cnn_frame_[v]);
       }
-      const auto count = [&](std::vector<int>& counts, double threshold) {
+      const auto count = [&](std::vector<int>& counts, double threshold,
+                             const std::vector<bool>& eligible) {
         for (std::size_t i = 0; i < change.size(); ++i) {
-          counts[i] = threshold > 0 && change[i] > threshold ? counts[i] + 1 : 0;
+          counts[i] = threshold > 0 && change[i] > threshold && eligible[i] ? counts[i] + 1 : 0;
         }
       };
-      count(rerun_count_[v], options_.cnn_rerun_change);
+      count(rerun_count_[v], options_.cnn_rerun_change, std::vector<bool>(change.size(), true));
       rerun = std::any_of(rerun_count_[v].begin(), rerun_count_[v].end(),
                           [&](int n) { return n >= options_.cnn_change_frames; });
       if (!rerun && options_.cnn_drop_change > 0) {
-        count(drop_count_[v], options_.cnn_drop_change);
+        // Masks background subtraction covers beyond cnn_drop_max_motion are not stale.
+        std::vector<bool> uncovered(change.size(), true);
+        if (options_.cnn_drop_max_motion < 1) {
+          cv::Mat painted = cv::Mat::zeros(images[v].size(), CV_8UC1);
+          for (const InstanceMask& m : motion) PaintMask(m, cv::Point(0, 0), &painted);
+          for (std::size_t i = 0; i < change.size(); ++i) {
+            uncovered[i] = CoveredShare(cnn_cache_[v][i], painted) <= options_.cnn_drop_max_motion;
+          }
+        }
+        count(drop_count_[v], options_.cnn_drop_change, uncovered);
         std::size_t kept = 0;
         for (std::size_t i = 0; i < change.size(); ++i) {
           if (drop_count_[v][i] >= options_.cnn_change_frames) {

@@ -42,6 +42,15 @@ struct DetectorOptions {
   // background subtraction sees it, while the reused mask would stay on the empty perch as a
   // ghost for up to cnn_every frames. 0: off.
   double cnn_drop_change = 0;
+  // With cnn_drop_change: a changed reused mask counts towards its drop only while
+  // background subtraction's masks of the frame cover at most this share of its pixels.
+  // A bird that background subtraction never learnt (it flew through, or landed moments ago)
+  // and that moved on leaves its mask on background pixels that no motion mask covers: that
+  // mask is stale, a 3D ghost where the bird was at the CNN's last run (a landing bird's ghost
+  // a few centimetres behind it). A bird taking off after a long rest was learnt as
+  // background: its old pixels are foreground again as it leaves, and its mask, still over
+  // it on the first frames of its flight, is kept. 1: the change alone decides.
+  double cnn_drop_max_motion = 1;
   // With cnn_rerun_change or cnn_drop_change: the change must last this many consecutive
   // frames before the CNN is rerun or the mask dropped. 1: at once. A bird's take-off is the
   // first frame of its motion, when the mask still covers it and background subtraction,
@@ -51,7 +60,8 @@ struct DetectorOptions {
   int cnn_change_frames = 1;
   // InputError naming the option: a motion option out of range, no detector at all
   // (use_motion false without a segmenter), fusion_overlap outside (0, 1], cnn_every < 1,
-  // cnn_rerun_change or cnn_drop_change outside [0, 255], cnn_change_frames < 1.
+  // cnn_rerun_change or cnn_drop_change outside [0, 255], cnn_change_frames < 1,
+  // cnn_drop_max_motion outside [0, 1].
   void Check() const;
 };
 

@@ -367,5 +367,58 @@ TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
             std::string::npos);
 }
 
+// --cnn-drop-max-motion: a changed reused mask is stale only where background subtraction
+// does not cover it. A bird the background models never learnt (they learnt the empty
+// perch) that moves on leaves its mask on background: dropped. A bird they learnt (it sat
+// there through the pre-roll) uncovers the perch as it leaves, which background subtraction
+// takes for foreground: its mask is kept, as the first frames of a take-off need.
+TEST(FrameDetector, DropsAChangedMaskOnlyWhereBackgroundSubtractionSeesNothing) {
+  class TwoBirds : public InstanceSegmenter {
+   public:
+    std::string Describe() const override { return "two birds"; }
+    std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
+      std::vector<InstanceMask> out(2);
+      for (int i = 0; i < 2; ++i) {
+        out[i].camera = camera;
+        out[i].frame = frame;
+        out[i].source = InstanceMask::kCnn;
+        for (int r = 10; r < 18; ++r) out[i].runs.push_back({r, 10 + 30 * i, 18 + 30 * i});
+      }
+      return out;
+    }
+  };
+  const cv::Mat empty(40, 60, CV_8UC3, cv::Scalar::all(130));
+  cv::Mat birds = empty.clone();
+  birds(cv::Rect(10, 10, 8, 8)).setTo(cv::Scalar::all(50));
+  birds(cv::Rect(40, 10, 8, 8)).setTo(cv::Scalar::all(50));
+  cv::Mat one_left = birds.clone();  // the first bird flew off: the perch shows again
+  one_left(cv::Rect(10, 10, 8, 8)).setTo(cv::Scalar::all(130));
+  const auto run = [&](double max_motion, const cv::Mat& learnt) {
+    DetectRecordingOptions options;
+    options.cnn_every = 10;
+    options.cnn_drop_change = 10;
+    options.cnn_drop_max_motion = max_motion;
+    options.segmenter = [] { return std::make_unique<TwoBirds>(); };
+    FrameDetector detector(options, 1);
+    for (int i = 0; i < 50; ++i) detector.Learn({learnt});
+    detector.Detect({birds}, frame_t(0));  // the CNN's run
+    DetectionFrame cnn;  // the CNN masks that went into the fusion
+    detector.Detect({one_left}, frame_t(1), nullptr, &cnn);
+    return std::pair{static_cast<int>(cnn.views[0].size()), detector.cnn_stale()};
+  };
+  // Background models of the empty perch: the first bird's mask is stale, dropped either way.
+  EXPECT_EQ(run(0.5, empty), std::pair(1, 1L));
+  EXPECT_EQ(run(1, empty), std::pair(1, 1L));
+  // Background models of the perched birds: the uncovered perch is foreground, the mask stays
+  // at 0.5; the change alone (1) drops it.
+  EXPECT_EQ(run(0.5, birds), std::pair(2, 0L));
+  EXPECT_EQ(run(1, birds), std::pair(1, 1L));
+  DetectRecordingOptions bad;
+  bad.cnn_drop_max_motion = -0.1;
+  bad.segmenter = [] { return std::make_unique<TwoBirds>(); };
+  EXPECT_NE(testing::ErrorOf([&] { FrameDetector d(bad, 1); }).find("--cnn-drop-max-motion -0.1"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace aviary
