@@ -66,13 +66,19 @@ void PrintRunSummary(const RunSummary& s, const fs::path& out) {
           : std::string("from given detections (no video decoded)");
   fmt::print(
       "aviary run: {} frame-sets ({} of pre-roll) in {:.1f} s: {:.1f} frame-sets/s, {}\n"
-      "  detect {:.1f} s ({} masks, {} from the CNN{}), reconstruct {:.1f} s ({} candidates), "
+      "  detect {:.1f} s ({} masks, {} from the CNN{}{}), reconstruct {:.1f} s ({} candidates), "
       "track {:.2f} s ({} tracks, {} points{})\n"
       "  outputs in {}: detections.rle, candidates.csv, tracks.csv, tracks_mot3d.txt, "
       "summary.json\n",
       sets, s.preroll, s.wall_seconds, s.wall_seconds > 0 ? sets / s.wall_seconds : 0.0,
       versus_decoding,
       s.detect_seconds, s.masks, s.cnn_masks, s.segmenter.empty() ? "" : ": " + s.segmenter,
+      s.cnn_runs > 0 ? fmt::format("; it ran on {} view-frames{}", s.cnn_runs,
+                                   s.cnn_stale > 0
+                                       ? fmt::format(", {} reused masks dropped as stale",
+                                                     s.cnn_stale)
+                                       : "")
+                     : "",
       s.reconstruct_seconds, s.candidates, s.track_seconds, s.tracks, s.track_points,
       s.weak_tracks > 0 ? fmt::format("; {} weak tracks dropped", s.weak_tracks) : "",
       out.string());

@@ -229,6 +229,8 @@ RunSummary RunPipeline(const Recording& recording, const Rig& rig, const RunOpti
 
   back_end.Finish();
   detections_writer.Commit();
+  summary.cnn_runs = detector.cnn_runs();
+  summary.cnn_stale = detector.cnn_stale();
   summary.wall_seconds = Seconds(t_begin, Clock::now());
   WriteFileAtomically(dir.path() / "summary.json", RunSummaryJson(summary));
   dir.Commit();
@@ -288,6 +290,8 @@ std::string RunSummaryJson(const RunSummary& s) {
   j["preroll"] = s.preroll;
   j["masks"] = s.masks;
   j["cnn_masks"] = s.cnn_masks;
+  j["cnn_runs"] = s.cnn_runs;
+  j["cnn_stale"] = s.cnn_stale;
   j["candidates"] = s.candidates;
   j["tracks"] = s.tracks;
   j["track_points"] = s.track_points;

@@ -44,6 +44,8 @@ struct RunSummary {
   long preroll = 0;      // frame-sets learned by the background models first
   long masks = 0;        // instance masks, all views
   long cnn_masks = 0;    // of which from the CNN
+  long cnn_runs = 0;     // view-frames the CNN ran on (--cnn-every; 0 with --detections)
+  long cnn_stale = 0;    // reused CNN masks dropped as stale (--cnn-drop-change)
   long candidates = 0;   // 3D candidates, all frames
   long tracks = 0;
   long track_points = 0;
