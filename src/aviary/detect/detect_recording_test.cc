@@ -274,28 +274,37 @@ TEST(FrameDetector, RerunsTheCnnOfAViewWhoseReusedMaskChanged) {
             std::string::npos);
 }
 
+// A CNN that finds one square mask per box, on every frame.
+class Squares : public InstanceSegmenter {
+ public:
+  explicit Squares(std::vector<cv::Rect> boxes) : boxes_(std::move(boxes)) {}
+  std::string Describe() const override { return "squares"; }
+  std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
+    std::vector<InstanceMask> out(boxes_.size());
+    for (std::size_t i = 0; i < boxes_.size(); ++i) {
+      out[i].camera = camera;
+      out[i].frame = frame;
+      out[i].source = InstanceMask::kCnn;
+      const cv::Rect& b = boxes_[i];
+      for (int r = b.y; r < b.y + b.height; ++r) out[i].runs.push_back({r, b.x, b.x + b.width});
+    }
+    return out;
+  }
+
+ private:
+  std::vector<cv::Rect> boxes_;
+};
+
 // --cnn-drop-change: a reused CNN mask whose pixels changed since the CNN's run is dropped
 // (that mask only, that view only) and stays dropped until the CNN runs again; no extra run.
 TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
-  class TwoBirds : public InstanceSegmenter {
-   public:
-    std::string Describe() const override { return "two birds"; }
-    std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
-      std::vector<InstanceMask> out(2);
-      for (int i = 0; i < 2; ++i) {
-        out[i].camera = camera;
-        out[i].frame = frame;
-        out[i].source = InstanceMask::kCnn;
-        for (int r = 0; r < 4; ++r) out[i].runs.push_back({5 + 20 * i + r, 5 + 20 * i, 9 + 20 * i});
-      }
-      return out;
-    }
-  };
   DetectRecordingOptions options;
   options.use_motion = false;
   options.cnn_every = 4;
   options.cnn_drop_change = 10;
-  options.segmenter = [] { return std::make_unique<TwoBirds>(); };
+  options.segmenter = [] {
+    return std::make_unique<Squares>(std::vector{cv::Rect(5, 5, 4, 4), cv::Rect(25, 25, 4, 4)});
+  };
   FrameDetector detector(options, 2);
   const cv::Mat still(40, 40, CV_8UC3, cv::Scalar::all(50));
   std::vector<cv::Mat> images(2, still);
@@ -373,20 +382,6 @@ TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
 // there through the pre-roll) uncovers the perch as it leaves, which background subtraction
 // takes for foreground: its mask is kept, as the first frames of a take-off need.
 TEST(FrameDetector, DropsAChangedMaskOnlyWhereBackgroundSubtractionSeesNothing) {
-  class TwoBirds : public InstanceSegmenter {
-   public:
-    std::string Describe() const override { return "two birds"; }
-    std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
-      std::vector<InstanceMask> out(2);
-      for (int i = 0; i < 2; ++i) {
-        out[i].camera = camera;
-        out[i].frame = frame;
-        out[i].source = InstanceMask::kCnn;
-        for (int r = 10; r < 18; ++r) out[i].runs.push_back({r, 10 + 30 * i, 18 + 30 * i});
-      }
-      return out;
-    }
-  };
   const cv::Mat empty(40, 60, CV_8UC3, cv::Scalar::all(130));
   cv::Mat birds = empty.clone();
   birds(cv::Rect(10, 10, 8, 8)).setTo(cv::Scalar::all(50));
@@ -398,7 +393,9 @@ TEST(FrameDetector, DropsAChangedMaskOnlyWhereBackgroundSubtractionSeesNothing) 
     options.cnn_every = 10;
     options.cnn_drop_change = 10;
     options.cnn_drop_max_motion = max_motion;
-    options.segmenter = [] { return std::make_unique<TwoBirds>(); };
+    options.segmenter = [] {
+      return std::make_unique<Squares>(std::vector{cv::Rect(10, 10, 8, 8), cv::Rect(40, 10, 8, 8)});
+    };
     FrameDetector detector(options, 1);
     for (int i = 0; i < 50; ++i) detector.Learn({learnt});
     detector.Detect({birds}, frame_t(0));  // the CNN's run
@@ -415,7 +412,7 @@ TEST(FrameDetector, DropsAChangedMaskOnlyWhereBackgroundSubtractionSeesNothing) 
   EXPECT_EQ(run(1, birds), std::pair(1, 1L));
   DetectRecordingOptions bad;
   bad.cnn_drop_max_motion = -0.1;
-  bad.segmenter = [] { return std::make_unique<TwoBirds>(); };
+  bad.segmenter = [] { return std::make_unique<Squares>(std::vector<cv::Rect>{}); };
   EXPECT_NE(testing::ErrorOf([&] { FrameDetector d(bad, 1); }).find("--cnn-drop-max-motion -0.1"),
             std::string::npos);
 }
