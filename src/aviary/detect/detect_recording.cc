@@ -170,12 +170,17 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
       rerun = std::any_of(rerun_count_[v].begin(), rerun_count_[v].end(),
                           [&](int n) { return n >= options_.cnn_change_frames; });
       if (!rerun && options_.cnn_drop_change > 0) {
-        // Masks background subtraction covers beyond cnn_drop_max_motion are not stale.
+        // Masks background subtraction covers beyond cnn_drop_max_motion are not stale. Only
+        // the changed ones are looked at, and the motion masks painted once if any is.
         std::vector<bool> uncovered(change.size(), true);
         if (options_.cnn_drop_max_motion < 1) {
-          cv::Mat painted = cv::Mat::zeros(images[v].size(), CV_8UC1);
-          for (const InstanceMask& m : motion) PaintMask(m, cv::Point(0, 0), &painted);
+          cv::Mat painted;
           for (std::size_t i = 0; i < change.size(); ++i) {
+            if (change[i] <= options_.cnn_drop_change) continue;
+            if (painted.empty()) {
+              painted = cv::Mat::zeros(images[v].size(), CV_8UC1);
+              for (const InstanceMask& m : motion) PaintMask(m, cv::Point(0, 0), &painted);
+            }
             uncovered[i] = CoveredShare(cnn_cache_[v][i], painted) <= options_.cnn_drop_max_motion;
           }
         }
