@@ -160,31 +160,31 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
       for (std::size_t i = 0; i < change.size(); ++i) {
         change[i] = ChangeInside(cnn_cache_[v][i], images[v], cnn_frame_[v]);
       }
-      const auto count = [&](std::vector<int>& counts, double threshold,
-                             const std::vector<bool>& eligible) {
+      const auto count = [&](std::vector<int>& counts, double threshold) {
         for (std::size_t i = 0; i < change.size(); ++i) {
-          counts[i] = threshold > 0 && change[i] > threshold && eligible[i] ? counts[i] + 1 : 0;
+          counts[i] = threshold > 0 && change[i] > threshold ? counts[i] + 1 : 0;
         }
       };
-      count(rerun_count_[v], options_.cnn_rerun_change, std::vector<bool>(change.size(), true));
+      count(rerun_count_[v], options_.cnn_rerun_change);
       rerun = std::any_of(rerun_count_[v].begin(), rerun_count_[v].end(),
                           [&](int n) { return n >= options_.cnn_change_frames; });
       if (!rerun && options_.cnn_drop_change > 0) {
-        // Masks background subtraction covers beyond cnn_drop_max_motion are not stale. Only
-        // the changed ones are looked at, and the motion masks painted once if any is.
-        std::vector<bool> uncovered(change.size(), true);
+        count(drop_count_[v], options_.cnn_drop_change);
+        // A changed mask that background subtraction covers beyond cnn_drop_max_motion is not
+        // stale: its count starts again. The motion masks are painted once, if any changed.
         if (options_.cnn_drop_max_motion < 1) {
           cv::Mat painted;
           for (std::size_t i = 0; i < change.size(); ++i) {
-            if (change[i] <= options_.cnn_drop_change) continue;
+            if (drop_count_[v][i] == 0) continue;
             if (painted.empty()) {
               painted = cv::Mat::zeros(images[v].size(), CV_8UC1);
               for (const InstanceMask& m : motion) PaintMask(m, cv::Point(0, 0), &painted);
             }
-            uncovered[i] = CoveredShare(cnn_cache_[v][i], painted) <= options_.cnn_drop_max_motion;
+            if (CoveredShare(cnn_cache_[v][i], painted) > options_.cnn_drop_max_motion) {
+              drop_count_[v][i] = 0;
+            }
           }
         }
-        count(drop_count_[v], options_.cnn_drop_change, uncovered);
         std::size_t kept = 0;
         for (std::size_t i = 0; i < change.size(); ++i) {
           if (drop_count_[v][i] >= options_.cnn_change_frames) {

@@ -78,11 +78,13 @@ CandidatesReader::CandidatesReader(const std::filesystem::path& path) : path_(pa
   first_ = frame_t(a);
   last_ = frame_t(b);
   next_frame_ = a;
-  if (!std::getline(in_, line) || (TrimSpace(line) != kHeader && TrimSpace(line) != kWeakHeader)) {
+  const bool have_header = static_cast<bool>(std::getline(in_, line));
+  const std::string_view header = have_header ? TrimSpace(line) : std::string_view();
+  if (header != kHeader && header != kWeakHeader) {
     ++line_number_;
     Fail(fmt::format("expected the header '{}' (or with ',weak_points')", kHeader));
   }
-  columns_ = TrimSpace(line) == kWeakHeader ? 9 : 8;
+  columns_ = header == kWeakHeader ? 9 : 8;
   ++line_number_;
   have_row_ = NextRow();
 }
