@@ -153,7 +153,8 @@ TEST(DetectCli, ModelFusedAndAlone) {
   const fs::path cnn_out = dir / "cnn-out.rle";
   RunResult r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
                                            "--start 20 --preroll 20 --score-threshold 0.9 "
-                                           "--fusion-prefer cnn --cnn-out '{}'",
+                                           "--fusion-prefer cnn --cnn-out '{}' --cnn-every 1 "
+                                           "--cnn-opening 0 --cnn-max-elongation 0",
                                            rec.string(), (dir / "fused.rle").string(), model,
                                            cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
@@ -179,7 +180,8 @@ TEST(DetectCli, ModelFusedAndAlone) {
     EXPECT_TRUE(frame.views[0][0].bbox().contains({130, 60}));
   }
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
-                                 "--preroll 20 --fusion-prefer cnn",
+                                 "--preroll 20 --fusion-prefer cnn --cnn-every 1 --cnn-opening 0 "
+                                 "--cnn-max-elongation 0",
                                  rec.string(), (dir / "replayed.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("CNN masks replayed from " + cnn_out.string() + " (score >= 0.5)"));
@@ -194,14 +196,14 @@ TEST(DetectCli, ModelFusedAndAlone) {
   }
   // A higher score threshold at replay drops the recorded masks (the disc scores < 1).
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
-                                 "--preroll 20 --score-threshold 1",
+                                 "--preroll 20 --score-threshold 1 --cnn-every 1",
                                  rec.string(), (dir / "none.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("CNN: replayed on 20 view-frames, 0 masks"));
   // Replayed on every 5th frame and reused between, as a --cnn-every 5 run would; the disc
   // does not move, so the stale-mask drop keeps it and the detections are the same.
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
-                                 "--preroll 20 --fusion-prefer cnn --cnn-every 5 "
+                                 "--preroll 20 --fusion-prefer cnn --cnn-every 5 --cnn-opening 0 "
                                  "--cnn-drop-change 10 --cnn-drop-max-motion 0.3",
                                  rec.string(), (dir / "every5.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
@@ -210,7 +212,7 @@ TEST(DetectCli, ModelFusedAndAlone) {
   EXPECT_EQ(ReadDetections(dir / "every5.rle")[7].views, fused[7].views);
   // The opening applies to replayed masks too: the disc, opened by a smaller disc, stays one.
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "
-                                 "--preroll 20 --cnn-opening 0.5",
+                                 "--preroll 20 --cnn-opening 0.5 --cnn-every 1",
                                  rec.string(), (dir / "opened.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("opened by 0.5"));

@@ -121,12 +121,15 @@ TEST(TrackCli, TracksOfWeakPointsAreDroppedWithMaxWeakShare) {
     return n;
   };
   std::string out;
-  const auto all = tracks_of("", &out);
+  const auto all = tracks_of("--max-weak-share 1", &out);  // every track kept
   EXPECT_EQ(near_ghost(all), 1);
   EXPECT_THAT(out, ::testing::Not(HasSubstr("weak tracks dropped")));
   const auto kept = tracks_of("--max-weak-share 0.5", &out);
   EXPECT_EQ(near_ghost(kept), 0);
   EXPECT_EQ(kept.size() + 1, all.size());  // the birds' tracks (no weak point) all stay
+  EXPECT_THAT(out, HasSubstr("1 weak tracks dropped (--max-weak-share)"));
+  // The default, 0.9, drops the ghost (all its points weak) too.
+  EXPECT_EQ(near_ghost(tracks_of("", &out)), 0);
   EXPECT_THAT(out, HasSubstr("1 weak tracks dropped (--max-weak-share)"));
 }
 

@@ -27,7 +27,9 @@ struct DetectorOptions {
   // reused on the frames between: it is there for birds that sit still, which do not move
   // between its runs, while background subtraction, run on every frame, follows the moving
   // ones. 1: every frame. A CNN costs 100x background subtraction on a CPU (docs/detect.md).
-  int cnn_every = 1;
+  // 40 (once a second at 40 Hz): with the stale-mask drop below, better on the 5-minute scene
+  // than every frame, at a 40th of the CNN's cost (docs/pipeline.md "The default setting").
+  int cnn_every = 40;
   // Between the CNN's scheduled runs, a view's CNN is run again at once when the frame has
   // changed inside one of its reused masks: the mean absolute difference (grey levels, the
   // three channels averaged) between the frame and the CNN's last frame over that mask's
@@ -40,8 +42,9 @@ struct DetectorOptions {
   // dropped until the CNN runs again. A reused mask is there for a bird that sits still,
   // which background subtraction cannot see; once the pixels change, the bird has moved and
   // background subtraction sees it, while the reused mask would stay on the empty perch as a
-  // ghost for up to cnn_every frames. 0: off.
-  double cnn_drop_change = 0;
+  // ghost for up to cnn_every frames. 0: off. 10 grey levels: the image noise and the
+  // illumination's drift over cnn_every frames stay well under it (docs/detect.md).
+  double cnn_drop_change = 10;
   // With cnn_drop_change: a changed reused mask counts towards its drop only while
   // background subtraction's masks of the frame cover at most this share of its pixels.
   // A bird that background subtraction never learnt (it flew through, or landed moments ago)
@@ -49,8 +52,9 @@ struct DetectorOptions {
   // mask is stale, a 3D ghost where the bird was at the CNN's last run (a landing bird's ghost
   // a few centimetres behind it). A bird taking off after a long rest was learnt as
   // background: its old pixels are foreground again as it leaves, and its mask, still over
-  // it on the first frames of its flight, is kept. 1: the change alone decides.
-  double cnn_drop_max_motion = 1;
+  // it on the first frames of its flight, is kept. 1: the change alone decides. 0.3: measured
+  // on the 5-minute scene (docs/detect.md "Stale masks of landing birds").
+  double cnn_drop_max_motion = 0.3;
   // With cnn_rerun_change or cnn_drop_change: the change must last this many consecutive
   // frames before the CNN is rerun or the mask dropped. 1: at once. A bird's take-off is the
   // first frame of its motion, when the mask still covers it and background subtraction,

@@ -129,6 +129,7 @@ TEST(DetectRecording, CnnAndMotionFused) {
   options.frames = 10;
   options.motion.preroll = 30;
   options.fusion_prefer = FusionPrefer::kCnn;  // DESIGN's rule (the default keeps motion masks)
+  options.cnn_every = 1;                       // the CNN on every frame, nothing reused
   options.segmenter = [] {
     return LoadSegmenter(fs::path(AVIARY_DETECT_TESTDATA) / "colour_blobs.onnx", {});
   };

@@ -22,8 +22,10 @@ struct MotionDetectorOptions {
   // a component of its cleaned-up foreground is kept when it touches the first model's
   // foreground. A low-contrast bird (the grey-brown females against the floor) that the
   // strict model sees only in specks is then found whole, while the weak model's noise specks,
-  // which touch nothing, are not (docs/detect.md, "Hysteresis").
-  double weak_var_threshold = 0;
+  // which touch nothing, are not (docs/detect.md, "Hysteresis"). 9 (3 standard deviations):
+  // part of the best setting measured on the 5-minute scene (docs/pipeline.md); it costs a
+  // second background model, about a third more background subtraction time.
+  double weak_var_threshold = 9;
   bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
   // MOG2's shadow test has no colour to check (its colour distortion is 0 by construction):

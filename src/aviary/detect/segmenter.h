@@ -40,14 +40,16 @@ struct SegmenterOptions {
   // Every backend: instances more elongated than this (MaskElongation: sqrt of the ratio of
   // their pixel covariance's eigenvalues) are dropped; 0: none. A bird, perched or flying, is
   // compact (measured under 3 for nearly all of them); perches, poles and their shadows, which
-  // a CNN trained on few scenes takes for birds, are bars (docs/detect.md "Shape filter").
-  double max_elongation = 0;
+  // a CNN trained on few scenes takes for birds, are bars (docs/detect.md "Shape filter"). 4:
+  // above nearly every bird, part of the best setting on the 5-minute scene (docs/pipeline.md).
+  double max_elongation = 4;
   // Every backend, before the elongation filter: each instance is opened (erosion then
   // dilation) by a disc of radius `opening` x its largest inscribed radius, and each
   // connected piece left is an instance of its own (OpenMask); 0: off. A bird's body is its
   // thickest part; a mask that spilled onto the perch under it, a pole behind it or a
   // neighbour across a thin join loses those parts (docs/detect.md "Opening CNN masks").
-  double opening = 0;
+  // 0.5: part of the best setting measured on the 5-minute scene (docs/pipeline.md).
+  double opening = 0.5;
 
   // InputError naming the option ("--score-threshold ...") when a value is out of range.
   void Check() const;
