@@ -58,10 +58,10 @@ struct ReconstructOptions {
   // can drop tracks made mostly of them (--max-weak-share). A bird that the detector missed in
   // two of the views that see it is vetoed twice: its points are weak, not lost; crossings of
   // two birds' rays are weak too, and make tracks of weak points only. 0: off (every point
-  // must pass the check). docs/reconstruct.md "Weak points". 2: the females the detector
-  // misses in some views keep their clouds (the largest gain of the best setting on the
-  // 5-minute scene, docs/pipeline.md); the stereo method ignores it.
-  int weak_max_vetoes = 2;
+  // must pass the check). docs/reconstruct.md "Weak points". Off by default: 2 is the largest
+  // WILD gain of the best setting on the 5-minute scene with good masks (docs/pipeline.md),
+  // but with poorer ones (the demo's model) it makes six times the ghosts.
+  int weak_max_vetoes = 0;
   // Pointcloud method.
   double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
   int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)

@@ -254,7 +254,6 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
   }
   ReconstructOptions options;
   options.threads = 1;
-  options.weak_max_vetoes = 0;  // strict first (the default keeps weak points)
   const auto near = [](const CandidateFrame& f, const Eigen::Vector3d& x) -> const Candidate* {
     for (const auto& c : f.candidates) {
       if ((c.position_in_world - x).norm() < 0.03) return &c;

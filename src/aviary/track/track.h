@@ -71,7 +71,7 @@ struct TrackerOptions {
   // detector misses in some views makes weak points while it sits and strong ones once the
   // views see it. The tracker itself keeps them (ids included: a dropped track leaves a gap
   // in the ids); the writers of `aviary track` and `aviary run` and the WILD benchmark drop
-  // them. 1: keep every track. 0.9: with the default --weak-max-vetoes 2, MOTA of the
+  // them. 1: keep every track. 0.9: with --weak-max-vetoes 2, MOTA of the
   // 5-minute scene's tracks 0.12 -> 0.45 (0.04 -> 0.37 on a second scene) for one WILD
   // sequence of 81 (docs/track.md).
   double max_weak_share = 0.9;
