@@ -22,14 +22,14 @@ step "2. Simulate 20 s of the aviary with videos (15 birds, 8 cameras at 480x300
 "$aviary" -q wild info "$out/scene" | head -4
 "$aviary" -q simulate --seed 2 --duration 20 --width 480 --height 300 --out "$out/train-scene"
 
-step "3. Train the learned bird segmenter (libtorch, CPU) on the second scene (about a minute)"
+step "3. Train the learned bird segmenter (libtorch, CPU) on the second scene (about a minute); its inference thresholds are stored in it"
 "$aviary" -q detect train --dataset "$out/train-scene" --out "$out/segnet.pt" --input-scale 1 \
-  --widths 8,16,32 --frames 48 --epochs 16 --steps 50 --batch 8 --crop 64 --lr 3e-3 | tail -2
+  --widths 8,16,32 --frames 48 --epochs 16 --steps 50 --batch 8 --crop 64 --lr 3e-3 \
+  --threshold 0.85 --core-threshold 0.85 --score-threshold 0.7 | tail -2
 
 step "4. aviary run: detect (background subtraction + the segmenter every 20th frame) -> reconstruct (pointcloud) -> track"
 "$aviary" run --recording "$out/scene/recording" --calibration "$out/scene/calibration.toml" \
-  --model "$out/segnet.pt" --score-threshold 0.7 --segnet-threshold 0.85 --segnet-core-threshold 0.85 \
-  --cnn-every 20 --open-size 0 --out "$out/run" 2>&1 \
+  --model "$out/segnet.pt" --cnn-every 20 --open-size 0 --out "$out/run" 2>&1 \
   | grep -v "^\[I\] run: " || true
 
 step "5. How each stage did against the simulator's truth"

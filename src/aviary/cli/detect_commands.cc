@@ -93,7 +93,7 @@ class Detect : public Command {
       std::string backend;
       options_.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend);
       spdlog::info("CNN detection: {} (score >= {}, mask > {}), {}", backend,
-                   segmenter_.score_threshold, segmenter_.mask_threshold,
+                   EffectiveScoreThreshold(model_, segmenter_), segmenter_.mask_threshold,
                    no_motion_ ? "alone (--no-motion)"
                               : fmt::format("fused with background subtraction (overlap >= {}, "
                                             "{} masks kept)",

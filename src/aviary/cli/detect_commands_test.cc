@@ -184,7 +184,7 @@ TEST(DetectCli, ModelFusedAndAlone) {
                                  "--cnn-max-elongation 0",
                                  rec.string(), (dir / "replayed.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_THAT(r.err, HasSubstr("CNN masks replayed from " + cnn_out.string() + " (score >= 0.5)"));
+  EXPECT_THAT(r.err, HasSubstr("CNN masks replayed from " + cnn_out.string() + " (score >= 0)"));
   EXPECT_THAT(r.out,
               HasSubstr("CNN: replayed on 20 view-frames, 20 masks; 0 motion masks dropped"));
   const auto fused = ReadDetections(dir / "fused.rle");

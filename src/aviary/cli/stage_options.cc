@@ -60,7 +60,9 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
         "background subtraction only");
   r.Add("cnn.pbtxt", &c->pbtxt, "graph text of a .pb model (default: beside it, .pbtxt)",
         "--pbtxt");
-  r.Add("cnn.score_threshold", &c->score_threshold, "CNN instances scored below are dropped",
+  r.Add("cnn.score_threshold", &c->score_threshold,
+        "CNN instances scored below are dropped (0: the model's own: a .pt's stored score "
+        "threshold, 0.5 for .onnx and .pb; with --cnn-in, every recorded mask)",
         "--score-threshold");
   r.Add("cnn.mask_threshold", &c->mask_threshold,
         "a pixel is in a CNN instance when its probability is above this", "--mask-threshold");
@@ -125,6 +127,13 @@ void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motio
         "cnn (DESIGN's rule)");
 }
 
+double EffectiveScoreThreshold(const std::filesystem::path& model,
+                               const SegmenterOptions& options) {
+  if (options.score_threshold > 0) return options.score_threshold;
+  if (model.extension() == ".pt") return ReadLearnedModelInfo(model).min_score;
+  return kDnnScoreThreshold;
+}
+
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                                       const SegmenterOptions& options, std::string* description) {
   options.Check();
@@ -172,7 +181,8 @@ void StageOptions::Apply(RunOptions* run) {
   } else {
     std::string backend;
     run->detect.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend);
-    spdlog::info("CNN detection: {}, {}", backend,
+    spdlog::info("CNN detection: {} (score >= {}), {}", backend,
+                 EffectiveScoreThreshold(model_, segmenter_),
                  no_motion_ ? "alone (--no-motion)" : "fused with background subtraction");
   }
 }

@@ -48,6 +48,11 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                                       const SegmenterOptions& options,
                                       std::string* description = nullptr);
 
+// The score threshold a segmenter of `model` applies: --score-threshold, or when it is 0 the
+// model's own (a .pt header's min_score, kDnnScoreThreshold for .onnx / .pb).
+double EffectiveScoreThreshold(const std::filesystem::path& model,
+                               const SegmenterOptions& options);
+
 // Every stage's options for a command that runs the whole pipeline.
 class StageOptions {
  public:

@@ -54,6 +54,10 @@ class DetectTrain : public Command {
           "centre probability of an instance seed (stored in the model)", "--core-threshold");
     r.Add("min_area", &t.model.min_area, "smallest instance kept, full-resolution pixels",
           "--min-area");
+    r.Add("score_threshold", &t.model.min_score,
+          "instances scored (mean bird probability) below are dropped when the model runs, "
+          "unless its run gives --score-threshold (stored in the model; 0: none)",
+          "--score-threshold");
   }
 
   void Run(const OptionRegistry& r) override {

@@ -49,6 +49,10 @@ TEST(DetectTrainCli, TrainsOnASimulatedSceneAndFindsPerchedBirds) {
                                  "--start 60 --frames 10",
                                  (sim / "recording").string(), rle.string(), model.string()));
   ASSERT_EQ(r.status, 0) << r.err;
+  // No --score-threshold at training or here: the model's own, none.
+  EXPECT_THAT(r.err, HasSubstr("CNN detection: learned " + model.string() +
+                               " (threshold 0.5, core threshold 0.5, min area 6)"));
+  EXPECT_THAT(r.err, HasSubstr("(score >= 0, mask > 0.5)"));
   r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' --json '{}' "
                                  "--min-pixels 10",
                                  sim.string(), rle.string(), json.string()));
@@ -68,6 +72,11 @@ TEST(DetectTrainCli, TrainsOnASimulatedSceneAndFindsPerchedBirds) {
   r = RunAviary(dir, fmt::format("detect train --out '{}'", model.string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("give either --dataset"));
+  r = RunAviary(dir, fmt::format("detect train --dataset '{}' --out '{}' --score-threshold 1.5",
+                                 sim.string(), (dir / "s.pt").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--score-threshold 1.5: in [0, 1)"));
+  EXPECT_FALSE(fs::exists(dir / "s.pt"));
   WriteFileAtomically(dir / "bad.pt", "aviary-segnet 1\nwidths 8 16\n");
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}'",
                                  (sim / "recording").string(), (dir / "x.rle").string(),

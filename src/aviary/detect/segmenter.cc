@@ -371,8 +371,10 @@ std::unique_ptr<InstanceSegmenter> WithShapeFilter(std::unique_ptr<InstanceSegme
 }
 
 std::unique_ptr<InstanceSegmenter> LoadSegmenter(const fs::path& model,
-                                                 const SegmenterOptions& options) {
-  options.Check();
+                                                 const SegmenterOptions& given) {
+  given.Check();
+  SegmenterOptions options = given;
+  if (options.score_threshold == 0) options.score_threshold = kDnnScoreThreshold;
   const std::string ext = model.extension().string();
   if (ext != ".onnx" && ext != ".pb") {
     ThrowInput("{}: unknown model type '{}' (.onnx: Aviary ONNX layout; .pb with a .pbtxt: "

@@ -18,8 +18,16 @@
 
 namespace aviary {
 
+// The score threshold of ONNX and TensorFlow models when --score-threshold is 0 (their files
+// carry none): the usual detector default.
+inline constexpr double kDnnScoreThreshold = 0.5;
+
 struct SegmenterOptions {
-  double score_threshold = 0.5;  // instances scored below are dropped
+  // Instances scored below are dropped. 0: the model's own: a learned model's (.pt) stored
+  // min_score (`aviary detect train --score-threshold`; none when it has none),
+  // kDnnScoreThreshold for ONNX and TensorFlow models; replayed masks (--cnn-in): none (the
+  // recording run's threshold already applied).
+  double score_threshold = 0;
   double mask_threshold = 0.5;   // a pixel belongs to an instance when its probability is above
   // Threads for inference. OpenCV DNN: cv::setNumThreads, which is process-wide (it also
   // bounds OpenCV's own loops, e.g. MOG2); views still run in parallel through TBB. 0: leave

@@ -52,7 +52,12 @@ cv::Point2d Centre(const InstanceMask& mask) {
   return {x / mask.area(), y / mask.area()};
 }
 
-SegmenterOptions Options() { return SegmenterOptions{}; }
+// As LoadSegmenter resolves the default (0: the model's own) for ONNX and TensorFlow models.
+SegmenterOptions Options() {
+  SegmenterOptions o;
+  o.score_threshold = kDnnScoreThreshold;
+  return o;
+}
 
 TEST(Segmenter, TestModelFindsTheColouredBlobs) {
   auto segmenter = LoadSegmenter(kTestData / "colour_blobs.onnx", Options());

@@ -63,13 +63,15 @@ std::string Payload(SegNet& net) {
 }
 
 std::string HeaderText(const LearnedModelInfo& info, const std::string& payload) {
-  std::string text = fmt::format("{} {}\n", kMagic, info.version);
+  // Always the current version: the fields below are its fields.
+  std::string text = fmt::format("{} {}\n", kMagic, LearnedModelInfo::kFormatVersion);
   text += fmt::format("widths {}\n", fmt::join(info.widths, " "));
   text += fmt::format("input_scale {}\n", info.input_scale);
   text += fmt::format("reference_width {}\n", info.reference_width);
   text += fmt::format("threshold {}\n", info.threshold);
   text += fmt::format("core_threshold {}\n", info.core_threshold);
   text += fmt::format("min_area {}\n", info.min_area);
+  text += fmt::format("min_score {}\n", info.min_score);
   std::string trained_on = info.trained_on;
   for (char& c : trained_on) {
     if (c == '\n' || c == '\r') c = ' ';
@@ -99,6 +101,9 @@ void CheckInfo(const LearnedModelInfo& info, const std::string& where) {
     ThrowInput("{}: reference_width {} outside 0..100000", where, info.reference_width);
   }
   if (info.min_area < 1) ThrowInput("{}: min_area {} is not positive", where, info.min_area);
+  if (!(info.min_score >= 0 && info.min_score < 1)) {
+    ThrowInput("{}: min_score {} outside [0, 1)", where, info.min_score);
+  }
 }
 
 struct ParsedFile {
@@ -131,9 +136,9 @@ ParsedFile ParseHeader(const fs::path& path, std::ifstream& in) {
       int version = 0;
       if (key != kMagic) fail("it does not start with 'aviary-segnet'");
       if (!(fields >> version)) fail("no format version on line 1");
-      if (version != LearnedModelInfo::kFormatVersion) {
-        ThrowInput("{}: model format version {}, but this Aviary reads version {}; retrain with "
-                   "this version's aviary detect train",
+      if (version < 1 || version > LearnedModelInfo::kFormatVersion) {
+        ThrowInput("{}: model format version {}, but this Aviary reads versions 1 to {}; retrain "
+                   "with this version's aviary detect train",
                    name, version, LearnedModelInfo::kFormatVersion);
       }
       parsed.info.version = version;
@@ -160,6 +165,8 @@ ParsedFile ParseHeader(const fs::path& path, std::ifstream& in) {
       number(&parsed.info.reference_width);
     } else if (key == "min_area") {
       number(&parsed.info.min_area);
+    } else if (key == "min_score" && parsed.info.version >= 2) {
+      number(&parsed.info.min_score);
     } else if (key == "trained_on") {
       parsed.info.trained_on = line.size() > key.size() + 1 ? line.substr(key.size() + 1) : "";
     } else if (key == "payload_bytes") {
@@ -412,24 +419,20 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
     ThrowInput("learned segmenter overrides: thresholds in [0, 1), min area >= 0 (0: the model's)");
   }
   LearnedModelInfo info = parsed.info;
-  std::string description = "learned " + model.string();
-  std::vector<std::string> overridden;
-  if (options.threshold > 0) {
-    info.threshold = options.threshold;
-    overridden.push_back(fmt::format("threshold {}", info.threshold));
+  if (options.threshold > 0) info.threshold = options.threshold;
+  if (options.core_threshold > 0) info.core_threshold = options.core_threshold;
+  if (options.min_area > 0) info.min_area = options.min_area;
+  if (!(options.min_score >= 0 && options.min_score <= 1)) {
+    ThrowInput("--score-threshold must be in [0, 1] (got {})", options.min_score);
   }
-  if (options.core_threshold > 0) {
-    info.core_threshold = options.core_threshold;
-    overridden.push_back(fmt::format("core threshold {}", info.core_threshold));
-  }
-  if (options.min_area > 0) {
-    info.min_area = options.min_area;
-    overridden.push_back(fmt::format("min area {}", info.min_area));
-  }
-  if (!overridden.empty()) description += fmt::format(" ({})", fmt::join(overridden, ", "));
+  if (options.min_score > 0) info.min_score = options.min_score;
+  // The values in use, the model's own or the run's overrides: what a log should show.
+  std::string description =
+      fmt::format("learned {} (threshold {}, core threshold {}, min area {})", model.string(),
+                  info.threshold, info.core_threshold, info.min_area);
   std::unique_ptr<InstanceSegmenter> segmenter =
       learned::MakeLearnedSegmenter(info, std::move(net), std::move(description));
-  static_cast<learned::LearnedSegmenter*>(segmenter.get())->set_min_score(options.min_score);
+  static_cast<learned::LearnedSegmenter*>(segmenter.get())->set_min_score(info.min_score);
   return segmenter;
 }
 

@@ -23,7 +23,8 @@ namespace aviary {
 
 // What a model file's header holds (everything but the weights).
 struct LearnedModelInfo {
-  static constexpr int kFormatVersion = 1;
+  // 2 adds min_score; version 1 files (no min_score: 0) are still read.
+  static constexpr int kFormatVersion = 2;
   int version = kFormatVersion;
   // Encoder widths, one per resolution level (full, 1/2, 1/4, ...): 2 to 5 levels.
   std::vector<int> widths = {12, 24, 48};
@@ -37,6 +38,10 @@ struct LearnedModelInfo {
   double threshold = 0.5;       // bird probability above which a pixel is a bird pixel
   double core_threshold = 0.5;  // centre-channel probability above which a pixel seeds an instance
   int min_area = 6;             // smallest instance kept, full-resolution pixels
+  // Instances scored (mean bird probability) below this are dropped unless the user gives
+  // `--score-threshold` (`aviary detect train --score-threshold`); 0: none. The model's
+  // recommended setting, so that `--model M.pt` needs no threshold flags.
+  double min_score = 0;
   std::string trained_on;       // free text: dataset and training command summary (one line)
 };
 
@@ -44,6 +49,7 @@ struct LearnedSegmenterOptions {
   int threads = 0;  // libtorch intra-op threads for inference; 0: leave libtorch's default
   // Instances whose score (mean bird probability) is below are dropped (`--score-threshold`);
   // every instance's pixels are above the model's threshold, so only values above it filter.
+  // 0: the model's own (LearnedModelInfo::min_score).
   double min_score = 0;
   // Inference-time overrides of the model file's values (`--segnet-threshold`,
   // `--segnet-core-threshold`, `--segnet-min-area`); 0: the model's own. The class-balanced

@@ -123,7 +123,8 @@ TEST(LearnedSegmenter, TrainsSavesLoadsAndFindsBirds) {
 
   const LearnedModelInfo info = ReadLearnedModelInfo(model);
   EXPECT_EQ(info.widths, (std::vector<int>{8, 16}));
-  EXPECT_EQ(info.version, 1);
+  EXPECT_EQ(info.version, 2);
+  EXPECT_EQ(info.min_score, 0);  // SmallOptions stores no score threshold
 
   // Determinism: the same seed on one thread gives the same file, byte for byte; another
   // seed does not.
@@ -160,6 +161,36 @@ TEST(LearnedSegmenter, TrainsSavesLoadsAndFindsBirds) {
   EXPECT_THAT(write("arch.pt", widths), HasSubstr("arch.pt: tensor"));
   EXPECT_THAT(ErrorOf([&] { LoadLearnedSegmenter(dir / "missing.pt"); }),
               HasSubstr("missing.pt: cannot open"));
+
+  // The stored score threshold (header min_score; the payload's hash does not cover the
+  // header): applied when the run gives none, overridden by one it gives.
+  const auto segment = [&](const fs::path& file, double min_score) {
+    LearnedSegmenterOptions o;
+    o.min_score = min_score;
+    return LoadLearnedSegmenter(file, o)->Segment(held[0].bgr, camera_t(0), frame_t(3));
+  };
+  const auto with_score = [&](const std::string& value) {
+    std::string text = bytes;
+    text.replace(text.find("min_score 0\n"), 12, "min_score " + value + "\n");
+    return text;
+  };
+  ASSERT_FALSE(masks.empty());
+  float top = 0;
+  for (const auto& m : masks) top = std::max(top, m.score);
+  WriteFileAtomically(dir / "scored.pt", with_score(fmt::format("{}", top + 1e-3)));
+  EXPECT_EQ(ReadLearnedModelInfo(dir / "scored.pt").min_score, top + 1e-3);
+  EXPECT_TRUE(segment(dir / "scored.pt", 0).empty());     // every mask under the model's own
+  EXPECT_EQ(segment(dir / "scored.pt", 1e-6), masks);     // the run's threshold wins
+  EXPECT_THAT(write("badscore.pt", with_score("1.5")), HasSubstr("min_score 1.5 outside [0, 1)"));
+  // Version 1 files (before min_score) still load, without a stored threshold; a version 1
+  // file with the field is refused.
+  std::string v1 = bytes;
+  v1.replace(0, std::string("aviary-segnet 2").size(), "aviary-segnet 1");
+  EXPECT_THAT(write("v1-field.pt", v1), HasSubstr("unknown field 'min_score'"));
+  v1.erase(v1.find("min_score 0\n"), 12);
+  WriteFileAtomically(dir / "v1.pt", v1);
+  EXPECT_EQ(ReadLearnedModelInfo(dir / "v1.pt").version, 1);
+  EXPECT_EQ(segment(dir / "v1.pt", 0), masks);
 }
 
 // The soft Dice term (--dice): training still converges and finds the ellipses, the masks are

@@ -100,6 +100,17 @@ void TrainOptions::Check() const {
   for (int w : model.widths) {
     if (w < 1 || w > 512) ThrowInput("--widths: {} outside 1..512", w);
   }
+  // The inference settings stored in the model: what its reader accepts.
+  if (!(model.threshold > 0 && model.threshold < 1)) {
+    ThrowInput("--threshold {}: in (0, 1)", model.threshold);
+  }
+  if (!(model.core_threshold > 0 && model.core_threshold < 1)) {
+    ThrowInput("--core-threshold {}: in (0, 1)", model.core_threshold);
+  }
+  if (model.min_area < 1) ThrowInput("--min-area {}: at least 1", model.min_area);
+  if (!(model.min_score >= 0 && model.min_score < 1)) {
+    ThrowInput("--score-threshold {}: in [0, 1) (0: none)", model.min_score);
+  }
 }
 
 TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
