@@ -27,8 +27,9 @@ struct DetectorOptions {
   // reused on the frames between: it is there for birds that sit still, which do not move
   // between its runs, while background subtraction, run on every frame, follows the moving
   // ones. 1: every frame. A CNN costs 100x background subtraction on a CPU (docs/detect.md).
-  // 40 (once a second at 40 Hz): with the stale-mask drop below, better on the 5-minute scene
-  // than every frame, at a 40th of the CNN's cost (docs/pipeline.md "The default setting").
+  // 40 (once a second at 40 Hz): what every whole-scene measurement used, with the stale-mask
+  // drop below part of the best setting (docs/pipeline.md "The default setting"); the CNN on
+  // every frame was never affordable over a whole scene on the CPU.
   int cnn_every = 40;
   // Between the CNN's scheduled runs, a view's CNN is run again at once when the frame has
   // changed inside one of its reused masks: the mean absolute difference (grey levels, the
@@ -42,8 +43,8 @@ struct DetectorOptions {
   // dropped until the CNN runs again. A reused mask is there for a bird that sits still,
   // which background subtraction cannot see; once the pixels change, the bird has moved and
   // background subtraction sees it, while the reused mask would stay on the empty perch as a
-  // ghost for up to cnn_every frames. 0: off. 10 grey levels: the image noise and the
-  // illumination's drift over cnn_every frames stay well under it (docs/detect.md).
+  // ghost for up to cnn_every frames. 0: off. 10 grey levels: the value measured (docs/detect.md
+  // "Dropping stale CNN masks"), with cnn_drop_max_motion part of the best setting.
   double cnn_drop_change = 10;
   // With cnn_drop_change: a changed reused mask counts towards its drop only while
   // background subtraction's masks of the frame cover at most this share of its pixels.

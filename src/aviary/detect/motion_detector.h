@@ -24,7 +24,7 @@ struct MotionDetectorOptions {
   // strict model sees only in specks is then found whole, while the weak model's noise specks,
   // which touch nothing, are not (docs/detect.md, "Hysteresis"). 9 (3 standard deviations):
   // part of the best setting measured on the 5-minute scene (docs/pipeline.md); it costs a
-  // second background model, about a third more background subtraction time.
+  // second background model (up to twice the background subtraction time, docs/detect.md).
   double weak_var_threshold = 9;
   bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
