@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aviary/detect/box_segmenter.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
 #include "aviary/util/testing.h"
@@ -196,31 +197,14 @@ TEST(DetectRecording, FramesOutsideTheRecordingAreRefusedAndNothingIsWritten) {
 namespace aviary {
 namespace {
 
-// A segmenter that finds one fixed 4x4 square and counts its calls.
-class CountingSegmenter : public InstanceSegmenter {
- public:
-  explicit CountingSegmenter(int* calls) : calls_(calls) {}
-  std::string Describe() const override { return "counting"; }
-  std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
-    ++*calls_;
-    InstanceMask m;
-    m.camera = camera;
-    m.frame = frame;
-    m.source = InstanceMask::kCnn;
-    for (int r = 10; r < 14; ++r) m.runs.push_back({r, 10, 14});
-    return {m};
-  }
-
- private:
-  int* calls_;
-};
-
 TEST(FrameDetector, RunsTheCnnOnEveryNthFrameAndReusesItsMasksBetween) {
   int calls = 0;
   DetectRecordingOptions options;
   options.use_motion = false;
   options.cnn_every = 3;
-  options.segmenter = [&] { return std::make_unique<CountingSegmenter>(&calls); };
+  options.segmenter = [&] {
+    return std::make_unique<BoxSegmenter>(std::vector{cv::Rect(10, 10, 4, 4)}, &calls);
+  };
   FrameDetector detector(options, 2);
   const std::vector<cv::Mat> images(2, cv::Mat(40, 40, CV_8UC3, cv::Scalar::all(0)));
   for (int f = 0; f < 7; ++f) {
@@ -246,7 +230,9 @@ TEST(FrameDetector, RerunsTheCnnOfAViewWhoseReusedMaskChanged) {
   options.use_motion = false;
   options.cnn_every = 100;
   options.cnn_rerun_change = 10;
-  options.segmenter = [&] { return std::make_unique<CountingSegmenter>(&calls); };
+  options.segmenter = [&] {
+    return std::make_unique<BoxSegmenter>(std::vector{cv::Rect(10, 10, 4, 4)}, &calls);
+  };
   FrameDetector detector(options, 2);
   const cv::Mat still(40, 40, CV_8UC3, cv::Scalar::all(50));
   std::vector<cv::Mat> images(2, still);
@@ -275,27 +261,6 @@ TEST(FrameDetector, RerunsTheCnnOfAViewWhoseReusedMaskChanged) {
             std::string::npos);
 }
 
-// A CNN that finds one square mask per box, on every frame.
-class Squares : public InstanceSegmenter {
- public:
-  explicit Squares(std::vector<cv::Rect> boxes) : boxes_(std::move(boxes)) {}
-  std::string Describe() const override { return "squares"; }
-  std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
-    std::vector<InstanceMask> out(boxes_.size());
-    for (std::size_t i = 0; i < boxes_.size(); ++i) {
-      out[i].camera = camera;
-      out[i].frame = frame;
-      out[i].source = InstanceMask::kCnn;
-      const cv::Rect& b = boxes_[i];
-      for (int r = b.y; r < b.y + b.height; ++r) out[i].runs.push_back({r, b.x, b.x + b.width});
-    }
-    return out;
-  }
-
- private:
-  std::vector<cv::Rect> boxes_;
-};
-
 // --cnn-drop-change: a reused CNN mask whose pixels changed since the CNN's run is dropped
 // (that mask only, that view only) and stays dropped until the CNN runs again; no extra run.
 TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
@@ -304,7 +269,8 @@ TEST(FrameDetector, DropsAReusedCnnMaskWhosePixelsChanged) {
   options.cnn_every = 4;
   options.cnn_drop_change = 10;
   options.segmenter = [] {
-    return std::make_unique<Squares>(std::vector{cv::Rect(5, 5, 4, 4), cv::Rect(25, 25, 4, 4)});
+    return std::make_unique<BoxSegmenter>(
+        std::vector{cv::Rect(5, 5, 4, 4), cv::Rect(25, 25, 4, 4)});
   };
   FrameDetector detector(options, 2);
   const cv::Mat still(40, 40, CV_8UC3, cv::Scalar::all(50));
@@ -395,7 +361,8 @@ TEST(FrameDetector, DropsAChangedMaskOnlyWhereBackgroundSubtractionSeesNothing) 
     options.cnn_drop_change = 10;
     options.cnn_drop_max_motion = max_motion;
     options.segmenter = [] {
-      return std::make_unique<Squares>(std::vector{cv::Rect(10, 10, 8, 8), cv::Rect(40, 10, 8, 8)});
+      return std::make_unique<BoxSegmenter>(
+          std::vector{cv::Rect(10, 10, 8, 8), cv::Rect(40, 10, 8, 8)});
     };
     FrameDetector detector(options, 1);
     for (int i = 0; i < 50; ++i) detector.Learn({learnt});
@@ -413,7 +380,7 @@ TEST(FrameDetector, DropsAChangedMaskOnlyWhereBackgroundSubtractionSeesNothing) 
   EXPECT_EQ(run(1, birds), std::pair(1, 1L));
   DetectRecordingOptions bad;
   bad.cnn_drop_max_motion = -0.1;
-  bad.segmenter = [] { return std::make_unique<Squares>(std::vector<cv::Rect>{}); };
+  bad.segmenter = [] { return std::make_unique<BoxSegmenter>(std::vector<cv::Rect>{}); };
   EXPECT_NE(testing::ErrorOf([&] { FrameDetector d(bad, 1); }).find("--cnn-drop-max-motion -0.1"),
             std::string::npos);
 }

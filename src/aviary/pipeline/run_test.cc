@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "aviary/detect/segmenter.h"
+#include "aviary/detect/box_segmenter.h"
 #include "aviary/pipeline/wild_benchmark.h"
 #include "aviary/reconstruct/candidates.h"
 #include "aviary/reconstruct/truth_detections.h"
@@ -104,22 +104,12 @@ TEST(RunPipeline, WritesEveryOutputAndTheSameBytesAtOneAndTwoThreads) {
 // the reused masks the stale-mask rule dropped (none: this CNN's mask is a patch of the
 // static background, whose pixels do not change).
 TEST(RunPipeline, TheSummaryCountsTheCnnRunsAndTheStaleMasksDropped) {
-  class Patch : public InstanceSegmenter {
-   public:
-    std::string Describe() const override { return "a patch"; }
-    std::vector<InstanceMask> Segment(const cv::Mat&, camera_t camera, frame_t frame) override {
-      InstanceMask m;
-      m.camera = camera;
-      m.frame = frame;
-      m.source = InstanceMask::kCnn;
-      for (int r = 0; r < 4; ++r) m.runs.push_back({r, 0, 4});
-      return {m};
-    }
-  };
   const WildDataset dataset = WildDataset::Open(Scene());
   TempDir out;
   RunOptions o = SmallSceneOptions();
-  o.detect.segmenter = [] { return std::make_unique<Patch>(); };
+  o.detect.segmenter = [] {
+    return std::make_unique<BoxSegmenter>(std::vector{cv::Rect(0, 0, 4, 4)});
+  };
   o.detect.cnn_every = 10;
   o.detect.cnn_drop_change = 10;
   o.detect.cnn_drop_max_motion = 0.3;
@@ -127,7 +117,7 @@ TEST(RunPipeline, TheSummaryCountsTheCnnRunsAndTheStaleMasksDropped) {
   const long views = static_cast<long>(dataset.rig().cameras().size());
   EXPECT_EQ(s.cnn_runs, 12 * views);
   EXPECT_EQ(s.cnn_stale, 0);
-  EXPECT_EQ(s.segmenter, "a patch");
+  EXPECT_EQ(s.segmenter, "boxes");
   const auto summary = nlohmann::json::parse(ReadTextFile(out / "r" / "summary.json"));
   EXPECT_EQ(summary["cnn_runs"], 12 * views);
   EXPECT_EQ(summary["cnn_stale"], 0);
