@@ -283,19 +283,17 @@ class LearnedSegmenter : public InstanceSegmenter {
   std::vector<InstanceMask> Segment(const cv::Mat& bgr, camera_t camera, frame_t frame) override {
     const LearnedMaps maps = Maps(bgr);
     std::vector<InstanceMask> found = InstancesFromMaps(maps.bird, maps.core, info_, camera, frame);
-    if (min_score_ > 0) {
-      std::erase_if(found, [&](const InstanceMask& m) { return m.score < min_score_; });
+    if (info_.min_score > 0) {
+      std::erase_if(found, [&](const InstanceMask& m) { return m.score < info_.min_score; });
     }
     return found;
   }
-  void set_min_score(double min_score) { min_score_ = min_score; }
 
   const LearnedModelInfo& info() const { return info_; }
   SegNet& net() { return net_; }
 
  private:
   LearnedModelInfo info_;
-  double min_score_ = 0;
   SegNet net_;
   std::string description_;
 };
@@ -430,10 +428,7 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
   std::string description =
       fmt::format("learned {} (threshold {}, core threshold {}, min area {})", model.string(),
                   info.threshold, info.core_threshold, info.min_area);
-  std::unique_ptr<InstanceSegmenter> segmenter =
-      learned::MakeLearnedSegmenter(info, std::move(net), std::move(description));
-  static_cast<learned::LearnedSegmenter*>(segmenter.get())->set_min_score(info.min_score);
-  return segmenter;
+  return learned::MakeLearnedSegmenter(info, std::move(net), std::move(description));
 }
 
 LearnedMaps LearnedSegmenterMaps(InstanceSegmenter& segmenter, const cv::Mat& bgr) {
