@@ -227,6 +227,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "weak_max_vetoes", &o->weak_max_vetoes,
            "pointcloud: keep points that fail the trifocal check but have the confirmations "
            "and at most this many vetoes, as weak points counted per candidate (0: off)");
+  AddStage(r, p, "weak_joint", &o->weak_joint,
+           "pointcloud: cluster weak points together with strong ones (before 2026-12-18; by "
+           "default they are clustered apart and add only candidates away from strong ones)");
   AddStage(r, p, "eps_epi", &o->eps_epi,
            "pointcloud: largest distance of q to p's epipolar line (px)");
   AddStage(r, p, "max_samples_per_mask", &o->max_samples_per_mask,

@@ -142,16 +142,12 @@ class Pointcloud : public Reconstructor {
       kept.points.push_back(current_.cloud.points[k]);
       sources.push_back(current_.cloud.sources[k]);
     }
-    kept.labels = Dbscan(kept.points, options_.dbscan);
-    SplitLargeClusters(kept.points, &kept.labels);
-    DropSmallClusters(options_.min_cluster_points, &kept.labels);
-    const int views = static_cast<int>(views_.size());
-    if (options_.mask_split_views > 0) {
-      SplitByMasks(kept.points, sources, views, options_.min_cluster_points,
-                   options_.mask_split_views, &kept.labels);
-    }
-    if (options_.mask_merge_distance > 0) {
-      MergeByMasks(kept.points, sources, views, options_.mask_merge_distance, &kept.labels);
+    bool any_weak = false;
+    for (const PointSource& s : sources) any_weak = any_weak || s.weak;
+    if (!options_.weak_joint && any_weak) {
+      kept.labels = ClusterApart(kept.points, sources);
+    } else {
+      kept.labels = Cluster(kept.points, sources);
     }
     if (options_.min_own_views > 0) {
       DropUnownedClusters(sources, options_.min_own_views, options_.own_share, &kept.labels);
@@ -161,6 +157,75 @@ class Pointcloud : public Reconstructor {
     out.candidates = CandidatesFromClusters(kept.points, kept.labels, &sources);
     if (points_callback_) points_callback_(kept);
     return out;
+  }
+
+  // DBSCAN, the split of wide clusters, the drop of small ones, then the split and merge by
+  // masks: the labels of `points` before the ownership rule.
+  std::vector<int> Cluster(const std::vector<Eigen::Vector3f>& points,
+                           const std::vector<PointSource>& sources) const {
+    std::vector<int> labels = Dbscan(points, options_.dbscan);
+    SplitLargeClusters(points, &labels);
+    DropSmallClusters(options_.min_cluster_points, &labels);
+    const int views = static_cast<int>(views_.size());
+    if (options_.mask_split_views > 0) {
+      SplitByMasks(points, sources, views, options_.min_cluster_points, options_.mask_split_views,
+                   &labels);
+    }
+    if (options_.mask_merge_distance > 0) {
+      MergeByMasks(points, sources, views, options_.mask_merge_distance, &labels);
+    }
+    return labels;
+  }
+
+  // Unless ReconstructOptions::weak_joint: the strong points and the weak points are clustered
+  // apart (Cluster on each), and a weak cluster with a point within DBSCAN's eps of a point
+  // of a strong cluster (one DBSCAN would have joined to it) is dropped: it is the weakly
+  // seen fringe of a bird the strong points already have. Weak points thus add candidates
+  // only where no bird has a strong cloud; they can neither join two birds' strong clouds
+  // into one (a bridge of weak points between perched neighbours) nor pull a strong
+  // candidate's centre. The price: a weakly seen bird whose cloud touches a strongly seen
+  // neighbour's is dropped with the fringe (docs/reconstruct.md "Weak points apart").
+  std::vector<int> ClusterApart(const std::vector<Eigen::Vector3f>& points,
+                                const std::vector<PointSource>& sources) const {
+    std::vector<int> index[2];  // [weak]: indices into points
+    std::vector<int> part_labels[2];
+    std::vector<Eigen::Vector3f> part_points[2];
+    for (int w = 0; w < 2; ++w) {
+      std::vector<PointSource> part_sources;
+      for (std::size_t k = 0; k < points.size(); ++k) {
+        if (sources[k].weak != (w == 1)) continue;
+        index[w].push_back(static_cast<int>(k));
+        part_points[w].push_back(points[k]);
+        part_sources.push_back(sources[k]);
+      }
+      part_labels[w] = Cluster(part_points[w], part_sources);
+    }
+    std::vector<Eigen::Vector3f> strong_clustered;
+    int strong_clusters = 0;
+    for (std::size_t k = 0; k < part_points[0].size(); ++k) {
+      if (part_labels[0][k] < 0) continue;
+      strong_clustered.push_back(part_points[0][k]);
+      strong_clusters = std::max(strong_clusters, part_labels[0][k] + 1);
+    }
+    const PointGrid strong_grid(strong_clustered, options_.dbscan.eps);
+    const auto weak_members = ClusterMembers(part_labels[1]);
+    std::vector<char> fringe(weak_members.size(), 0);
+    for (std::size_t c = 0; c < weak_members.size(); ++c) {
+      for (int k : weak_members[c]) {
+        if (strong_grid.AnyWithin(part_points[1][k])) {
+          fringe[c] = 1;
+          break;
+        }
+      }
+    }
+    std::vector<int> labels(points.size(), -1);
+    for (std::size_t k = 0; k < index[0].size(); ++k) labels[index[0][k]] = part_labels[0][k];
+    for (std::size_t k = 0; k < index[1].size(); ++k) {
+      const int l = part_labels[1][k];
+      if (l >= 0 && !fringe[l]) labels[index[1][k]] = strong_clusters + l;
+    }
+    RenumberLabels(&labels);
+    return labels;
   }
 
   // Birds perched side by side (12 cm apart) chain into one DBSCAN cluster. A cluster wider

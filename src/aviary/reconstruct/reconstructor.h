@@ -62,6 +62,13 @@ struct ReconstructOptions {
   // WILD gain of the best setting on the 5-minute scene with good masks (docs/pipeline.md),
   // but with poorer ones (the demo's model) it makes six times the ghosts.
   int weak_max_vetoes = 0;
+  // Pointcloud, weak points: clustered together with the strong points, as before
+  // 2026-12-18. By default (false) they are clustered apart from the strong points and a weak
+  // cluster that comes within dbscan.eps of a strong cluster (the weakly seen fringe of a
+  // bird the strong points have) is dropped, so that weak points add candidates only where no
+  // bird has a strong cloud; clustered together, weak points can bridge two birds' clouds
+  // into one and move a strong candidate. docs/reconstruct.md "Weak points apart".
+  bool weak_joint = false;
   // Pointcloud method.
   double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
   int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)

@@ -269,6 +269,7 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
     EXPECT_EQ(near(f, other)->weak_points, 0);
   }
   options.weak_max_vetoes = 2;
+  options.weak_joint = true;  // as before 2026-12-18
   auto weak = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
   const auto found = RunAll(*weak, frames);
   ASSERT_EQ(found.size(), 3u);
@@ -282,6 +283,76 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
     EXPECT_LT(near(f, other)->weak_points, near(f, other)->n_points / 4)
         << near(f, other)->n_points;
     EXPECT_LT(NearestDistance(f, other), 0.01);
+  }
+  // Weak points clustered apart (the default): the same two birds, but `other`'s candidate is the strict
+  // run's, weak edge pairs and all left out, and `bird`'s is made of weak points only.
+  options.weak_joint = false;  // the default
+  auto apart = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+  const auto separate = RunAll(*apart, frames);
+  ASSERT_EQ(separate.size(), 3u);
+  for (std::size_t k = 0; k < separate.size(); ++k) {
+    const CandidateFrame& f = separate[k];
+    EXPECT_EQ(f.candidates.size(), found[k].candidates.size());
+    const Candidate* c = near(f, bird);
+    ASSERT_NE(c, nullptr) << "frame " << f.frame.value();
+    EXPECT_EQ(c->weak_points, c->n_points);
+    const Candidate* o = near(f, other);
+    ASSERT_NE(o, nullptr);
+    EXPECT_EQ(*o, *near(lost[k], other));
+  }
+}
+
+TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
+  // Two birds on a perch; the detector missed the second in two of the views that see it
+  // (every point of it is vetoed twice: weak).
+  const Rig rig = TestRig();
+  for (const double gap : {0.25, 0.12}) {
+    const std::vector<Eigen::Vector3d> pair = {kBirds[0] + Eigen::Vector3d(gap, 0, 0), kBirds[0]};
+    std::vector<int> seeing;
+    for (std::size_t v = 0; v < rig.size(); ++v) {
+      if (rig.cameras()[v].Sees(pair[1])) seeing.push_back(static_cast<int>(v));
+    }
+    ASSERT_GE(seeing.size(), 5u);
+    std::vector<DetectionFrame> frames;
+    for (long f = 0; f < 3; ++f) {
+      DetectionFrame frame = SphereFrame(rig, f, {pair[0]}, kRadius);
+      const DetectionFrame b = SphereFrame(rig, f, {pair[1]}, kRadius);
+      for (std::size_t v = 0; v < rig.size(); ++v) {
+        if (static_cast<int>(v) == seeing[0] || static_cast<int>(v) == seeing[1]) continue;
+        for (const auto& m : b.views[v]) frame.views[v].push_back(m);
+      }
+      frames.push_back(std::move(frame));
+    }
+    ReconstructOptions options;
+    options.threads = 1;
+    options.weak_max_vetoes = 2;
+    options.weak_joint = false;  // the default
+    auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+    for (const auto& f : RunAll(*r, frames)) {
+      const Candidate* first = nullptr;
+      const Candidate* second = nullptr;
+      for (const auto& c : f.candidates) {
+        const Candidate*& nearest =
+            (c.position_in_world - pair[0]).norm() < (c.position_in_world - pair[1]).norm() ? first : second;
+        ASSERT_EQ(nearest, nullptr) << "gap " << gap << ": two candidates on one bird";
+        nearest = &c;
+      }
+      // The strongly seen bird: strong points only, whatever its neighbour.
+      ASSERT_NE(first, nullptr);
+      EXPECT_EQ(first->weak_points, 0);
+      if (gap > 0.2) {
+        // Clouds apart: the weakly seen bird is a candidate of weak points only.
+        ASSERT_NE(second, nullptr);
+        EXPECT_LT((first->position_in_world - pair[0]).norm(), 0.02);
+        EXPECT_LT((second->position_in_world - pair[1]).norm(), 0.02);
+        EXPECT_EQ(second->weak_points, second->n_points);
+      } else {
+        // Clouds that touch: the weak cloud is taken for the first bird's fringe and dropped
+        // (the price of the rule, docs/reconstruct.md), and nothing bridges the two.
+        EXPECT_EQ(second, nullptr);
+        EXPECT_LT((first->position_in_world - pair[0]).norm(), 0.04);
+      }
+    }
   }
 }
 
@@ -331,6 +402,7 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad.weak_max_vetoes = -1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--weak-max-vetoes is -1"),
             std::string::npos);
+  bad = {};
   bad.max_vetoes = 2;
   bad.weak_max_vetoes = 1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("at least --max-vetoes (2)"),
