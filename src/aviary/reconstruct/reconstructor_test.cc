@@ -284,8 +284,8 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
         << near(f, other)->n_points;
     EXPECT_LT(NearestDistance(f, other), 0.01);
   }
-  // Weak points clustered apart (the default): the same two birds, but `other`'s candidate is the strict
-  // run's, weak edge pairs and all left out, and `bird`'s is made of weak points only.
+  // Weak points clustered apart (the default): the same two birds, but `other`'s candidate is
+  // the strict run's, weak edge pairs and all left out, and `bird`'s is all weak points.
   options.weak_joint = false;  // the default
   auto apart = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
   const auto separate = RunAll(*apart, frames);
@@ -332,8 +332,9 @@ TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
       const Candidate* first = nullptr;
       const Candidate* second = nullptr;
       for (const auto& c : f.candidates) {
-        const Candidate*& nearest =
-            (c.position_in_world - pair[0]).norm() < (c.position_in_world - pair[1]).norm() ? first : second;
+        const bool near_first =
+            (c.position_in_world - pair[0]).norm() < (c.position_in_world - pair[1]).norm();
+        const Candidate*& nearest = near_first ? first : second;
         ASSERT_EQ(nearest, nullptr) << "gap " << gap << ": two candidates on one bird";
         nearest = &c;
       }
@@ -402,7 +403,6 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad.weak_max_vetoes = -1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--weak-max-vetoes is -1"),
             std::string::npos);
-  bad = {};
   bad.max_vetoes = 2;
   bad.weak_max_vetoes = 1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("at least --max-vetoes (2)"),
