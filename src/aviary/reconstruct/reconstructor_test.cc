@@ -233,25 +233,33 @@ TEST(TriangulateRays, MatchesTheDlt) {
   }
 }
 
-TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
-  const Rig rig = TestRig();
-  const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
+// Three frames of two spheres: `seen` found in every view, `missed` not found in the first
+// two of the views that see it (it must be seen by at least five).
+std::vector<DetectionFrame> MissedInTwoViews(const Rig& rig, const Eigen::Vector3d& seen,
+                                             const Eigen::Vector3d& missed) {
   std::vector<int> seeing;
   for (std::size_t v = 0; v < rig.size(); ++v) {
-    if (rig.cameras()[v].Sees(bird)) seeing.push_back(static_cast<int>(v));
+    if (rig.cameras()[v].Sees(missed)) seeing.push_back(static_cast<int>(v));
   }
-  ASSERT_GE(seeing.size(), 5u);
-  // The detector missed `bird` in two of the views that see it; `other` is seen everywhere.
+  EXPECT_GE(seeing.size(), 5u);
   std::vector<DetectionFrame> frames;
   for (long f = 0; f < 3; ++f) {
-    DetectionFrame frame = SphereFrame(rig, f, {other}, kRadius);
-    const DetectionFrame b = SphereFrame(rig, f, {bird}, kRadius);
+    DetectionFrame frame = SphereFrame(rig, f, {seen}, kRadius);
+    const DetectionFrame b = SphereFrame(rig, f, {missed}, kRadius);
     for (std::size_t v = 0; v < rig.size(); ++v) {
-      if (static_cast<int>(v) == seeing[0] || static_cast<int>(v) == seeing[1]) continue;
+      if (static_cast<int>(v) == seeing.at(0) || static_cast<int>(v) == seeing.at(1)) continue;
       for (const auto& m : b.views[v]) frame.views[v].push_back(m);
     }
     frames.push_back(std::move(frame));
   }
+  return frames;
+}
+
+TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
+  const Rig rig = TestRig();
+  const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
+  // The detector missed `bird` in two of the views that see it; `other` is seen everywhere.
+  const std::vector<DetectionFrame> frames = MissedInTwoViews(rig, other, bird);
   ReconstructOptions options;
   options.threads = 1;
   const auto near = [](const CandidateFrame& f, const Eigen::Vector3d& x) -> const Candidate* {
@@ -308,21 +316,7 @@ TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
   const Rig rig = TestRig();
   for (const double gap : {0.25, 0.12}) {
     const std::vector<Eigen::Vector3d> pair = {kBirds[0] + Eigen::Vector3d(gap, 0, 0), kBirds[0]};
-    std::vector<int> seeing;
-    for (std::size_t v = 0; v < rig.size(); ++v) {
-      if (rig.cameras()[v].Sees(pair[1])) seeing.push_back(static_cast<int>(v));
-    }
-    ASSERT_GE(seeing.size(), 5u);
-    std::vector<DetectionFrame> frames;
-    for (long f = 0; f < 3; ++f) {
-      DetectionFrame frame = SphereFrame(rig, f, {pair[0]}, kRadius);
-      const DetectionFrame b = SphereFrame(rig, f, {pair[1]}, kRadius);
-      for (std::size_t v = 0; v < rig.size(); ++v) {
-        if (static_cast<int>(v) == seeing[0] || static_cast<int>(v) == seeing[1]) continue;
-        for (const auto& m : b.views[v]) frame.views[v].push_back(m);
-      }
-      frames.push_back(std::move(frame));
-    }
+    const std::vector<DetectionFrame> frames = MissedInTwoViews(rig, pair[0], pair[1]);
     ReconstructOptions options;
     options.threads = 1;
     options.weak_max_vetoes = 2;
