@@ -55,6 +55,17 @@ TEST(PipelineCli, RunThenBenchmarkBothWaysAndBadInput) {
   const auto c = nlohmann::json::parse(ReadTextFile(dir / "c.json"));
   EXPECT_TRUE(c["oracle"].get<bool>());
   EXPECT_GE(c["overall"]["AC1.0"].get<double>(), b["overall"]["AC1.0"].get<double>());
+  // Sequence by sequence: the tracker's hypothesis is one of the oracle's leaves.
+  ASSERT_EQ(c["sequences"].size(), b["sequences"].size());
+  for (std::size_t k = 0; k < b["sequences"].size(); ++k) {
+    const auto& tracked = b["sequences"][k];
+    const auto& oracle = c["sequences"][k];
+    ASSERT_EQ(tracked["seq_id"], oracle["seq_id"]);
+    if (!tracked["predicted"].get<bool>()) continue;
+    ASSERT_TRUE(oracle["predicted"].get<bool>()) << tracked["seq_id"];
+    EXPECT_LE(oracle["distance"].get<double>(), tracked["distance"].get<double>() + 1e-12)
+        << tracked["seq_id"];
+  }
 
   // aviary run from the detections, stereo: its own directory, the MOT file scores.
   r = RunAviary(dir, fmt::format("run --detections '{}' --calibration '{}' --method stereo "

@@ -166,7 +166,13 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     }
     if (options.oracle) {
       const OracleForest forest = OracleForest::Build(slice, options.tracker);
-      const auto leaves = forest.Leaves(seq.start_frame, start_centre, seq.end_frame);
+      std::vector<Eigen::Vector3d> leaves =
+          forest.Leaves(seq.start_frame, start_centre, seq.end_frame);
+      // The tracker's own hypothesis is one way through the ambiguities too, and it went
+      // through what the forest does not have (the start rule's candidate following,
+      // departures, rests, the end extension): a leaf, so that the oracle never scores below
+      // the tracker on a sequence.
+      if (hyp != nullptr) leaves.push_back(out.prediction);
       double nearest = std::numeric_limits<double>::infinity();
       for (const auto& leaf : leaves) {
         const double d = (leaf - seq.end_head).norm();
