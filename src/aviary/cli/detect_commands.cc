@@ -91,9 +91,10 @@ class Detect : public Command {
       spdlog::info("no --model given: CNN detection off, background subtraction only");
     } else {
       std::string backend;
-      options_.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend);
-      spdlog::info("CNN detection: {} (score >= {}, mask > {}), {}", backend,
-                   EffectiveScoreThreshold(model_, segmenter_), segmenter_.mask_threshold,
+      double score = 0;
+      options_.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend, &score);
+      spdlog::info("CNN detection: {} (score >= {}, mask > {}), {}", backend, score,
+                   segmenter_.mask_threshold,
                    no_motion_ ? "alone (--no-motion)"
                               : fmt::format("fused with background subtraction (overlap >= {}, "
                                             "{} masks kept)",

@@ -127,15 +127,9 @@ void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motio
         "cnn (DESIGN's rule)");
 }
 
-double EffectiveScoreThreshold(const std::filesystem::path& model,
-                               const SegmenterOptions& options) {
-  if (options.score_threshold > 0) return options.score_threshold;
-  if (model.extension() == ".pt") return ReadLearnedModelInfo(model).min_score;
-  return kDnnScoreThreshold;
-}
-
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
-                                      const SegmenterOptions& options, std::string* description) {
+                                      const SegmenterOptions& options, std::string* description,
+                                      double* score_threshold) {
   options.Check();
   const bool learned = model.extension() == ".pt";
   LearnedSegmenterOptions learned_options;
@@ -152,6 +146,12 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
   // A bad file fails here, with its name, before any frame is decoded.
   const std::unique_ptr<InstanceSegmenter> probe = load();
   if (description != nullptr) *description = probe->Describe();
+  if (score_threshold != nullptr) {
+    // What the loaders make of 0 (the model's own), read once the probe has checked the file.
+    *score_threshold = options.score_threshold > 0 ? options.score_threshold
+                       : learned                   ? ReadLearnedModelInfo(model).min_score
+                                                   : kDnnScoreThreshold;
+  }
   return load;
 }
 
@@ -180,9 +180,9 @@ void StageOptions::Apply(RunOptions* run) {
     run->detect.segmenter = {};
   } else {
     std::string backend;
-    run->detect.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend);
-    spdlog::info("CNN detection: {} (score >= {}), {}", backend,
-                 EffectiveScoreThreshold(model_, segmenter_),
+    double score = 0;
+    run->detect.segmenter = MakeSegmenterFactory(model_, segmenter_, &backend, &score);
+    spdlog::info("CNN detection: {} (score >= {}), {}", backend, score,
                  no_motion_ ? "alone (--no-motion)" : "fused with background subtraction");
   }
 }

@@ -43,15 +43,15 @@ void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::str
 
 // The segmenter for a model file, by extension: `.pt` the learned segmenter (libtorch),
 // `.onnx` / `.pb` OpenCV DNN. Loads one at once to check the file (InputError naming it),
-// sets `description` to its Describe() when given, and returns a factory making one per view.
+// sets `description` to its Describe() and `score_threshold` to the score threshold its
+// segmenters apply (--score-threshold, or when it is 0 the model's own: a .pt header's
+// min_score, kDnnScoreThreshold for .onnx / .pb) when given, and returns a factory making one
+// per view.
 SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                                       const SegmenterOptions& options,
-                                      std::string* description = nullptr);
+                                      std::string* description = nullptr,
+                                      double* score_threshold = nullptr);
 
-// The score threshold a segmenter of `model` applies: --score-threshold, or when it is 0 the
-// model's own (a .pt header's min_score, kDnnScoreThreshold for .onnx / .pb).
-double EffectiveScoreThreshold(const std::filesystem::path& model,
-                               const SegmenterOptions& options);
 
 // Every stage's options for a command that runs the whole pipeline.
 class StageOptions {
