@@ -151,6 +151,8 @@ class EvalDetections : public Command {
     r.Add("iou", &options_.iou, "least mask IoU for a mask and a truth instance to match");
     r.Add("min_pixels", &options_.min_pixels,
           "visible pixels a bird needs in a view to count as truth there");
+    r.Add("sources", &options_.sources,
+          "mask sources scored, comma-separated: motion, cnn, shadow (the others are ignored)");
     r.Add("json", &json_, "write every figure to this JSON file (and its .options.toml)");
   }
 

@@ -77,6 +77,22 @@ TEST(DetectCli, SimulateDetectEvaluate) {
             result["perched"]["recall"].get<double>() + 0.4);
   EXPECT_GT(result["flying"]["recall"].get<double>(), 0.6);
   EXPECT_GT(result["flying"]["precision"].get<double>(), 0.6);
+  // Some sources only: this run has no CNN, so its masks alone are none.
+  const fs::path cnn_json = dir / "cnn-only.json";
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' --json '{}' "
+                                 "--min-pixels 10 --sources cnn",
+                                 sim.string(), rle.string(), cnn_json.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("masks of sources cnn only"));
+  const auto cnn_only = nlohmann::json::parse(ReadTextFile(cnn_json));
+  EXPECT_EQ(cnn_only["overall"]["masks"].get<long>(), 0);
+  EXPECT_EQ(cnn_only["flying"]["found"].get<long>(), 0);
+  EXPECT_EQ(cnn_only["flying"]["truths"], result["flying"]["truths"]);
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' "
+                                 "--sources motion,shade",
+                                 sim.string(), rle.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("'shade' is not a mask source (motion, cnn, shadow)"));
 
   // Bad inputs: one clear message, exit 2, nothing written.
   const fs::path other = dir / "other.rle";

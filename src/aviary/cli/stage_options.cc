@@ -34,6 +34,11 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
   r.Add("motion.no_shadow_detection", &flags->no_shadow_detection,
         "turn MOG2's shadow detection off (shadows then count as foreground)",
         "--no-shadow-detection");
+  r.Add("motion.shadow_masks", &m->shadow_masks,
+        "shadow pixels become masks of their own (source shadow) instead of being dropped: "
+        "foreground masks without their shadows, and the camouflaged birds MOG2 takes for "
+        "shadows kept for the 3D stage (needs shadow detection)",
+        "--shadow-masks");
   r.Add("motion.input", &flags->input,
         "what MOG2 models: colour (the BGR frame) or grey (its grey conversion; MOG2's shadow "
         "test then takes every darker pixel for a shadow)",
@@ -215,6 +220,12 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   const std::string& p = prefix;
   AddStage(r, p, "volume", &o->volume, "aviary box xmin,ymin,zmin,xmax,ymax,zmax (m)");
   AddStage(r, p, "volume_margin", &o->volume_margin, "margin around --volume (m)");
+  AddStage(r, p, "surface_margin", &o->surface_margin,
+           "drop points this near (m) the faces of --volume: floor, walls, ceiling, where "
+           "shadows lie (0: off)");
+  AddStage(r, p, "separate_shadows", &o->separate_shadows,
+           "keep shadow masks apart from the motion masks they touch (by default they are "
+           "merged into them before reconstruction)");
   AddStage(r, p, "min_confirming_views", &o->min_confirming_views,
            "third views (seeing the point) that must find it on an active pixel");
   AddStage(r, p, "max_vetoes", &o->max_vetoes,

@@ -77,6 +77,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
   DetectionsReader reader(detections);
   const BirdStates states(dataset / "truth" / "trajectories.csv");
   DetectionEvalReport report;
+  report.sources = options.sources;
   std::vector<InstanceReader> truth;
   for (const auto& camera : reader.cameras()) {
     const fs::path file = InstanceFilePath(instances_dir, camera.name);
@@ -108,7 +109,9 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
         AVIARY_CHECK(truth[v].Read(&ids));
         ++next[v];
       }
-      evaluator.Add(v, ids, frame.views[v], [&](int bird) {
+      std::vector<InstanceMask>& masks = frame.views[v];
+      std::erase_if(masks, [&](const InstanceMask& m) { return !options.Scores(m.source); });
+      evaluator.Add(v, ids, masks, [&](int bird) {
         return states.Get(f, bird, report.cameras[v]);
       });
     }
@@ -123,6 +126,9 @@ std::string DetectionEvalTable(const DetectionEvalReport& report) {
   std::string out = fmt::format(
       "{} frames x {} views; masks matched to truth instances at mask IoU >= threshold\n",
       report.frames, report.cameras.size());
+  if (report.sources != DetectionEvalOptions{}.sources) {
+    out += fmt::format("masks of sources {} only\n", report.sources);
+  }
   out += fmt::format("{:<10} {:>9} {:>7} {:>8} {:>8} {:>8}\n", "", "precision", "recall",
                      "truths", "found", "masks");
   auto row = [&](const std::string& name, const DetectionCounts& c) {
@@ -149,7 +155,8 @@ std::string DetectionEvalJson(const DetectionEvalReport& report,
                          {"frames", report.frames},
                          {"ignored_masks", e.ignored_masks},
                          {"iou", options.iou},
-                         {"min_pixels", options.min_pixels}};
+                         {"min_pixels", options.min_pixels},
+                         {"sources", options.sources}};
   for (std::size_t v = 0; v < report.cameras.size(); ++v) {
     nlohmann::json view = CountsJson(e.per_view[v]);
     view["camera"] = report.cameras[v];

@@ -15,6 +15,7 @@ struct DetectionEvalReport {
   DetectionEvaluation evaluation;
   std::vector<std::string> cameras;  // per_view's order (the detections file's)
   long frames = 0;                   // frames of the detections file scored
+  std::string sources;               // the mask sources scored (DetectionEvalOptions)
 };
 
 // Scores every frame of `detections` against `dataset`'s truth: perched = perched, hopping

@@ -19,8 +19,12 @@ enum class BirdState { kPerched, kFlying };
 struct DetectionEvalOptions {
   double iou = 0.5;     // least mask IoU for a mask and a truth instance to match
   int min_pixels = 20;  // a bird counts as truth in a view when it has this many visible pixels
+  // The mask sources scored, comma-separated (motion, cnn, shadow); the others are ignored,
+  // as if the detector had not made them.
+  std::string sources = "motion,cnn,shadow";
 
-  void Check() const;  // InputError naming --iou / --min-pixels
+  void Check() const;  // InputError naming --iou / --min-pixels / --sources
+  bool Scores(InstanceMask::Source source) const;  // source is in `sources`
 };
 
 struct DetectionCounts {

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "aviary/util/error.h"
 
@@ -106,8 +107,145 @@ double MaskElongation(const InstanceMask& mask) {
   return static_cast<double>(std::sqrt((mean + spread) / small));
 }
 
+namespace {
+
+// The block-expanded bounding box of a mask (each kept pixel of a subsampled mask stands for
+// its step x step block).
+cv::Rect CoveredBox(const InstanceMask& mask) {
+  cv::Rect box = mask.bbox();
+  box.width += mask.step - 1;
+  box.height += mask.step - 1;
+  return box;
+}
+
+// Whether a pixel of `a` lies within `gap` (chessboard) of a pixel of `b`.
+bool WithinGap(const InstanceMask& a, const InstanceMask& b, int gap) {
+  const cv::Rect box_a = CoveredBox(a), box_b = CoveredBox(b);
+  const cv::Rect grown(box_a.x - gap, box_a.y - gap, box_a.width + 2 * gap,
+                       box_a.height + 2 * gap);
+  const cv::Rect common = grown & box_b;
+  if (common.empty()) return false;
+  // b painted over the region around a, grown by the gap, then a's pixels tested against it.
+  cv::Mat pb = cv::Mat::zeros(grown.size(), CV_8UC1), pa = pb.clone();
+  PaintMask(b, grown.tl(), &pb);
+  if (gap > 0) {
+    cv::dilate(pb, pb, cv::Mat::ones(2 * gap + 1, 2 * gap + 1, CV_8UC1));
+  }
+  PaintMask(a, grown.tl(), &pa);
+  return cv::countNonZero(pa & pb) > 0;
+}
+
+// The kept pixels of `mask` resampled onto the grid of spacing `step` (rows and columns that
+// are multiples of it), each a one-pixel run: the grid points inside its covered blocks.
+void AppendOnGrid(const InstanceMask& mask, int step, std::vector<MaskRun>* out) {
+  const int s = mask.step;
+  for (const auto& run : mask.runs) {
+    for (int r = run.row; r < run.row + s; ++r) {
+      if (r % step != 0) continue;
+      const int end = run.col_end - 1 + s;  // exclusive: the last kept pixel's block
+      for (int c = (run.col_begin + step - 1) / step * step; c < end; c += step) {
+        out->push_back({r, c, c + 1});
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int JoinShadowMasks(std::vector<InstanceMask>* masks, int gap) {
+  AVIARY_CHECK(gap >= 0);
+  std::vector<int> motion, shadow;
+  for (int i = 0; i < static_cast<int>(masks->size()); ++i) {
+    const auto source = (*masks)[i].source;
+    if (source == InstanceMask::kMotion) motion.push_back(i);
+    if (source == InstanceMask::kShadow) shadow.push_back(i);
+  }
+  if (motion.empty() || shadow.empty()) return 0;
+  // Union-find over the masks; a shadow is linked to every motion mask it comes near.
+  std::vector<int> parent(masks->size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  const auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  int joined = 0;
+  for (const int s : shadow) {
+    bool any = false;
+    for (const int m : motion) {
+      if (!WithinGap((*masks)[s], (*masks)[m], gap)) continue;
+      const int a = find(s), b = find(m);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root: the lowest index
+      any = true;
+    }
+    joined += any;
+  }
+  if (joined == 0) return 0;
+  // A group of more than one mask holds a motion mask (shadows are only linked to motion
+  // masks); the merged mask takes the place of the first.
+  std::vector<int> head(masks->size(), -1);  // root -> index of the merged mask's motion member
+  std::vector<int> step(masks->size(), 1);   // root -> coarsest step of the group
+  for (int i = 0; i < static_cast<int>(masks->size()); ++i) {
+    const auto source = (*masks)[i].source;
+    if (source != InstanceMask::kMotion && source != InstanceMask::kShadow) continue;
+    const int r = find(i);
+    if (source == InstanceMask::kMotion && head[r] < 0) head[r] = i;
+    step[r] = std::max(step[r], (*masks)[i].step);
+  }
+  std::vector<std::vector<int>> members(masks->size());
+  for (int i = 0; i < static_cast<int>(masks->size()); ++i) {
+    const auto source = (*masks)[i].source;
+    if (source != InstanceMask::kMotion && source != InstanceMask::kShadow) continue;
+    members[find(i)].push_back(i);
+  }
+  std::vector<InstanceMask> out;
+  out.reserve(masks->size());
+  for (int i = 0; i < static_cast<int>(masks->size()); ++i) {
+    const auto source = (*masks)[i].source;
+    const bool grouped = source == InstanceMask::kMotion || source == InstanceMask::kShadow;
+    const int r = grouped ? find(i) : -1;
+    if (!grouped || members[r].size() == 1) {
+      out.push_back(std::move((*masks)[i]));
+      continue;
+    }
+    if (head[r] != i) continue;  // merged into its group's motion mask
+    InstanceMask merged = (*masks)[i];
+    merged.runs.clear();
+    merged.step = step[r];
+    for (const int m : members[r]) {
+      const InstanceMask& part = (*masks)[m];
+      if (part.step == merged.step) {
+        merged.runs.insert(merged.runs.end(), part.runs.begin(), part.runs.end());
+      } else {
+        AppendOnGrid(part, merged.step, &merged.runs);
+      }
+    }
+    std::sort(merged.runs.begin(), merged.runs.end(), [](const MaskRun& a, const MaskRun& b) {
+      return a.row != b.row ? a.row < b.row : a.col_begin < b.col_begin;
+    });
+    // Coalesce what overlaps or (on the pixel grid) abuts.
+    std::vector<MaskRun> runs;
+    for (const MaskRun& run : merged.runs) {
+      if (!runs.empty() && runs.back().row == run.row &&
+          run.col_begin <= runs.back().col_end - (merged.step > 1 ? 1 : 0)) {
+        runs.back().col_end = std::max(runs.back().col_end, run.col_end);
+      } else {
+        runs.push_back(run);
+      }
+    }
+    merged.runs = std::move(runs);
+    out.push_back(std::move(merged));
+  }
+  *masks = std::move(out);
+  return joined;
+}
+
 const char* ToString(InstanceMask::Source source) {
-  return source == InstanceMask::kMotion ? "motion" : "cnn";
+  switch (source) {
+    case InstanceMask::kMotion: return "motion";
+    case InstanceMask::kCnn: return "cnn";
+    case InstanceMask::kShadow: return "shadow";
+  }
+  return "?";
 }
 
 DetectionsWriter::DetectionsWriter(const std::filesystem::path& path,
@@ -258,8 +396,10 @@ bool DetectionsReader::Read(DetectionFrame* frame) {
       mask.source = InstanceMask::kMotion;
     } else if (fields[2] == "cnn") {
       mask.source = InstanceMask::kCnn;
+    } else if (fields[2] == "shadow") {
+      mask.source = InstanceMask::kShadow;
     } else {
-      Fail(fmt::format("unknown mask source '{}' (motion or cnn)", fields[2]));
+      Fail(fmt::format("unknown mask source '{}' (motion, cnn or shadow)", fields[2]));
     }
     const std::string score_text(fields[3]);
     char* end = nullptr;

@@ -29,7 +29,9 @@ struct MaskRun {
 };
 
 struct InstanceMask {
-  enum Source { kMotion, kCnn };
+  // kShadow: pixels background subtraction took for a shadow (MotionDetectorOptions::
+  // shadow_masks): a shadow, or a camouflaged bird.
+  enum Source { kMotion, kCnn, kShadow };
   camera_t camera;  // index of the view in the file's camera list
   frame_t frame;
   Source source = kMotion;
@@ -56,6 +58,16 @@ double MaskElongation(const InstanceMask& mask);
 // subsampled mask as its step x step block), `origin` being the image coordinates of the
 // canvas's top-left pixel; what falls outside the canvas is clipped.
 void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas);
+
+// One view's masks: every shadow mask (source kShadow) that comes within `gap` pixels
+// (chessboard distance, blocks of subsampled masks included) of a motion mask is merged into
+// it, transitively (a shadow touching two motion masks joins the three), so that a bird and
+// the part of it, or of its shadow, that MOG2 labelled shadow are one mask again, as they are
+// without shadow detection. A merged mask keeps the first motion member's place and fields,
+// on the grid of its coarsest member (the others are subsampled onto it, as CapMaskPixels
+// would). Shadow masks that touch no motion mask and every other mask are left as they are.
+// Returns the number of shadow masks merged.
+int JoinShadowMasks(std::vector<InstanceMask>* masks, int gap);
 
 struct DetectionCamera {
   std::string name;  // no white space

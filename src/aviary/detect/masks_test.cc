@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
@@ -20,7 +21,7 @@ InstanceMask RandomMask(std::mt19937& rng, int view, long frame, int width, int 
   InstanceMask mask;
   mask.camera = camera_t(view);
   mask.frame = frame_t(frame);
-  mask.source = rng() % 2 ? InstanceMask::kMotion : InstanceMask::kCnn;
+  mask.source = static_cast<InstanceMask::Source>(rng() % 3);  // motion, cnn, shadow
   mask.score = std::uniform_real_distribution<float>(0, 1)(rng);
   mask.step = 1 + static_cast<int>(rng() % 3);
   const int rows = 1 + static_cast<int>(rng() % 5);
@@ -90,6 +91,66 @@ TEST(Masks, ElongationOfDiscsRectanglesAndLines) {
   // A subsampled mask (each kept pixel a step x step block) gives the dense mask's figure.
   EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 2, rect(10, 20, 30, 10))), 3.0, 1e-9);
   EXPECT_NEAR(MaskElongation(MaskWhere(200, 100, 3, disc)), 1.0, 0.05);
+}
+
+// A bird's motion mask with the part MOG2 labelled shadow beside it (a 1-pixel seam, as the
+// detector's opening of the shadow pixels can leave), a second motion mask that a second shadow
+// (a band under both) bridges to the first, a lone shadow, and a CNN mask touching the first: the two shadows
+// and the second motion mask join the first, on the coarsest member's grid; the lone shadow
+// and the CNN mask stay as they are.
+TEST(Masks, JoinShadowMasksMergesShadowsIntoTheMotionMasksTheyTouch) {
+  const auto rect = [](int x0, int y0, int w, int h) {
+    return [=](int r, int c) { return c >= x0 && c < x0 + w && r >= y0 && r < y0 + h; };
+  };
+  const auto with = [](InstanceMask m, InstanceMask::Source source) {
+    m.source = source;
+    return m;
+  };
+  const InstanceMask bird = with(MaskWhere(200, 100, 1, rect(10, 10, 20, 20)), InstanceMask::kMotion);
+  const InstanceMask beside = with(MaskWhere(200, 100, 1, rect(31, 10, 10, 20)), InstanceMask::kShadow);
+  const InstanceMask other = with(MaskWhere(200, 100, 2, rect(60, 10, 20, 20)), InstanceMask::kMotion);
+  const InstanceMask bridge = with(MaskWhere(200, 100, 1, rect(20, 31, 50, 3)), InstanceMask::kShadow);
+  const InstanceMask lone = with(MaskWhere(200, 100, 1, rect(150, 60, 10, 10)), InstanceMask::kShadow);
+  const InstanceMask cnn = with(MaskWhere(200, 100, 1, rect(0, 10, 9, 20)), InstanceMask::kCnn);
+  std::vector<InstanceMask> masks = {cnn, bird, beside, lone, other, bridge};
+  EXPECT_EQ(JoinShadowMasks(&masks, 2), 2);
+  ASSERT_EQ(masks.size(), 3u);
+  EXPECT_EQ(masks[0], cnn);
+  EXPECT_EQ(masks[2], lone);
+  const InstanceMask& joined = masks[1];
+  EXPECT_EQ(joined.source, InstanceMask::kMotion);
+  EXPECT_EQ(joined.step, 2);  // the coarsest member's grid
+  // Every member's grid points, on the grid of 2: what MaskWhere gives at step 2.
+  const InstanceMask expected = MaskWhere(200, 100, 2, [&](int r, int c) {
+    return rect(10, 10, 20, 20)(r, c) || rect(31, 10, 10, 20)(r, c) ||
+           rect(60, 10, 20, 20)(r, c) || rect(20, 31, 50, 3)(r, c);
+  });
+  std::set<std::pair<int, int>> got, want;
+  for (const auto& run : joined.runs) {
+    for (int c = run.col_begin; c < run.col_end; ++c) got.insert({run.row, c});
+  }
+  for (const auto& run : expected.runs) {
+    for (int c = run.col_begin; c < run.col_end; ++c) want.insert({run.row, c});
+  }
+  EXPECT_EQ(got, want);
+  for (std::size_t i = 1; i < joined.runs.size(); ++i) {  // sorted, not overlapping
+    const auto& a = joined.runs[i - 1];
+    const auto& b = joined.runs[i];
+    EXPECT_TRUE(a.row < b.row || (a.row == b.row && a.col_end <= b.col_begin));
+  }
+  // A gap wider than allowed joins nothing; without shadows, or without motion, nothing moves.
+  std::vector<InstanceMask> far = {bird, beside};
+  EXPECT_EQ(JoinShadowMasks(&far, 1), 0);
+  EXPECT_EQ(far.size(), 2u);
+  std::vector<InstanceMask> step1 = {bird, beside};
+  EXPECT_EQ(JoinShadowMasks(&step1, 2), 1);
+  ASSERT_EQ(step1.size(), 1u);
+  EXPECT_EQ(step1[0].step, 1);
+  EXPECT_EQ(step1[0].area(), 400 + 200);
+  EXPECT_EQ(step1[0].runs.size(), 40u);  // per row, the bird's run and the shadow's (the seam)
+  std::vector<InstanceMask> shadows_only = {beside, lone};
+  EXPECT_EQ(JoinShadowMasks(&shadows_only, 2), 0);
+  EXPECT_EQ(shadows_only[0], beside);
 }
 
 TEST(Masks, FileRoundTripIsExact) {

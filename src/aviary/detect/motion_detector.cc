@@ -26,6 +26,9 @@ void MotionDetectorOptions::Check() const {
   if (min_area < 1) ThrowInput("--min-area must be >= 1 (got {})", min_area);
   if (max_pixels < 1) ThrowInput("--max-pixels must be >= 1 (got {})", max_pixels);
   if (preroll < 0) ThrowInput("--preroll must be >= 0 (got {})", preroll);
+  if (shadow_masks && !detect_shadows) {
+    ThrowInput("--shadow-masks needs MOG2's shadow detection: drop --no-shadow-detection");
+  }
 }
 
 void CapMaskPixels(InstanceMask* mask, int max_pixels) {
@@ -88,14 +91,18 @@ struct MotionDetector::View {
   // With hysteresis, `foreground` holds the strict model's foreground until foreground() asks
   // for the kept union (built then from labels and touched: Detect needs only the labels).
   bool union_pending = false;
+  // Shadow masks: the cleaned-up shadow pixels and their components.
+  cv::Mat shadow, shadow_labels, shadow_stats;
 };
 
 namespace {
 
-// MOG2's output (0 background, 127 shadow, 255 foreground) -> the cleaned-up foreground.
-void CleanForeground(const cv::Mat& raw, const MotionDetectorOptions& options, cv::Mat* out) {
-  // Shadows are 127 and foreground 255: only 255 is foreground.
-  cv::threshold(raw, *out, 200, 255, cv::THRESH_BINARY);
+// MOG2's output (0 background, 127 shadow, 255 foreground) -> the cleaned-up foreground
+// (with_shadows: foreground or shadow, every pixel MOG2 does not take for background).
+void CleanForeground(const cv::Mat& raw, const MotionDetectorOptions& options, cv::Mat* out,
+                     bool with_shadows = false) {
+  // Shadows are 127 and foreground 255.
+  cv::threshold(raw, *out, with_shadows ? 0 : 200, 255, cv::THRESH_BINARY);
   if (options.open_size > 1) {
     const cv::Mat kernel = cv::getStructuringElement(
         cv::MORPH_ELLIPSE, cv::Size(options.open_size, options.open_size));
@@ -105,6 +112,38 @@ void CleanForeground(const cv::Mat& raw, const MotionDetectorOptions& options, c
     const cv::Mat kernel = cv::getStructuringElement(
         cv::MORPH_ELLIPSE, cv::Size(options.close_size, options.close_size));
     cv::morphologyEx(*out, *out, cv::MORPH_CLOSE, kernel);
+  }
+}
+
+// Hysteresis, as in Canny's edge linking: labels the components of (*weak | strong) into
+// labels/stats (*weak becomes the union) and zeroes the area of those without a strong pixel,
+// so that MasksFromLabels (min_area >= 1) skips them; touched[label] says which are kept.
+// OpenCV has no hysteresis of masks, hence these few lines.
+void LabelTouching(const cv::Mat& strong, cv::Mat* weak, cv::Mat* labels, cv::Mat* stats,
+                   cv::Mat* centroids, std::vector<std::uint8_t>* touched) {
+  cv::bitwise_or(*weak, strong, *weak);
+  const int count = cv::connectedComponentsWithStats(*weak, *labels, *stats, *centroids, 8, CV_32S);
+  touched->assign(count, 0);
+  for (int r = 0; r < labels->rows; ++r) {
+    const int* label = labels->ptr<int>(r);
+    const std::uint8_t* on = strong.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels->cols; ++c) {
+      if (on[c] != 0) (*touched)[label[c]] = 1;
+    }
+  }
+  (*touched)[0] = 0;
+  for (int label = 1; label < count; ++label) {
+    if (!(*touched)[label]) stats->at<int>(label, cv::CC_STAT_AREA) = 0;
+  }
+}
+
+// 255 where `labels` holds a label with touched[label] set, else 0.
+void PaintTouched(const cv::Mat& labels, const std::vector<std::uint8_t>& touched, cv::Mat* out) {
+  out->create(labels.size(), CV_8UC1);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* label = labels.ptr<int>(r);
+    std::uint8_t* o = out->ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) o[c] = touched[label[c]] ? 255 : 0;
   }
 }
 
@@ -145,29 +184,27 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   if (!view.weak_model) {
     cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids, 8,
                                      CV_32S);
-    return;
+  } else {
+    CleanForeground(view.weak_raw, options_, &view.weak_foreground);
+    LabelTouching(view.foreground, &view.weak_foreground, &view.labels, &view.stats,
+                  &view.centroids, &view.touched);
+    view.union_pending = true;
   }
-  // Hysteresis, as in Canny's edge linking: the components of (weak | strong) that hold a
-  // strong pixel. OpenCV has no hysteresis of masks, hence these few lines. The union's
-  // labels serve the instances too: an untouched component gets area 0, which
-  // MasksFromLabels skips (min_area >= 1), so the foreground is not labelled twice.
-  CleanForeground(view.weak_raw, options_, &view.weak_foreground);
-  cv::bitwise_or(view.weak_foreground, view.foreground, view.weak_foreground);
-  const int count = cv::connectedComponentsWithStats(view.weak_foreground, view.labels,
-                                                     view.stats, view.centroids, 8, CV_32S);
-  view.touched.assign(count, 0);
-  for (int r = 0; r < view.labels.rows; ++r) {
-    const int* label = view.labels.ptr<int>(r);
-    const std::uint8_t* strong = view.foreground.ptr<std::uint8_t>(r);
-    for (int c = 0; c < view.labels.cols; ++c) {
-      if (strong[c] != 0) view.touched[label[c]] = 1;
-    }
-  }
-  view.touched[0] = 0;
-  for (int label = 1; label < count; ++label) {
-    if (!view.touched[label]) view.stats.at<int>(label, cv::CC_STAT_AREA) = 0;
-  }
-  view.union_pending = true;
+  if (!options_.shadow_masks) return;
+  // Shadow masks: what the same clean-up keeps of every pixel the strict model does not take
+  // for background (foreground or shadow), less the foreground kept above; then an opening
+  // by a 3x3 cross, which removes the rims of 1-2 pixels the two clean-ups leave around every
+  // foreground blob, so that a shadow mask is a shadow (or a bird MOG2 took for one), not a
+  // bird's outline. No hysteresis here: under a passing cloud the weak model's shadows cover
+  // half the frame, and cut up by the foreground they made hundreds of masks a view-frame
+  // (measured on the demo's scene: 48 ghost candidates per frame).
+  CleanForeground(view.raw, options_, &view.shadow, true);
+  const cv::Mat& kept = foreground(view_index);
+  view.shadow.setTo(0, kept);
+  cv::morphologyEx(view.shadow, view.shadow, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
+  cv::connectedComponentsWithStats(view.shadow, view.shadow_labels, view.shadow_stats,
+                                   view.centroids, 8, CV_32S);
 }
 
 void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image, false); }
@@ -178,6 +215,14 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
   View& view = *views_[view_index];
   std::vector<InstanceMask> masks =
       MasksFromLabels(view.labels, view.stats, options_.min_area, camera_t(view_index), frame);
+  if (options_.shadow_masks) {
+    std::vector<InstanceMask> shadows = MasksFromLabels(
+        view.shadow_labels, view.shadow_stats, options_.min_area, camera_t(view_index), frame);
+    for (auto& mask : shadows) {
+      mask.source = InstanceMask::kShadow;
+      masks.push_back(std::move(mask));
+    }
+  }
   for (auto& mask : masks) CapMaskPixels(&mask, options_.max_pixels);
   return masks;
 }
@@ -185,14 +230,15 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
 const cv::Mat& MotionDetector::foreground(int view_index) const {
   View& view = *views_.at(view_index);
   if (view.union_pending) {  // the kept components of the union (hysteresis)
-    for (int r = 0; r < view.labels.rows; ++r) {
-      const int* label = view.labels.ptr<int>(r);
-      std::uint8_t* out = view.foreground.ptr<std::uint8_t>(r);
-      for (int c = 0; c < view.labels.cols; ++c) out[c] = view.touched[label[c]] ? 255 : 0;
-    }
+    PaintTouched(view.labels, view.touched, &view.foreground);
     view.union_pending = false;
   }
   return view.foreground;
+}
+
+const cv::Mat& MotionDetector::shadows(int view_index) const {
+  AVIARY_CHECK(options_.shadow_masks);
+  return views_.at(view_index)->shadow;
 }
 
 }  // namespace aviary

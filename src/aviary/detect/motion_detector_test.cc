@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -153,6 +154,66 @@ TEST(MotionDetector, ColourKeepsADarkBirdThatGreyTakesForAShadow) {
   }
 }
 
+// A bright square with its shadow (the wall at 0.6 of its light) beside it, touching, and a
+// second "shadow" far from both (a camouflaged bird: a darker version of the wall). By
+// default the shadows are dropped; with shadow masks they come out as masks of their own,
+// source shadow, while the foreground mask stays the same; together they cover what
+// --no-shadow-detection finds, less the one-pixel seam between blob and shadow.
+TEST(MotionDetector, ShadowMasksKeepShadowsApartFromTheBlobs) {
+  const cv::Scalar wall(60, 160, 70), shade(36, 96, 42);
+  const cv::Mat background(80, 120, CV_8UC3, wall);
+  cv::Mat frame = background.clone();
+  frame(cv::Rect(20, 20, 20, 20)).setTo(cv::Scalar(230, 230, 230));  // the blob
+  frame(cv::Rect(40, 20, 20, 20)).setTo(shade);                       // its shadow
+  frame(cv::Rect(85, 50, 16, 16)).setTo(shade);                       // another "shadow"
+  const auto detect = [&](bool shadow_masks, bool detect_shadows) {
+    MotionDetectorOptions options;
+    options.shadow_masks = shadow_masks;
+    options.detect_shadows = detect_shadows;
+    MotionDetector detector(options, 1);
+    for (int f = 0; f < 50; ++f) detector.Learn(0, background);
+    auto masks = detector.Detect(0, frame, frame_t(50));
+    if (shadow_masks) {
+      const cv::Mat& shadows = detector.shadows(0);
+      EXPECT_EQ(shadows.at<std::uint8_t>(30, 30), 0) << "the blob is not a shadow";
+      EXPECT_EQ(shadows.at<std::uint8_t>(30, 50), 255);
+      EXPECT_EQ(cv::countNonZero(shadows & detector.foreground(0)), 0);
+    }
+    return masks;
+  };
+  const auto by_source = [](const std::vector<InstanceMask>& masks, InstanceMask::Source s) {
+    std::vector<InstanceMask> out;
+    for (const auto& m : masks) {
+      if (m.source == s) out.push_back(m);
+    }
+    return out;
+  };
+  const auto dropped = detect(false, true);
+  ASSERT_EQ(dropped.size(), 1u);
+  EXPECT_NEAR(dropped[0].area(), 400, 8);  // the opening rounds the corners
+  const auto apart = detect(true, true);
+  const auto motion = by_source(apart, InstanceMask::kMotion);
+  ASSERT_EQ(motion.size(), 1u);
+  EXPECT_EQ(motion[0], dropped[0]);
+  auto shadows = by_source(apart, InstanceMask::kShadow);
+  ASSERT_EQ(shadows.size(), 2u);
+  std::sort(shadows.begin(), shadows.end(),
+            [](const auto& a, const auto& b) { return a.bbox().x < b.bbox().x; });
+  EXPECT_NEAR(shadows[0].area(), 400, 40);  // beside the blob, less the seam
+  EXPECT_TRUE(shadows[0].bbox().contains({50, 30}));
+  EXPECT_NEAR(shadows[1].area(), 256, 8);
+  EXPECT_EQ(shadows[1].bbox(), cv::Rect(85, 50, 16, 16));
+  EXPECT_EQ(apart.size(), 3u);
+  const auto kept = detect(false, false);  // --no-shadow-detection: blob and shadow one mask
+  ASSERT_EQ(kept.size(), 2u);
+  int total = 0;
+  for (const auto& m : kept) total += m.area();
+  EXPECT_NEAR(total, 400 + 400 + 256, 12);
+  int apart_total = 0;
+  for (const auto& m : apart) apart_total += m.area();
+  EXPECT_NEAR(apart_total, total, 40);
+}
+
 // Two discs of radius 8 move over a noisy grey background: a faint one (12 grey levels above
 // it in each channel, under the strict model's threshold) with a bright core of radius 3, and
 // a faint one without a core. The strict model sees the core only; with hysteresis the cored
@@ -219,6 +280,15 @@ TEST(MotionDetector, BadOptionsNameTheFlag) {
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("--max-pixels"));
+  }
+  MotionDetectorOptions no_shadows;
+  no_shadows.detect_shadows = false;
+  no_shadows.shadow_masks = true;
+  try {
+    MotionDetector detector(no_shadows, 1);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("--shadow-masks"));
   }
   for (const double weak : {-1.0, 64.0, 100.0}) {
     MotionDetectorOptions bad;

@@ -20,18 +20,32 @@ std::unique_ptr<Reconstructor> MakeStereo(std::vector<Camera> cameras,
                                           const ReconstructOptions& options);
 
 // The aviary box (`volume`) grown by `volume_margin` on every side: both methods keep only the
-// points inside it.
+// points inside it, less those within `surface_margin` of the box's faces (floor, walls,
+// ceiling), where shadows lie.
 class GrownVolume {
  public:
   explicit GrownVolume(const ReconstructOptions& o)
-      : lo_(Eigen::Vector3d(o.volume[0], o.volume[1], o.volume[2]).array() - o.volume_margin),
-        hi_(Eigen::Vector3d(o.volume[3], o.volume[4], o.volume[5]).array() + o.volume_margin) {}
+      : box_lo_(o.volume[0], o.volume[1], o.volume[2]),
+        box_hi_(o.volume[3], o.volume[4], o.volume[5]),
+        lo_(box_lo_.array() - o.volume_margin),
+        hi_(box_hi_.array() + o.volume_margin),
+        surface_margin_(o.surface_margin) {}
   bool Contains(const Eigen::Vector3d& x) const {
-    return (x.array() >= lo_.array()).all() && (x.array() <= hi_.array()).all();
+    if (!(x.array() >= lo_.array()).all() || !(x.array() <= hi_.array()).all()) return false;
+    return !(surface_margin_ > 0) || SurfaceDistance(x) >= surface_margin_;
+  }
+  // Distance from x to the surface of the (ungrown) box, inside or out.
+  double SurfaceDistance(const Eigen::Vector3d& x) const {
+    const Eigen::Array3d below = box_lo_.array() - x.array();  // > 0: outside, below
+    const Eigen::Array3d above = x.array() - box_hi_.array();  // > 0: outside, above
+    const Eigen::Array3d outside = below.max(above).max(0.0);
+    if ((outside > 0).any()) return outside.matrix().norm();
+    return (-below).min(-above).minCoeff();
   }
 
  private:
-  Eigen::Vector3d lo_, hi_;
+  Eigen::Vector3d box_lo_, box_hi_, lo_, hi_;
+  double surface_margin_;
 };
 
 // The point indices of each cluster label 0..n-1, in point order (-1: noise, in none).

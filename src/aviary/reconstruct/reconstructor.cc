@@ -39,6 +39,9 @@ void ReconstructOptions::Check() const {
   if (!(volume_margin >= 0) || !std::isfinite(volume_margin)) {
     ThrowInput("--volume-margin is {}; expected >= 0", volume_margin);
   }
+  if (!(surface_margin >= 0) || !std::isfinite(surface_margin)) {
+    ThrowInput("--surface-margin is {}; expected a finite number >= 0", surface_margin);
+  }
   positive(eps_epi, "--eps-epi");
   positive(ghost_radius, "--ghost-radius");
   positive(split_extent, "--split-extent");
@@ -74,6 +77,37 @@ void ReconstructOptions::Check() const {
   }
 }
 
+namespace {
+
+// Merges each view's shadow masks into the motion masks they touch (JoinShadowMasks), then
+// hands the frame to the method. Frames without shadow masks pass unchanged.
+class ShadowJoiner : public Reconstructor {
+ public:
+  explicit ShadowJoiner(std::unique_ptr<Reconstructor> inner) : inner_(std::move(inner)) {}
+  std::optional<CandidateFrame> Push(const DetectionFrame& frame) override {
+    bool any = false;
+    for (const auto& view : frame.views) {
+      for (const auto& mask : view) any = any || mask.source == InstanceMask::kShadow;
+    }
+    if (!any) return inner_->Push(frame);
+    DetectionFrame joined = frame;
+    for (auto& view : joined.views) JoinShadowMasks(&view, kShadowJoinGap);
+    return inner_->Push(joined);
+  }
+  std::vector<CandidateFrame> Flush() override { return inner_->Flush(); }
+  void SetPointsCallback(std::function<void(const FramePoints&)> callback) override {
+    inner_->SetPointsCallback(std::move(callback));
+  }
+
+ private:
+  // Pixels between a shadow mask and the motion mask it belongs to: the detector's 3x3
+  // opening of the shadow pixels leaves up to 2 of them (docs/detect.md "Shadow masks").
+  static constexpr int kShadowJoinGap = 2;
+  std::unique_ptr<Reconstructor> inner_;
+};
+
+}  // namespace
+
 bool MakesWeakPoints(ReconstructMethod method, const ReconstructOptions& options) {
   return method == ReconstructMethod::kPointcloud && options.weak_max_vetoes > 0;
 }
@@ -98,9 +132,11 @@ std::unique_ptr<Reconstructor> MakeReconstructor(ReconstructMethod method, const
     }
     chosen.push_back(c);
   }
-  return method == ReconstructMethod::kPointcloud
-             ? reconstruct_internal::MakePointcloud(std::move(chosen), options)
-             : reconstruct_internal::MakeStereo(std::move(chosen), options);
+  auto inner = method == ReconstructMethod::kPointcloud
+                   ? reconstruct_internal::MakePointcloud(std::move(chosen), options)
+                   : reconstruct_internal::MakeStereo(std::move(chosen), options);
+  if (options.separate_shadows) return inner;
+  return std::make_unique<ShadowJoiner>(std::move(inner));
 }
 
 namespace {

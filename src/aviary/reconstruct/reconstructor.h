@@ -41,6 +41,14 @@ struct ReconstructOptions {
   // aviary is 6 x 2.4 x 2.4 m with the origin at a floor corner (DESIGN §2).
   std::vector<double> volume{0, 0, 0, 6, 2.4, 2.4};
   double volume_margin = 0.1;  // metres added on every side of `volume`
+  // Points within this distance (m) of the box's faces are dropped (both methods): the
+  // shadows that birds and perches cast on the floor and the walls triangulate onto them,
+  // while a bird on the floor or the mesh has its body centre 4-6 cm off it. 0: off.
+  double surface_margin = 0;
+  // Shadow masks (detect --shadow-masks) that touch a motion mask of their view are merged
+  // into it before reconstruction (JoinShadowMasks, within 2 pixels), so that the 3D stage
+  // sees a bird whole, as without shadow detection; true keeps them apart (measurement).
+  bool separate_shadows = false;
   // The trifocal check: a third view that sees a point confirms it when the point projects
   // onto an active pixel, and vetoes it otherwise. A point needs this many confirmations and
   // at most `max_vetoes` vetoes (occluders and missed detections make a few vetoes normal).
@@ -118,7 +126,7 @@ class Reconstructor {
   // The frames still held (none for stereo); the reconstructor may then be reused.
   virtual std::vector<CandidateFrame> Flush() = 0;
   // Called with the filtered, labelled cloud of every frame it outputs (pointcloud only).
-  void SetPointsCallback(std::function<void(const FramePoints&)> callback) {
+  virtual void SetPointsCallback(std::function<void(const FramePoints&)> callback) {
     points_callback_ = std::move(callback);
   }
 

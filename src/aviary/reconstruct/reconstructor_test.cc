@@ -351,6 +351,92 @@ TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
   }
 }
 
+// Exact masks of a shadow: the pixels whose ray meets the floor (z = 0) within `radius` of
+// `centre` (a flat disc lying on the floor), added to `frame`'s views.
+void AddFloorDisc(const Rig& rig, const Eigen::Vector2d& centre, double radius,
+                  DetectionFrame* frame) {
+  for (std::size_t v = 0; v < rig.size(); ++v) {
+    const Camera& cam = rig.cameras()[v];
+    InstanceMask mask;
+    mask.camera = camera_t(static_cast<long>(v));
+    mask.frame = frame->frame;
+    for (int r = 0; r < cam.height(); ++r) {
+      int begin = -1;
+      for (int col = 0; col <= cam.width(); ++col) {
+        bool hit = false;
+        if (col < cam.width()) {
+          const auto ray = cam.Unproject(Eigen::Vector2d(col, r));
+          if (ray && ray->direction.z() < 0) {
+            const double t = -ray->origin.z() / ray->direction.z();
+            const Eigen::Vector3d x = ray->origin + t * ray->direction;
+            hit = (x.head<2>() - centre).norm() <= radius;
+          }
+        }
+        if (hit && begin < 0) begin = col;
+        if (!hit && begin >= 0) {
+          mask.runs.push_back({r, begin, col});
+          begin = -1;
+        }
+      }
+    }
+    if (!mask.runs.empty()) frame->views[v].push_back(std::move(mask));
+  }
+}
+
+// A shadow on the floor (a flat disc 12 cm across), a bird sitting on the floor beside it
+// (a sphere touching the floor) and one in flight: the shadow's masks triangulate onto the
+// floor and make a candidate there; with --surface-margin 0.03 that candidate goes, for both
+// methods, and the two birds stay.
+TEST(Reconstruct, SurfaceMarginDropsAShadowOnTheFloorNotABirdOnIt) {
+  const Rig rig = TestRig();
+  const Eigen::Vector3d shadow(2.0, 1.0, 0.0), on_floor(4.0, 1.4, kRadius);
+  const Eigen::Vector3d flying(3.0, 1.2, 1.5);
+  std::vector<DetectionFrame> frames;
+  for (long f = 0; f < 3; ++f) {
+    frames.push_back(SphereFrame(rig, f, {on_floor, flying}, kRadius));
+    AddFloorDisc(rig, shadow.head<2>(), 0.06, &frames.back());
+  }
+  for (const auto method : {ReconstructMethod::kPointcloud, ReconstructMethod::kStereo}) {
+    SCOPED_TRACE(ToString(method));
+    for (const double margin : {0.0, 0.03}) {
+      SCOPED_TRACE(margin);
+      ReconstructOptions options;
+      options.threads = 1;
+      options.surface_margin = margin;
+      auto r = MakeReconstructor(method, rig, CamerasOf(rig), options);
+      const auto out = RunAll(*r, frames);
+      ASSERT_EQ(out.size(), 3u);
+      const CandidateFrame& f = out[1];
+      EXPECT_LT(NearestDistance(f, flying), 0.02);
+      EXPECT_LT(NearestDistance(f, on_floor), 0.03);
+      if (margin == 0) {
+        ASSERT_EQ(f.candidates.size(), 3u);
+        EXPECT_LT(NearestDistance(f, shadow), 0.03);
+      } else {
+        EXPECT_EQ(f.candidates.size(), 2u);
+        EXPECT_GT(NearestDistance(f, shadow), 1.0);
+      }
+    }
+  }
+}
+
+TEST(GrownVolume, SurfaceDistanceInsideAndOutside) {
+  ReconstructOptions options;  // 6 x 2.4 x 2.4 m, margin 0.1
+  options.surface_margin = 0.03;
+  const reconstruct_internal::GrownVolume volume(options);
+  EXPECT_NEAR(volume.SurfaceDistance({3, 1.2, 0.02}), 0.02, 1e-12);   // above the floor
+  EXPECT_NEAR(volume.SurfaceDistance({5.95, 1.2, 1}), 0.05, 1e-12);   // before a wall
+  EXPECT_NEAR(volume.SurfaceDistance({3, 2.44, 1}), 0.04, 1e-12);     // behind a wall
+  EXPECT_NEAR(volume.SurfaceDistance({6.03, 2.44, 1}), 0.05, 1e-12);  // past an edge
+  EXPECT_FALSE(volume.Contains({3, 1.2, 0.02}));
+  EXPECT_TRUE(volume.Contains({3, 1.2, 0.04}));
+  EXPECT_TRUE(volume.Contains({3, 2.44, 1}));   // within the volume margin, 4 cm past the wall
+  EXPECT_FALSE(volume.Contains({3, 2.42, 1}));  // 2 cm past it: on the wall, a shadow's place
+  EXPECT_FALSE(volume.Contains({3, 2.6, 1}));   // past the volume margin
+  options.surface_margin = 0;
+  EXPECT_TRUE(reconstruct_internal::GrownVolume(options).Contains({3, 1.2, 0.001}));
+}
+
 TEST(Reconstruct, BadInputNamesTheProblem) {
   const Rig rig = TestRig();
   auto cams = CamerasOf(rig);
@@ -375,6 +461,10 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad.volume = {0, 0, 3, 6, 2.4, 2.4};
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("axis z"), std::string::npos);
   EXPECT_NE(testing::ErrorOf([] { ParseReconstructMethod("voxels"); }).find("pointcloud or stereo"),
+            std::string::npos);
+  bad = {};
+  bad.surface_margin = -0.01;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--surface-margin is -0.01"),
             std::string::npos);
   bad = {};
   bad.own_share = 0;
