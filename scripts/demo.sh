@@ -28,8 +28,12 @@ step "3. Train the learned bird segmenter (libtorch, CPU) on the second scene (a
   --threshold 0.85 --core-threshold 0.85 --score-threshold 0.7 | tail -2
 
 step "4. aviary run: detect (background subtraction + the segmenter every 20th frame) -> reconstruct (pointcloud) -> track"
+# 480x300: birds are a few dozen pixels, so no opening (--open-size 0), and without the opening
+# the hysteresis model's noise joins into regions of up to 40% of a frame whenever the light
+# changes (--weak-var-threshold 0; docs/detect.md, "Hysteresis at low resolution").
 "$aviary" run --recording "$out/scene/recording" --calibration "$out/scene/calibration.toml" \
-  --model "$out/segnet.pt" --cnn-every 20 --open-size 0 --out "$out/run" 2>&1 \
+  --model "$out/segnet.pt" --cnn-every 20 --open-size 0 --weak-var-threshold 0 \
+  --out "$out/run" 2>&1 \
   | grep -v "^\[I\] run: " || true
 
 step "5. How each stage did against the simulator's truth"

@@ -10,6 +10,7 @@ namespace aviary::cli {
 
 void MotionFlags::Apply(MotionDetectorOptions* m) const {
   m->detect_shadows = !no_shadow_detection;
+  m->shadow_masks = !no_shadow_masks;
   if (input == "colour") {
     m->colour = true;
   } else if (input == "grey") {
@@ -34,11 +35,11 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
   r.Add("motion.no_shadow_detection", &flags->no_shadow_detection,
         "turn MOG2's shadow detection off (shadows then count as foreground)",
         "--no-shadow-detection");
-  r.Add("motion.shadow_masks", &m->shadow_masks,
-        "shadow pixels become masks of their own (source shadow) instead of being dropped: "
-        "foreground masks without their shadows, and the camouflaged birds MOG2 takes for "
-        "shadows kept for the 3D stage (needs shadow detection)",
-        "--shadow-masks");
+  r.Add("motion.no_shadow_masks", &flags->no_shadow_masks,
+        "drop MOG2's shadow pixels instead of making them masks of their own (source "
+        "shadow: shadows, and the camouflaged birds MOG2 takes for shadows, which the 3D "
+        "stage merges into the motion masks they touch)",
+        "--no-shadow-masks");
   r.Add("motion.input", &flags->input,
         "what MOG2 models: colour (the BGR frame) or grey (its grey conversion; MOG2's shadow "
         "test then takes every darker pixel for a shadow)",

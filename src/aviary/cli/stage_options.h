@@ -20,6 +20,7 @@ namespace aviary::cli {
 // the command line: a flag that turns a default off, a named choice.
 struct MotionFlags {
   bool no_shadow_detection = false;
+  bool no_shadow_masks = false;
   std::string input = "colour";  // --background-input: colour | grey
   // Sets `m`'s detect_shadows and colour; InputError for an unknown --background-input.
   void Apply(MotionDetectorOptions* m) const;

@@ -26,9 +26,6 @@ void MotionDetectorOptions::Check() const {
   if (min_area < 1) ThrowInput("--min-area must be >= 1 (got {})", min_area);
   if (max_pixels < 1) ThrowInput("--max-pixels must be >= 1 (got {})", max_pixels);
   if (preroll < 0) ThrowInput("--preroll must be >= 0 (got {})", preroll);
-  if (shadow_masks && !detect_shadows) {
-    ThrowInput("--shadow-masks needs MOG2's shadow detection: drop --no-shadow-detection");
-  }
 }
 
 void CapMaskPixels(InstanceMask* mask, int max_pixels) {
@@ -92,7 +89,9 @@ struct MotionDetector::View {
   // for the kept union (built then from labels and touched: Detect needs only the labels).
   bool union_pending = false;
   // Shadow masks: the cleaned-up shadow pixels and their components.
-  cv::Mat shadow, shadow_labels, shadow_stats;
+  cv::Mat shadow, weak_shadow, shadow_labels, shadow_stats;
+  std::vector<std::uint8_t> shadow_touched;
+  long frames_seen = 0;  // frames the model has learned
 };
 
 namespace {
@@ -177,6 +176,7 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
     view.input = image;  // colour: the BGR frame as it is (a grey recording stays grey)
   }
   view.model->apply(view.input, view.raw, options_.learning_rate);
+  ++view.frames_seen;
   if (view.weak_model) view.weak_model->apply(view.input, view.weak_raw, options_.learning_rate);
   if (!masks) return;
   CleanForeground(view.raw, options_, &view.foreground);
@@ -190,15 +190,26 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
                   &view.centroids, &view.touched);
     view.union_pending = true;
   }
-  if (!options_.shadow_masks) return;
-  // Shadow masks: what the same clean-up keeps of every pixel the strict model does not take
-  // for background (foreground or shadow), less the foreground kept above; then an opening
-  // by a 3x3 cross, which removes the rims of 1-2 pixels the two clean-ups leave around every
-  // foreground blob, so that a shadow mask is a shadow (or a bird MOG2 took for one), not a
-  // bird's outline. No hysteresis here: under a passing cloud the weak model's shadows cover
-  // half the frame, and cut up by the foreground they made hundreds of masks a view-frame
-  // (measured on the demo's scene: 48 ghost candidates per frame).
+  view.shadow_labels.release();
+  if (!options_.shadow_masks || !options_.detect_shadows) return;
+  // MOG2 labels every pixel of its first frame shadow (no mode yet to match): no shadow masks
+  // until the model has seen a frame.
+  if (view.frames_seen < 2) {
+    view.shadow = cv::Mat::zeros(view.raw.size(), CV_8UC1);
+    return;
+  }
+  // Shadow masks: what the same clean-up and hysteresis keep of every pixel that is not
+  // background (foreground or shadow: the foreground without shadow detection), less the
+  // foreground kept above; then an opening by a 3x3 cross, which removes the rims of 1-2
+  // pixels the two clean-ups leave around every foreground blob, so that a shadow mask is a
+  // shadow (or a bird MOG2 took for one), not a bird's outline.
   CleanForeground(view.raw, options_, &view.shadow, true);
+  if (view.weak_model) {
+    CleanForeground(view.weak_raw, options_, &view.weak_shadow, true);
+    LabelTouching(view.shadow, &view.weak_shadow, &view.shadow_labels, &view.shadow_stats,
+                  &view.centroids, &view.shadow_touched);
+    PaintTouched(view.shadow_labels, view.shadow_touched, &view.shadow);
+  }
   const cv::Mat& kept = foreground(view_index);
   view.shadow.setTo(0, kept);
   cv::morphologyEx(view.shadow, view.shadow, cv::MORPH_OPEN,
@@ -215,7 +226,7 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
   View& view = *views_[view_index];
   std::vector<InstanceMask> masks =
       MasksFromLabels(view.labels, view.stats, options_.min_area, camera_t(view_index), frame);
-  if (options_.shadow_masks) {
+  if (!view.shadow_labels.empty()) {
     std::vector<InstanceMask> shadows = MasksFromLabels(
         view.shadow_labels, view.shadow_stats, options_.min_area, camera_t(view_index), frame);
     for (auto& mask : shadows) {
@@ -237,7 +248,7 @@ const cv::Mat& MotionDetector::foreground(int view_index) const {
 }
 
 const cv::Mat& MotionDetector::shadows(int view_index) const {
-  AVIARY_CHECK(options_.shadow_masks);
+  AVIARY_CHECK(options_.shadow_masks && options_.detect_shadows);
   return views_.at(view_index)->shadow;
 }
 

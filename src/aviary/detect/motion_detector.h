@@ -32,8 +32,8 @@ struct MotionDetectorOptions {
   // (blobs without their shadows), while the camouflaged birds MOG2 takes for shadows are not
   // lost. Meant for the 3D stage, where a shadow triangulates onto the floor or the wall it
   // lies on (ReconstructOptions::surface_margin) and a bird does not (docs/detect.md
-  // "Shadow masks"). Needs detect_shadows.
-  bool shadow_masks = false;
+  // "Shadow masks"). Without detect_shadows there are none (nothing is labelled shadow).
+  bool shadow_masks = true;
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
   // MOG2's shadow test has no colour to check (its colour distortion is 0 by construction):
   // every pixel darker than the background by a ratio in [0.5, 1] is a "shadow", and dark
@@ -77,7 +77,8 @@ class MotionDetector {
   // The cleaned-up (and hysteresis) foreground (255) of the last Detect of `view` (tests,
   // inspection).
   const cv::Mat& foreground(int view) const;
-  // The shadow masks' pixels (255) of the last Detect of `view` (shadow_masks only).
+  // The shadow masks' pixels (255) of the last Detect of `view` (shadow_masks and
+  // detect_shadows only).
   const cv::Mat& shadows(int view) const;
 
  private:

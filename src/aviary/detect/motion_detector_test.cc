@@ -117,16 +117,30 @@ TEST(MotionDetector, FindsTheMovingDiscAfterPrerollNotTheStaticOne) {
 
 TEST(MotionDetector, ShadowPixelsAreNotForeground) {
   // A background that darkens by 30% in a square: MOG2 calls that a shadow (127), which must
-  // give no instance; a bright square at the same place would.
+  // give no foreground instance (with shadow masks, one of source shadow; without, none); a
+  // bright square at the same place gives a foreground one.
   cv::Mat background(60, 80, CV_8UC1, cv::Scalar(160));
-  MotionDetector detector(MotionDetectorOptions{}, 1);
-  for (int f = 0; f < 50; ++f) detector.Learn(0, background);
   cv::Mat shadowed = background.clone();
   shadowed(cv::Rect(20, 20, 20, 20)).setTo(112);
-  EXPECT_TRUE(detector.Detect(0, shadowed, frame_t(50)).empty());
   cv::Mat bright = background.clone();
   bright(cv::Rect(20, 20, 20, 20)).setTo(250);
-  EXPECT_EQ(detector.Detect(0, bright, frame_t(51)).size(), 1u);
+  for (const bool shadow_masks : {false, true}) {
+    MotionDetectorOptions options;
+    options.shadow_masks = shadow_masks;
+    MotionDetector detector(options, 1);
+    for (int f = 0; f < 50; ++f) detector.Learn(0, background);
+    const auto shadow = detector.Detect(0, shadowed, frame_t(50));
+    if (shadow_masks) {
+      ASSERT_EQ(shadow.size(), 1u);
+      EXPECT_EQ(shadow[0].source, InstanceMask::kShadow);
+      EXPECT_NEAR(shadow[0].area(), 400, 8);
+    } else {
+      EXPECT_TRUE(shadow.empty());
+    }
+    const auto blob = detector.Detect(0, bright, frame_t(51));
+    ASSERT_EQ(blob.size(), 1u);
+    EXPECT_EQ(blob[0].source, InstanceMask::kMotion);
+  }
 }
 
 TEST(MotionDetector, ColourKeepsADarkBirdThatGreyTakesForAShadow) {
@@ -141,6 +155,7 @@ TEST(MotionDetector, ColourKeepsADarkBirdThatGreyTakesForAShadow) {
   for (const bool colour : {false, true}) {
     MotionDetectorOptions options;
     options.colour = colour;
+    options.shadow_masks = false;  // what MOG2 labels shadow is dropped
     MotionDetector detector(options, 1);
     for (int f = 0; f < 50; ++f) detector.Learn(0, wall);
     EXPECT_TRUE(detector.Detect(0, shadow, frame_t(50)).empty()) << "colour " << colour;
@@ -173,7 +188,7 @@ TEST(MotionDetector, ShadowMasksKeepShadowsApartFromTheBlobs) {
     MotionDetector detector(options, 1);
     for (int f = 0; f < 50; ++f) detector.Learn(0, background);
     auto masks = detector.Detect(0, frame, frame_t(50));
-    if (shadow_masks) {
+    if (shadow_masks && detect_shadows) {
       const cv::Mat& shadows = detector.shadows(0);
       EXPECT_EQ(shadows.at<std::uint8_t>(30, 30), 0) << "the blob is not a shadow";
       EXPECT_EQ(shadows.at<std::uint8_t>(30, 50), 255);
@@ -204,7 +219,8 @@ TEST(MotionDetector, ShadowMasksKeepShadowsApartFromTheBlobs) {
   EXPECT_NEAR(shadows[1].area(), 256, 8);
   EXPECT_EQ(shadows[1].bbox(), cv::Rect(85, 50, 16, 16));
   EXPECT_EQ(apart.size(), 3u);
-  const auto kept = detect(false, false);  // --no-shadow-detection: blob and shadow one mask
+  // --no-shadow-detection: blob and shadow one mask, and no shadow masks whatever the option.
+  const auto kept = detect(true, false);
   ASSERT_EQ(kept.size(), 2u);
   int total = 0;
   for (const auto& m : kept) total += m.area();
@@ -280,15 +296,6 @@ TEST(MotionDetector, BadOptionsNameTheFlag) {
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("--max-pixels"));
-  }
-  MotionDetectorOptions no_shadows;
-  no_shadows.detect_shadows = false;
-  no_shadows.shadow_masks = true;
-  try {
-    MotionDetector detector(no_shadows, 1);
-    ADD_FAILURE();
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("--shadow-masks"));
   }
   for (const double weak : {-1.0, 64.0, 100.0}) {
     MotionDetectorOptions bad;

@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <map>
+#include <utility>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -25,13 +28,19 @@ const cv::Rect kFacade(320, 0, 260, 100);
 TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
   // The defaults, then with hysteresis (--weak-var-threshold 9): the same bounds hold, the
   // weak model's noise stays out on real video too.
-  for (const double weak : {0.0, 9.0}) {
+  // Shadow masks on or off: the foreground masks must be the same (shadows come apart as
+  // masks of their own, which are not people), and the shadows stay off the static background.
+  std::map<double, std::pair<long, long>> motion_checksum;  // weak -> (masks, pixels)
+  for (const auto& [weak, shadow_masks] :
+       std::vector<std::pair<double, bool>>{{0.0, false}, {0.0, true}, {9.0, false}, {9.0, true}}) {
     SCOPED_TRACE(weak);
+    SCOPED_TRACE(shadow_masks);
     const auto path = testing::SharedDataDir() / "opencv-vtest" / "vtest.avi";
     cv::VideoCapture video(path.string(), cv::CAP_FFMPEG);
     ASSERT_TRUE(video.isOpened()) << path << " cannot be opened";
     MotionDetectorOptions options;  // the defaults, except that whole blobs are measured
     options.weak_var_threshold = weak;
+    options.shadow_masks = shadow_masks;
     options.max_pixels = std::numeric_limits<int>::max();
     MotionDetector detector(options, 1);
     cv::Mat frame;
@@ -44,12 +53,16 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
     }
     int fewest = std::numeric_limits<int>::max(), most = 0, largest = 0;
     long pedestrian_blobs = 0, upright = 0, lawn = 0, facade = 0, foreground = 0;
+    long motion_masks = 0, motion_pixels = 0, shadow_lawn = 0, shadow_pixels = 0;
     for (int f = kWarmup; f < kWarmup + kDetected; ++f) {
       ASSERT_TRUE(video.read(frame)) << "frame " << f;
       const auto masks = detector.Detect(0, frame, frame_t(f));
       int pedestrians = 0;
       for (const auto& m : masks) {
         EXPECT_EQ(m.step, 1);
+        if (m.source == InstanceMask::kShadow) continue;
+        ++motion_masks;
+        motion_pixels += m.area();
         largest = std::max(largest, m.area());
         if (m.area() >= kPedestrianMin && m.area() <= kPedestrianMax) {
           ++pedestrians;
@@ -63,6 +76,11 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
       foreground += cv::countNonZero(fg);
       lawn += cv::countNonZero(fg(kLawn));
       facade += cv::countNonZero(fg(kFacade));
+      if (shadow_masks) {
+        const cv::Mat& shadows = detector.shadows(0);
+        shadow_pixels += cv::countNonZero(shadows);
+        shadow_lawn += cv::countNonZero(shadows(kLawn));
+      }
     }
     const double per_frame = double(pedestrian_blobs) / kDetected;
     const double upright_fraction = double(upright) / double(pedestrian_blobs);
@@ -77,6 +95,17 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
         "facade\n",
         kWarmup, kWarmup + kDetected - 1, weak, per_frame, fewest, most, upright_fraction, largest,
         frame_fraction, lawn_fraction, facade_fraction);
+    if (!shadow_masks) {
+      motion_checksum[weak] = {motion_masks, motion_pixels};
+    } else {
+      EXPECT_EQ(motion_checksum.at(weak), std::make_pair(motion_masks, motion_pixels));
+      const double shadow_fraction = double(shadow_pixels) / (768.0 * 576 * kDetected);
+      const double shadow_lawn_fraction = double(shadow_lawn) / (double(kLawn.area()) * kDetected);
+      std::printf("  shadow masks: %.5f of the frame, %.6f of the lawn\n", shadow_fraction,
+                  shadow_lawn_fraction);
+      EXPECT_LT(shadow_lawn_fraction, 1e-3);
+      EXPECT_LT(shadow_fraction, 0.03);
+    }
     // Five to eight people are on the square in these frames; some walk in pairs and merge.
     EXPECT_GE(fewest, 1);
     EXPECT_GE(per_frame, 4.0);

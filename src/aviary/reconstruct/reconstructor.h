@@ -44,7 +44,8 @@ struct ReconstructOptions {
   // Points within this distance (m) of the box's faces are dropped (both methods): the
   // shadows that birds and perches cast on the floor and the walls triangulate onto them,
   // while a bird on the floor or the mesh has its body centre 4-6 cm off it. 0: off.
-  double surface_margin = 0;
+  // docs/reconstruct.md "Surface margin".
+  double surface_margin = 0.03;
   // Shadow masks (detect --shadow-masks) that touch a motion mask of their view are merged
   // into it before reconstruction (JoinShadowMasks, within 2 pixels), so that the 3D stage
   // sees a bird whole, as without shadow detection; true keeps them apart (measurement).
