@@ -11,18 +11,15 @@ namespace aviary {
 void DetectionEvalOptions::Check() const {
   if (!(iou > 0 && iou <= 1)) ThrowInput("--iou must be in (0, 1] (got {})", iou);
   if (min_pixels < 1) ThrowInput("--min-pixels must be >= 1 (got {})", min_pixels);
-  std::size_t begin = 0;
-  bool any = false;
-  while (begin <= sources.size()) {
+  // Every comma-separated name (an empty list is one empty name) must be a source.
+  for (std::size_t begin = 0; begin <= sources.size();) {
     const std::size_t end = std::min(sources.find(',', begin), sources.size());
     const std::string name = sources.substr(begin, end - begin);
     if (name != "motion" && name != "cnn" && name != "shadow") {
       ThrowInput("--sources {}: '{}' is not a mask source (motion, cnn, shadow)", sources, name);
     }
-    any = true;
     begin = end + 1;
   }
-  if (!any) ThrowInput("--sources is empty; expected some of motion, cnn, shadow");
 }
 
 bool DetectionEvalOptions::Scores(InstanceMask::Source source) const {

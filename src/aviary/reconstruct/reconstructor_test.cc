@@ -34,6 +34,30 @@ std::vector<DetectionCamera> CamerasOf(const Rig& rig) {
   return out;
 }
 
+// The mask of the pixels of `cam` whose ray `hit` accepts, as runs (row by row).
+template <typename Hit>
+InstanceMask RayMask(const Camera& cam, long view, frame_t frame, Hit hit) {
+  InstanceMask mask;
+  mask.camera = camera_t(view);
+  mask.frame = frame;
+  for (int r = 0; r < cam.height(); ++r) {
+    int begin = -1;
+    for (int col = 0; col <= cam.width(); ++col) {
+      bool in = false;
+      if (col < cam.width()) {
+        const auto ray = cam.Unproject(Eigen::Vector2d(col, r));
+        in = ray && hit(*ray);
+      }
+      if (in && begin < 0) begin = col;
+      if (!in && begin >= 0) {
+        mask.runs.push_back({r, begin, col});
+        begin = -1;
+      }
+    }
+  }
+  return mask;
+}
+
 // Exact masks of spheres: the pixels whose ray passes within `radius` of a centre (no
 // occlusion: one mask per sphere and view where any pixel is hit).
 DetectionFrame SphereFrame(const Rig& rig, long frame, const std::vector<Eigen::Vector3d>& centres,
@@ -44,28 +68,11 @@ DetectionFrame SphereFrame(const Rig& rig, long frame, const std::vector<Eigen::
   for (std::size_t v = 0; v < rig.size(); ++v) {
     const Camera& cam = rig.cameras()[v];
     for (const Eigen::Vector3d& c : centres) {
-      InstanceMask mask;
-      mask.camera = camera_t(static_cast<long>(v));
-      mask.frame = out.frame;
-      for (int r = 0; r < cam.height(); ++r) {
-        int begin = -1;
-        for (int col = 0; col <= cam.width(); ++col) {
-          bool hit = false;
-          if (col < cam.width()) {
-            const auto ray = cam.Unproject(Eigen::Vector2d(col, r));
-            if (ray) {
-              const Eigen::Vector3d d = c - ray->origin;
-              const double along = d.dot(ray->direction);
-              hit = along > 0 && (d - along * ray->direction).norm() <= radius;
-            }
-          }
-          if (hit && begin < 0) begin = col;
-          if (!hit && begin >= 0) {
-            mask.runs.push_back({r, begin, col});
-            begin = -1;
-          }
-        }
-      }
+      InstanceMask mask = RayMask(cam, static_cast<long>(v), out.frame, [&](const auto& ray) {
+        const Eigen::Vector3d d = c - ray.origin;
+        const double along = d.dot(ray.direction);
+        return along > 0 && (d - along * ray.direction).norm() <= radius;
+      });
       if (!mask.runs.empty()) out.views[v].push_back(std::move(mask));
     }
   }
@@ -356,29 +363,13 @@ TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
 void AddFloorDisc(const Rig& rig, const Eigen::Vector2d& centre, double radius,
                   DetectionFrame* frame) {
   for (std::size_t v = 0; v < rig.size(); ++v) {
-    const Camera& cam = rig.cameras()[v];
-    InstanceMask mask;
-    mask.camera = camera_t(static_cast<long>(v));
-    mask.frame = frame->frame;
-    for (int r = 0; r < cam.height(); ++r) {
-      int begin = -1;
-      for (int col = 0; col <= cam.width(); ++col) {
-        bool hit = false;
-        if (col < cam.width()) {
-          const auto ray = cam.Unproject(Eigen::Vector2d(col, r));
-          if (ray && ray->direction.z() < 0) {
-            const double t = -ray->origin.z() / ray->direction.z();
-            const Eigen::Vector3d x = ray->origin + t * ray->direction;
-            hit = (x.head<2>() - centre).norm() <= radius;
-          }
-        }
-        if (hit && begin < 0) begin = col;
-        if (!hit && begin >= 0) {
-          mask.runs.push_back({r, begin, col});
-          begin = -1;
-        }
-      }
-    }
+    InstanceMask mask =
+        RayMask(rig.cameras()[v], static_cast<long>(v), frame->frame, [&](const auto& ray) {
+          if (!(ray.direction.z() < 0)) return false;
+          const double t = -ray.origin.z() / ray.direction.z();
+          const Eigen::Vector3d x = ray.origin + t * ray.direction;
+          return (x.head<2>() - centre).norm() <= radius;
+        });
     if (!mask.runs.empty()) frame->views[v].push_back(std::move(mask));
   }
 }
