@@ -46,7 +46,7 @@ struct ReconstructOptions {
   // while a bird on the floor or the mesh has its body centre 4-6 cm off it. 0: off.
   // docs/reconstruct.md "Surface margin".
   double surface_margin = 0.03;
-  // Shadow masks (detect --shadow-masks) that touch a motion mask of their view are merged
+  // Shadow masks (aviary detect's default) that touch a motion mask of their view are merged
   // into it before reconstruction (JoinShadowMasks, within 2 pixels), so that the 3D stage
   // sees a bird whole, as without shadow detection; true keeps them apart (measurement).
   bool separate_shadows = false;
