@@ -78,6 +78,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
   const BirdStates states(dataset / "truth" / "trajectories.csv");
   DetectionEvalReport report;
   report.sources = options.sources;
+  const std::array<bool, 3> scored = options.ScoredSources();
   std::vector<InstanceReader> truth;
   for (const auto& camera : reader.cameras()) {
     const fs::path file = InstanceFilePath(instances_dir, camera.name);
@@ -110,7 +111,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
         ++next[v];
       }
       std::vector<InstanceMask>& masks = frame.views[v];
-      std::erase_if(masks, [&](const InstanceMask& m) { return !options.Scores(m.source); });
+      std::erase_if(masks, [&](const InstanceMask& m) { return !scored[m.source]; });
       evaluator.Add(v, ids, masks, [&](int bird) {
         return states.Get(f, bird, report.cameras[v]);
       });

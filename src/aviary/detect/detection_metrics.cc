@@ -11,21 +11,25 @@ namespace aviary {
 void DetectionEvalOptions::Check() const {
   if (!(iou > 0 && iou <= 1)) ThrowInput("--iou must be in (0, 1] (got {})", iou);
   if (min_pixels < 1) ThrowInput("--min-pixels must be >= 1 (got {})", min_pixels);
+  ScoredSources();
+}
+
+std::array<bool, 3> DetectionEvalOptions::ScoredSources() const {
+  std::array<bool, 3> scored{};
   // Every comma-separated name (an empty list is one empty name) must be a source.
   for (std::size_t begin = 0; begin <= sources.size();) {
     const std::size_t end = std::min(sources.find(',', begin), sources.size());
     const std::string name = sources.substr(begin, end - begin);
-    if (name != "motion" && name != "cnn" && name != "shadow") {
+    bool known = false;
+    for (const auto source : {InstanceMask::kMotion, InstanceMask::kCnn, InstanceMask::kShadow}) {
+      if (name == ToString(source)) scored[source] = known = true;
+    }
+    if (!known) {
       ThrowInput("--sources {}: '{}' is not a mask source (motion, cnn, shadow)", sources, name);
     }
     begin = end + 1;
   }
-}
-
-bool DetectionEvalOptions::Scores(InstanceMask::Source source) const {
-  const std::string name = ToString(source);
-  const std::string list = "," + sources + ",";
-  return list.find("," + name + ",") != std::string::npos;
+  return scored;
 }
 
 DetectionCounts& DetectionCounts::operator+=(const DetectionCounts& other) {

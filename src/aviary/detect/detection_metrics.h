@@ -4,6 +4,7 @@
 // docs/detect.md, "Metrics".
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -24,7 +25,9 @@ struct DetectionEvalOptions {
   std::string sources = "motion,cnn,shadow";
 
   void Check() const;  // InputError naming --iou / --min-pixels / --sources
-  bool Scores(InstanceMask::Source source) const;  // source is in `sources`
+  // Per InstanceMask::Source, whether `sources` names it (InputError naming --sources for a
+  // name that is not a source).
+  std::array<bool, 3> ScoredSources() const;
 };
 
 struct DetectionCounts {

@@ -173,45 +173,40 @@ int JoinShadowMasks(std::vector<InstanceMask>* masks, int gap) {
     bool any = false;
     for (const int m : motion) {
       if (!WithinGap((*masks)[s], (*masks)[m], gap)) continue;
+      // The root of a group is its first motion mask: a shadow's root is itself only
+      // while it is alone, and two motion-rooted groups keep the lower root.
       const int a = find(s), b = find(m);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root: the lowest index
+      if (a != b) {
+        const bool a_motion = (*masks)[a].source == InstanceMask::kMotion;
+        const int root = a_motion ? std::min(a, b) : b;
+        parent[root == a ? b : a] = root;
+      }
       any = true;
     }
     joined += any;
   }
   if (joined == 0) return 0;
-  // A group of more than one mask holds a motion mask (shadows are only linked to motion
-  // masks); the merged mask takes the place of the first.
-  std::vector<int> head(masks->size(), -1);  // root -> index of the merged mask's motion member
-  std::vector<int> step(masks->size(), 1);   // root -> coarsest step of the group
-  for (int i = 0; i < static_cast<int>(masks->size()); ++i) {
+  const auto grouped = [&](int i) {
     const auto source = (*masks)[i].source;
-    if (source != InstanceMask::kMotion && source != InstanceMask::kShadow) continue;
-    const int r = find(i);
-    if (source == InstanceMask::kMotion && head[r] < 0) head[r] = i;
-    step[r] = std::max(step[r], (*masks)[i].step);
-  }
-  std::vector<std::vector<int>> members(masks->size());
+    return source == InstanceMask::kMotion || source == InstanceMask::kShadow;
+  };
+  std::vector<std::vector<int>> members(masks->size());  // root -> its group, in index order
   for (int i = 0; i < static_cast<int>(masks->size()); ++i) {
-    const auto source = (*masks)[i].source;
-    if (source != InstanceMask::kMotion && source != InstanceMask::kShadow) continue;
-    members[find(i)].push_back(i);
+    if (grouped(i)) members[find(i)].push_back(i);
   }
   std::vector<InstanceMask> out;
   out.reserve(masks->size());
   for (int i = 0; i < static_cast<int>(masks->size()); ++i) {
-    const auto source = (*masks)[i].source;
-    const bool grouped = source == InstanceMask::kMotion || source == InstanceMask::kShadow;
-    const int r = grouped ? find(i) : -1;
-    if (!grouped || members[r].size() == 1) {
+    if (!grouped(i) || members[find(i)].size() == 1) {
       out.push_back(std::move((*masks)[i]));
       continue;
     }
-    if (head[r] != i) continue;  // merged into its group's motion mask
+    if (find(i) != i) continue;  // merged into its group's root, the first motion mask
+    const std::vector<int>& group = members[i];
     InstanceMask merged = (*masks)[i];
     merged.runs.clear();
-    merged.step = step[r];
-    for (const int m : members[r]) {
+    for (const int m : group) merged.step = std::max(merged.step, (*masks)[m].step);
+    for (const int m : group) {
       const InstanceMask& part = (*masks)[m];
       if (part.step == merged.step) {
         merged.runs.insert(merged.runs.end(), part.runs.begin(), part.runs.end());
