@@ -167,6 +167,21 @@ class WildBenchmark : public Command {
           "many frames later, is the same bird resumed after a pause (0: off; docs/track.md)");
     r.Add("rest_distance", &bench_.rests.distance,
           "rests: the greatest distance between the end and the later start, metres");
+    r.Add("flight_gap", &bench_.rests.flight_gap,
+          "landings and take-offs: a track ending in flight and one beginning still up to this "
+          "many frames later ahead on its line of flight (or the reverse) are one bird (0: "
+          "off; docs/track.md)");
+    r.Add("flight_lateral", &bench_.rests.flight_lateral,
+          "landings and take-offs: the greatest distance of the still end from the line of "
+          "flight, metres");
+    r.Add("flight_speed", &bench_.rests.flight_speed,
+          "landings and take-offs: the flying end moves at least this fast, m/s");
+    r.Add("still_share", &bench_.rests.still_share,
+          "landings and take-offs: the still end moves at most this share of the flying end's "
+          "speed");
+    r.Add("flight_reach", &bench_.rests.flight_reach,
+          "landings and take-offs: the still end lies at most this many times (flying speed x "
+          "time between) along the line of flight (plus --flight-lateral)");
     r.Add("extend_end", &bench_.ends.extend_end,
           "a track ending within this many frames of a sequence's last frame is followed "
           "forward through the candidates to it (0: off; docs/track.md)");

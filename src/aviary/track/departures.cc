@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <tuple>
 
 #include "aviary/track/tracklets.h"
@@ -29,6 +30,22 @@ void RestOptions::Check() const {
   }
   if (!std::isfinite(distance) || distance < 0 || distance > 5) {
     ThrowInput("--rest-distance must be in [0, 5] metres (got {})", distance);
+  }
+  if (flight_gap < 0 || flight_gap > 100000) {
+    ThrowInput("--flight-gap must be in [0, 100000] frames (got {})", flight_gap);
+  }
+  const auto check = [](double value, const char* flag, double lo, double hi, const char* unit) {
+    if (!std::isfinite(value) || value < lo || value > hi) {
+      ThrowInput("{} must be in [{}, {}] {} (got {})", flag, lo, hi, unit, value);
+    }
+  };
+  check(flight_lateral, "--flight-lateral", 0, 5, "metres");
+  check(flight_speed, "--flight-speed", 0, 50, "m/s");
+  check(still_share, "--still-share", 0, 1, "");
+  check(flight_reach, "--flight-reach", 0, 100, "");
+  if (flight_gap > 0 && !(still_share < 1)) {
+    ThrowInput("--still-share must be below 1 (got {}): a still end slower than the flying one",
+               still_share);
   }
 }
 
@@ -192,9 +209,41 @@ std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<Candi
   return tracks;
 }
 
+namespace {
+
+// RestOptions' landing or take-off from `end` to `start` (`gap` frames between): its offset
+// from the line of flight over flight_lateral, in [0, 1]; nullopt when it is neither.
+std::optional<double> FlightJoinScore(const TrackPoint& end, const TrackPoint& start, long gap,
+                                      double fps, const RestOptions& o) {
+  if (gap > o.flight_gap) return std::nullopt;
+  const double end_speed = end.velocity.norm(), start_speed = start.velocity.norm();
+  Eigen::Vector3d from, to, velocity;
+  if (end_speed >= o.flight_speed && start_speed <= o.still_share * end_speed) {  // landing
+    from = end.position;
+    to = start.position;
+    velocity = end.velocity;
+  } else if (start_speed >= o.flight_speed && end_speed <= o.still_share * start_speed) {  // take-off
+    from = start.position;
+    to = end.position;
+    velocity = -start.velocity;
+  } else {
+    return std::nullopt;
+  }
+  const double speed = velocity.norm();
+  const Eigen::Vector3d direction = velocity / speed;
+  const Eigen::Vector3d offset = to - from;
+  const double along = offset.dot(direction);
+  const double lateral = (offset - along * direction).norm();
+  const double reach = o.flight_reach * speed * double(gap + 1) / fps + o.flight_lateral;
+  if (along < 0 || along > reach || lateral > o.flight_lateral) return std::nullopt;
+  return o.flight_lateral > 0 ? lateral / o.flight_lateral : 0.0;
+}
+
+}  // namespace
+
 std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOptions& options) {
   options.Check();
-  if (options.max_gap <= 0) return tracks;
+  if (options.max_gap <= 0 && options.flight_gap <= 0) return tracks;
   AVIARY_CHECK(fps > 0);
   std::sort(tracks.begin(), tracks.end(),
             [](const Track& a, const Track& b) { return a.id < b.id; });
@@ -210,10 +259,19 @@ std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOp
         if (j == i || tracks[j].points.empty()) continue;
         const TrackPoint& start = tracks[j].points.front();
         const long gap = start.frame.value() - end.frame.value() - 1;
-        if (gap < 1 || gap > options.max_gap) continue;
+        if (gap < 1) continue;
+        // A rest, scored by its distance over the rest distance, or a landing or take-off.
+        std::optional<double> score;
         const double d = (start.position - end.position).norm();
-        if (d > options.distance) continue;
-        const auto key = std::make_tuple(d, gap, tracks[i].id.value(), tracks[j].id.value());
+        if (gap <= options.max_gap && d <= options.distance) {
+          score = options.distance > 0 ? d / options.distance : 0.0;
+        }
+        if (!score && options.flight_gap > 0) {
+          score = FlightJoinScore(end, start, gap, fps, options);
+        }
+        if (!score) continue;
+        const auto key =
+            std::make_tuple(*score, gap, tracks[i].id.value(), tracks[j].id.value());
         if (best_a == n || key < best_key) {
           best_key = key;
           best_a = i;

@@ -45,9 +45,27 @@ struct DepartureOptions {
 // track that begins within `distance` of where another ended, 1 to `max_gap` frames later, is
 // the same bird resumed. Nearest pairs first (then the shortest gap, the lowest ids); each end
 // and start joins once; the frames between are filled on the straight line (filled points).
+//
+// Landings and take-offs: a bird that lands is often lost on its way down (it slows, drops
+// past the perches and meets its own shadow on the floor: background subtraction and the
+// 3D checks miss it for 10 to 20 frames) and found again sitting, up to a metre from where
+// its flight track ended; a bird that takes off is found again flying, its sitting track
+// ended where it left. The tracker's joins refuse both (the speed changes by more than
+// --join-max-speed-change). A *landing*: a track that ends flying (speed at least
+// `flight_speed`) and one that begins nearly still (at most `still_share` of that speed) 1 to
+// `flight_gap` frames later, ahead of the end on its line of flight: at most `flight_lateral` off the line, and
+// no farther along it than `flight_reach` times the end speed times the time between plus
+// `flight_lateral`. A *take-off* is the same backwards in time (an end still, a later start
+// flying away from it). These join in the same nearest-first order as rests (a rest by its
+// distance over `distance`, a flight by its offset from the line over `flight_lateral`).
 struct RestOptions {
   int max_gap = 60;       // frames (1.5 s at 40 Hz); 0: off
   double distance = 0.15;  // metres
+  int flight_gap = 100;          // frames (2.5 s); 0: no landings or take-offs joined
+  double flight_lateral = 0.15;  // metres
+  double flight_speed = 1.0;     // m/s
+  double still_share = 0.5;      // of the flying end's speed
+  double flight_reach = 1.5;     // the flight covers at most this share of end speed x time
   // InputError naming the flag (--rest-gap, --rest-distance) for a value out of range.
   void Check() const;
 };

@@ -188,6 +188,7 @@ TEST(JoinRests, APauseLongerThanTheTrackersGapIsJoined) {
   // Off: as given; farther or later than the bounds: not joined.
   RestOptions off;
   off.max_gap = 0;
+  off.flight_gap = 0;
   EXPECT_EQ(JoinRests(tracks, 40, off), tracks);
   RestOptions near;
   near.distance = 0.01;
@@ -222,6 +223,87 @@ TEST(JoinRests, TheNearestEndTakesTheStartAndOverlapsNeverJoin) {
   const Track* first = AtFrame(out, 0, a_end);
   ASSERT_NE(first, nullptr);
   EXPECT_EQ(first->last_frame(), frame_t(40));  // neither the start at 70 nor the overlap
+}
+
+// A track whose velocity is `velocity` at every point (MakeTrack leaves it zero).
+Track WithVelocity(Track t, const Eigen::Vector3d& velocity) {
+  for (TrackPoint& p : t.points) p.velocity = velocity;
+  return t;
+}
+
+TEST(JoinRests, ALandingLostOnTheWayDownJoinsTheStillTrackAheadOnItsLine) {
+  // Flies along x at 2.4 m/s until frame 50, is lost for 16 frames, sits from frame 67 on,
+  // 0.6 m further along the line (it slowed down) and 5 cm off it: more than the rest
+  // distance away, and the speed change (2.4 m/s) is more than the tracker joins.
+  const Eigen::Vector3d fly(2.4, 0, 0);
+  const Eigen::Vector3d seat = Flight(50, 0) + Eigen::Vector3d(0.6, 0.05, 0);
+  const auto landing = [&](const Eigen::Vector3d& at, const Eigen::Vector3d& still_velocity) {
+    return std::vector<Track>{
+        WithVelocity(MakeTrack(0, 0, 50, [](long f) -> Eigen::Vector3d { return Flight(f, 0); }),
+                     fly),
+        WithVelocity(MakeTrack(1, 67, 120, [&](long) { return at; }), still_velocity)};
+  };
+  const auto out = JoinRests(landing(seat, Eigen::Vector3d::Zero()), 40, RestOptions{});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].first_frame(), frame_t(0));
+  EXPECT_EQ(out[0].last_frame(), frame_t(120));
+  EXPECT_TRUE(out[0].points[60].filled);
+  EXPECT_NEAR((out[0].points[120].position - seat).norm(), 0, 1e-12);
+  // Not a landing: off the line (0.2 m), behind the end, beyond the reach (1.5 x 2.4 m/s x
+  // 17 / 40 s + 0.15 m = 1.68 m), a start that is not still (1.3 m/s, over half the end's
+  // 2.4 m/s; 1.1 m/s is), too late, or off.
+  const Eigen::Vector3d end = Flight(50, 0);
+  EXPECT_EQ(JoinRests(landing(end + Eigen::Vector3d(0.6, 0.2, 0), Eigen::Vector3d::Zero()), 40,
+                      RestOptions{})
+                .size(),
+            2u);
+  EXPECT_EQ(JoinRests(landing(end + Eigen::Vector3d(-0.3, 0, 0), Eigen::Vector3d::Zero()), 40,
+                      RestOptions{})
+                .size(),
+            2u);
+  EXPECT_EQ(JoinRests(landing(end + Eigen::Vector3d(1.70, 0, 0), Eigen::Vector3d::Zero()), 40,
+                      RestOptions{})
+                .size(),
+            2u);
+  EXPECT_EQ(JoinRests(landing(end + Eigen::Vector3d(1.66, 0, 0), Eigen::Vector3d::Zero()), 40,
+                      RestOptions{})
+                .size(),
+            1u);
+  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d(0, 1.3, 0)), 40, RestOptions{}).size(), 2u);
+  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d(0, 1.1, 0)), 40, RestOptions{}).size(), 1u);
+  RestOptions soon;
+  soon.flight_gap = 15;  // the gap is 16 frames
+  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d::Zero()), 40, soon).size(), 2u);
+  RestOptions off;
+  off.flight_gap = 0;
+  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d::Zero()), 40, off).size(), 2u);
+}
+
+TEST(JoinRests, ATakeOffJoinsTheFlightThatLeadsBackToTheSeat) {
+  // Sits until frame 40, is found again flying at frame 55, 0.5 m away on a line (along -y,
+  // 2 m/s) that passes 4 cm from the seat; a second sitter 0.3 m to the side of that line
+  // ended at the same frame and is not joined.
+  const Eigen::Vector3d seat = kPerch;
+  const Eigen::Vector3d other = kPerch + Eigen::Vector3d(0.3, 0, 0);
+  const Eigen::Vector3d away(0, -2.0, 0);
+  const Eigen::Vector3d seen = seat + Eigen::Vector3d(0.04, -0.5, 0);
+  std::vector<Track> tracks = {
+      MakeTrack(0, 0, 40, [&](long) { return seat; }),
+      MakeTrack(1, 0, 40, [&](long) { return other; }),
+      WithVelocity(MakeTrack(2, 55, 90,
+                             [&](long f) -> Eigen::Vector3d {
+                               return seen + away * double(f - 55) / 40;
+                             }),
+                   away)};
+  const auto out = JoinRests(tracks, 40, RestOptions{});
+  ASSERT_EQ(out.size(), 2u);
+  const Track* joined = AtFrame(out, 0, seat);
+  ASSERT_NE(joined, nullptr);
+  EXPECT_EQ(joined->last_frame(), frame_t(90));
+  EXPECT_NEAR((joined->points[55].position - seen).norm(), 0, 1e-12);
+  const Track* left = AtFrame(out, 0, other);
+  ASSERT_NE(left, nullptr);
+  EXPECT_EQ(left->last_frame(), frame_t(40));
 }
 
 TEST(ExtendEnds, ATrackThatStopsBeforeTheLastFrameFollowsTheCandidatesToIt) {
@@ -285,6 +367,19 @@ TEST(SpliceDepartures, BadOptionsNameTheFlag) {
   r = {};
   r.distance = std::nan("");
   EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--rest-distance"), std::string::npos);
+  r = {};
+  r.flight_gap = -2;
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--flight-gap"), std::string::npos);
+  r = {};
+  r.flight_lateral = std::nan("");
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--flight-lateral"), std::string::npos);
+  r = {};
+  r.flight_reach = -1;
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--flight-reach"), std::string::npos);
+  r = {};
+  r.still_share = 1;
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--still-share must be below 1"),
+            std::string::npos);
 }
 
 }  // namespace
