@@ -54,11 +54,13 @@ int main(int argc, char** argv) {
       const std::vector<CandidateFrame> slice(frames.begin() + (s.start_frame.value() - first),
                                               frames.begin() + (s.end_frame.value() - first) + 1);
       tracked_frames += static_cast<long>(slice.size());
-      // As `aviary wild benchmark` does: departures spliced, rests joined (track/departures.h).
+      // As `aviary wild benchmark` does: departures spliced, rests joined, twins followed,
+      // ends extended (track/departures.h).
       const auto tracks = ExtendEnds(
-          JoinRests(SpliceDepartures(TrackCandidates(slice, options), options.min_track_frames,
-                                     DepartureOptions{}),
-                    options.fps, RestOptions{}),
+          FollowTwins(JoinRests(SpliceDepartures(TrackCandidates(slice, options),
+                                                 options.min_track_frames, DepartureOptions{}),
+                                options.fps, RestOptions{}),
+                      TwinOptions{}),
           slice, options, EndOptions{});
       if (const auto end = WildEndPoint(tracks, s.start_frame, s.start_head, s.end_frame)) {
         tracked.push_back({s.seq_id, *end, ""});

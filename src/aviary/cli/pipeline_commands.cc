@@ -182,6 +182,11 @@ class WildBenchmark : public Command {
     r.Add("flight_reach", &bench_.rests.flight_reach,
           "landings and take-offs: the still end lies at most this many times (flying speed x "
           "time between) along the line of flight (plus --flight-lateral)");
+    r.Add("twin_distance", &bench_.twins.distance,
+          "twins: a track that ends while another was within this of it over its last "
+          "--twin-frames frames and goes on is continued by that twin's later points (one bird's "
+          "cloud cut in two; metres; 0: off; docs/track.md)");
+    r.Add("twin_frames", &bench_.twins.frames, "twins: the frames the two tracks are that near");
     r.Add("extend_end", &bench_.ends.extend_end,
           "a track ending within this many frames of a sequence's last frame is followed "
           "forward through the candidates to it (0: off; docs/track.md)");

@@ -108,6 +108,7 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
   options.tracker.Check();
   options.departures.Check();
   options.rests.Check();
+  options.twins.Check();
   options.ends.Check();
   if (candidates.empty()) ThrowInput("wild benchmark: no candidate frames");
   const long base = candidates.front().frame.value();
@@ -130,7 +131,9 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     }
     std::vector<CandidateFrame> slice(candidates.begin() + (seq.start_frame.value() - base),
                                       candidates.begin() + (seq.end_frame.value() - base) + 1);
-    for (auto& f : slice) f.candidates = MergeNearbyCandidates(std::move(f.candidates), options.merge_distance);
+    for (auto& f : slice) {
+      f.candidates = MergeNearbyCandidates(std::move(f.candidates), options.merge_distance);
+    }
     const Eigen::Vector3d start_centre = (seq.start_head + seq.start_tail) / 2;
     WildBenchmarkSequence out;
     out.seq_id = seq.seq_id;
@@ -141,11 +144,11 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     std::erase_if(all, [&](const Track& t) {
       return IsWeakTrack(t, options.tracker.max_weak_share);
     });
-    const std::vector<Track> tracks = ExtendEnds(
-        JoinRests(
-            SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures),
-            options.tracker.fps, options.rests),
-        slice, options.tracker, options.ends);
+    std::vector<Track> joined = JoinRests(
+        SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures),
+        options.tracker.fps, options.rests);
+    const std::vector<Track> tracks = ExtendEnds(FollowTwins(std::move(joined), options.twins),
+                                                 slice, options.tracker, options.ends);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
                   options.tracker.fps);

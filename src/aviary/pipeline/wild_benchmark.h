@@ -1,7 +1,8 @@
 // `aviary wild benchmark`: the paper's WILD protocol run end to end (DESIGN §4 wild, docs/wild.md).
 // The recording is detected and reconstructed once (candidates shared by every sequence); then
 // for every motion sequence the tracker runs on the sequence's frames only (weak tracks
-// dropped, departures spliced, rests joined, ends extended: track/departures.h), the
+// dropped, departures spliced, rests joined, twins followed, ends extended:
+// track/departures.h), the
 // hypothesis nearest the target's start (its body centre, the midpoint of head and tail:
 // candidates are body centres) at the first frame is taken,
 // and its position at the last frame (its last position when it ends earlier) is the
@@ -49,6 +50,7 @@ struct WildBenchmarkOptions {
   // Then rests joined, then tracks that end near the sequence's last frame followed forward
   // to it (track/departures.h: JoinRests, ExtendEnds).
   RestOptions rests;
+  TwinOptions twins;  // after the rests, before the ends (FollowTwins)
   EndOptions ends;
   double merge_distance = 0;  // MergeNearbyCandidates before tracking; 0: none
   bool oracle = false;

@@ -49,6 +49,15 @@ void RestOptions::Check() const {
   }
 }
 
+void TwinOptions::Check() const {
+  if (!std::isfinite(distance) || distance < 0 || distance > 5) {
+    ThrowInput("--twin-distance must be in [0, 5] metres (got {})", distance);
+  }
+  if (frames < 1 || frames > 100000) {
+    ThrowInput("--twin-frames must be in [1, 100000] (got {})", frames);
+  }
+}
+
 namespace {
 
 // The positions of a track are consecutive frames: the point at `frame`, or nullptr.
@@ -298,6 +307,49 @@ std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOp
   }
   Renumber(&out);
   return out;
+}
+
+std::vector<Track> FollowTwins(std::vector<Track> tracks, const TwinOptions& options) {
+  options.Check();
+  if (options.distance <= 0 || tracks.empty()) return tracks;
+  long range_end = 0;
+  for (const Track& t : tracks) range_end = std::max(range_end, t.last_frame().value());
+  // Each continuation moves a track's end later, never earlier: the loop ends.
+  while (true) {
+    std::size_t best_a = tracks.size(), best_b = tracks.size();
+    std::tuple<long, double, long, long> best_key;  // end frame, mean distance, ids
+    for (std::size_t i = 0; i < tracks.size(); ++i) {
+      const Track& a = tracks[i];
+      const long end = a.last_frame().value();
+      if (end >= range_end || static_cast<long>(a.points.size()) < options.frames) continue;
+      for (std::size_t j = 0; j < tracks.size(); ++j) {
+        const Track& b = tracks[j];
+        if (j == i || b.last_frame().value() <= end) continue;
+        double sum = 0;
+        bool near = true;
+        for (long f = end - options.frames + 1; f <= end && near; ++f) {
+          const TrackPoint* p = PointAt(b, f);
+          const TrackPoint* q = PointAt(a, f);
+          near = p != nullptr && (p->position - q->position).norm() <= options.distance;
+          if (near) sum += (p->position - q->position).norm();
+        }
+        if (!near) continue;
+        const auto key = std::make_tuple(end, sum / options.frames, a.id.value(), b.id.value());
+        if (best_a == tracks.size() || key < best_key) {
+          best_key = key;
+          best_a = i;
+          best_b = j;
+        }
+      }
+    }
+    if (best_a == tracks.size()) break;
+    const Track& twin = tracks[best_b];
+    Track& a = tracks[best_a];
+    const long end = a.last_frame().value();
+    const long from = end + 1 - twin.first_frame().value();
+    a.points.insert(a.points.end(), twin.points.begin() + from, twin.points.end());
+  }
+  return tracks;
 }
 
 }  // namespace aviary

@@ -70,6 +70,23 @@ struct RestOptions {
   void Check() const;
 };
 
+// Twins: DBSCAN can cut one bird's cloud in two (head and tail, 8 to 12 cm apart), and the
+// tracker then holds two tracks on it; when the two halves merge again, one of the tracks
+// ends on the bird while its twin goes on with it. A track that ends before the frame range's
+// last frame while another track was within `distance` of it at each of its last `frames`
+// frames and goes on after it is continued by a copy of that twin's later points (the twin
+// keeps them too: which of the two a WILD hypothesis is does not matter then). Earliest end
+// first, the nearest twin (mean distance over those frames, then the lowest id); a continued
+// track may be continued again. Perched neighbours sit 12 cm apart or more (docs/sim.md),
+// hence the default distance.
+struct TwinOptions {
+  double distance = 0.12;  // metres; 0: off
+  int frames = 5;
+  // InputError naming the flag (--twin-distance, --twin-frames) for a value out of range.
+  void Check() const;
+};
+std::vector<Track> FollowTwins(std::vector<Track> tracks, const TwinOptions& options);
+
 // End of the input: a bird that lands slows down beside perched birds, and the conservative
 // tracker often stops a few frames before the sequence's last frame (its tracklet ends on an
 // ambiguity or a dropped frame, and what follows is too short or too near others to be

@@ -306,6 +306,54 @@ TEST(JoinRests, ATakeOffJoinsTheFlightThatLeadsBackToTheSeat) {
   EXPECT_EQ(left->last_frame(), frame_t(40));
 }
 
+TEST(FollowTwins, ATrackThatEndsBesideItsTwinGoesOnWithIt) {
+  // A and B are the two halves of one perched bird's cloud, 10 cm apart; A ends at frame 40
+  // when they merge, B goes on to frame 100 (the range's last frame) and then flies.
+  const Eigen::Vector3d half = kPerch + Eigen::Vector3d(0.10, 0, 0);
+  const auto b_at = [&](long f) -> Eigen::Vector3d {
+    return f <= 60 ? half : half + Eigen::Vector3d(0, 2.4 * double(f - 60) / 40, 0);
+  };
+  const std::vector<Track> tracks = {MakeTrack(0, 0, 40, [](long) { return kPerch; }),
+                                     MakeTrack(1, 10, 100, b_at)};
+  const auto out = FollowTwins(tracks, TwinOptions{});
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].id, track_t(0));
+  EXPECT_EQ(out[0].first_frame(), frame_t(0));
+  EXPECT_EQ(out[0].last_frame(), frame_t(100));
+  EXPECT_NEAR((out[0].points[40].position - kPerch).norm(), 0, 1e-12);
+  EXPECT_NEAR((out[0].points[41].position - half).norm(), 0, 1e-12);
+  EXPECT_NEAR((out[0].points[100].position - b_at(100)).norm(), 0, 1e-12);
+  EXPECT_EQ(out[1], tracks[1]);  // the twin keeps its points
+  // Not a twin: 15 cm away, near for only the last 3 of the 5 frames, or off.
+  const std::vector<Track> far = {MakeTrack(0, 0, 40, [](long) { return kPerch; }),
+                                  MakeTrack(1, 10, 100, [](long) -> Eigen::Vector3d {
+                                    return kPerch + Eigen::Vector3d(0.15, 0, 0);
+                                  })};
+  EXPECT_EQ(FollowTwins(far, TwinOptions{}), far);
+  const std::vector<Track> late = {MakeTrack(0, 0, 40, [](long) { return kPerch; }),
+                                   MakeTrack(1, 38, 100, b_at)};
+  EXPECT_EQ(FollowTwins(late, TwinOptions{}), late);
+  TwinOptions off;
+  off.distance = 0;
+  EXPECT_EQ(FollowTwins(tracks, off), tracks);
+  // A chain: C is B's twin after B ends at 70; A goes on with B, then with C.
+  const std::vector<Track> chain = {
+      MakeTrack(0, 0, 40, [](long) { return kPerch; }),
+      MakeTrack(1, 10, 70, [&](long) { return half; }),
+      MakeTrack(2, 50, 100, [&](long) -> Eigen::Vector3d {
+        return half + Eigen::Vector3d(0, 0.05, 0);
+      })};
+  const auto chained = FollowTwins(chain, TwinOptions{});
+  EXPECT_EQ(chained[0].last_frame(), frame_t(100));
+  EXPECT_EQ(chained[1].last_frame(), frame_t(100));
+  EXPECT_NE(testing::ErrorOf([&] { FollowTwins(tracks, TwinOptions{-1, 5}); })
+                .find("--twin-distance"),
+            std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { FollowTwins(tracks, TwinOptions{0.1, 0}); })
+                .find("--twin-frames must be in [1, 100000]"),
+            std::string::npos);
+}
+
 TEST(ExtendEnds, ATrackThatStopsBeforeTheLastFrameFollowsTheCandidatesToIt) {
   // The track ends at frame 30 on the approach; the landed bird's candidates are there from
   // frame 34 to the last frame (50), 8 cm further on, with a miss at 40; a ghost 1 m away.
