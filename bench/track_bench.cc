@@ -1,14 +1,15 @@
 // Tracking time per frame for 15, 50 and 100 simultaneous birds: simulated candidates along
 // random smooth 3D flight paths in the 6 x 2.4 x 2.4 m aviary at 40 Hz, with 1.5 cm noise,
 // 5% misses and 0.3 ghosts a frame; the whole tracker (LPT + re-tracking + track assembly)
-// through the streaming API, as `aviary track` runs it. Second argument 1: the defaults'
-// reach before it was doubled (`--max-gap 10 --join-distance 0.14 --extend-start 10`), as a
-// baseline in the same process.
+// through the streaming API. Second argument 1: with the RestJoiner after it (rests,
+// landings and take-offs joined), as `aviary track` and `aviary run` run it; 0, the tracker
+// alone, is the baseline in the same process.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <random>
 
+#include "aviary/track/departures.h"
 #include "aviary/track/track.h"
 
 namespace {
@@ -57,20 +58,24 @@ std::vector<aviary::CandidateFrame> Scene(int birds, int frames, unsigned seed) 
 void BM_TrackPerFrame(benchmark::State& state) {
   const int birds = static_cast<int>(state.range(0));
   const auto frames = Scene(birds, 4000, 11);
-  aviary::TrackerOptions options;
-  if (state.range(1) == 1) {
-    options.max_gap = 10;
-    options.join_distance = 0.14;
-    options.extend_start = 10;
+  const aviary::TrackerOptions options;
+  aviary::RestOptions rests;
+  if (state.range(1) == 0) {
+    rests.max_gap = 0;
+    rests.flight_gap = 0;
   }
   long tracks = 0;
   for (auto _ : state) {
     aviary::Tracker tracker(options);
+    aviary::RestJoiner joiner(rests, options.fps, aviary::TrackerOutputLag(options));
     for (const auto& f : frames) {
       tracker.Push(f);
-      tracks += static_cast<long>(tracker.TakeFinished().size());
+      auto started = tracker.TakeStarted();
+      tracks += static_cast<long>(
+          joiner.Push(f.frame.value(), std::move(started), tracker.TakeFinished()).size());
     }
-    tracks += static_cast<long>(tracker.Finish().size());
+    auto last = tracker.Finish();
+    tracks += static_cast<long>(joiner.Finish(tracker.TakeStarted(), std::move(last)).size());
   }
   // Seconds per frame, printed with an SI prefix (u: microseconds, m: milliseconds).
   state.counters["s_per_frame"] =
@@ -80,7 +85,7 @@ void BM_TrackPerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackPerFrame)
     ->ArgsProduct({{15, 50, 100}, {0, 1}})
-    ->ArgNames({"birds", "old_reach"})
+    ->ArgNames({"birds", "joined"})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -162,26 +162,6 @@ class WildBenchmark : public Command {
     r.Add("departure_ghost_frames", &bench_.departures.ghost_frames,
           "departures: the ghost ends within this many frames of the take-off (or at the "
           "sequence's end)");
-    r.Add("rest_gap", &bench_.rests.max_gap,
-          "rests: a track beginning within --rest-distance of where another ended, up to this "
-          "many frames later, is the same bird resumed after a pause (0: off; docs/track.md)");
-    r.Add("rest_distance", &bench_.rests.distance,
-          "rests: the greatest distance between the end and the later start, metres");
-    r.Add("flight_gap", &bench_.rests.flight_gap,
-          "landings and take-offs: a track ending in flight and one beginning still up to this "
-          "many frames later ahead on its line of flight (or the reverse) are one bird (0: "
-          "off; docs/track.md)");
-    r.Add("flight_lateral", &bench_.rests.flight_lateral,
-          "landings and take-offs: the greatest distance of the still end from the line of "
-          "flight, metres");
-    r.Add("flight_speed", &bench_.rests.flight_speed,
-          "landings and take-offs: the flying end moves at least this fast, m/s");
-    r.Add("still_share", &bench_.rests.still_share,
-          "landings and take-offs: the still end moves at most this share of the flying end's "
-          "speed");
-    r.Add("flight_reach", &bench_.rests.flight_reach,
-          "landings and take-offs: the still end lies at most this many times (flying speed x "
-          "time between) along the line of flight (plus --flight-lateral)");
     r.Add("twin_distance", &bench_.twins.distance,
           "twins: a track that ends while another was within this of it over its last "
           "--twin-frames frames and goes on is continued by that twin's later points (one bird's "
@@ -204,6 +184,7 @@ class WildBenchmark : public Command {
     else stages_.ApplyWithoutDetectors(&options_);
     options_.tracker.fps = dataset.fps();
     bench_.tracker = options_.tracker;
+    bench_.rests = options_.rests;  // per sequence (and in the run's own tracks)
     std::vector<CandidateFrame> candidates;
     std::string source;
     if (!candidates_.empty()) {

@@ -168,6 +168,7 @@ void StageOptions::Register(OptionRegistry& r, RunOptions* run) {
   r.Add("method", &method_, "pointcloud (the paper's) or stereo (mask centroids, Ling et al. 2018)");
   RegisterReconstructOptions(r, &run->reconstruct, "reconstruct.");
   RegisterTrackerOptions(r, &run->tracker, "track.");
+  RegisterRestOptions(r, &run->rests, "track.");
 }
 
 void StageOptions::ApplyWithoutDetectors(RunOptions* run) {
@@ -311,6 +312,30 @@ void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::str
   AddStage(r, p, "max_weak_share", &o->max_weak_share,
            "tracks whose candidates' points are more than this share weak points "
            "(--weak-max-vetoes) are not output (1: keep all)");
+}
+
+void RegisterRestOptions(OptionRegistry& r, RestOptions* o, const std::string& prefix) {
+  const std::string& p = prefix;
+  AddStage(r, p, "rest_gap", &o->max_gap,
+           "rests: a track beginning within --rest-distance of where another ended, up to this "
+           "many frames later, is the same bird resumed after a pause (0: off; docs/track.md)");
+  AddStage(r, p, "rest_distance", &o->distance,
+           "rests: the greatest distance between the end and the later start, metres");
+  AddStage(r, p, "flight_gap", &o->flight_gap,
+           "landings and take-offs: a track ending in flight and one beginning still up to this "
+           "many frames later ahead on its line of flight (or the reverse) are one bird (0: "
+           "off; docs/track.md)");
+  AddStage(r, p, "flight_lateral", &o->flight_lateral,
+           "landings and take-offs: the greatest distance of the still end from the line of "
+           "flight, metres");
+  AddStage(r, p, "flight_speed", &o->flight_speed,
+           "landings and take-offs: the flying end moves at least this fast, m/s");
+  AddStage(r, p, "still_share", &o->still_share,
+           "landings and take-offs: the still end moves at most this share of the flying end's "
+           "speed");
+  AddStage(r, p, "flight_reach", &o->flight_reach,
+           "landings and take-offs: the still end lies at most this many times (flying speed x "
+           "time between) along the line of flight (plus --flight-lateral)");
 }
 
 }  // namespace aviary::cli

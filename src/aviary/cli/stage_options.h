@@ -11,6 +11,7 @@
 #include "aviary/detect/segmenter.h"
 #include "aviary/pipeline/run.h"
 #include "aviary/reconstruct/reconstructor.h"
+#include "aviary/track/departures.h"
 #include "aviary/track/track.h"
 #include "aviary/util/options.h"
 
@@ -41,6 +42,7 @@ void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motio
 void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
                                 const std::string& prefix = "");
 void RegisterTrackerOptions(OptionRegistry& r, TrackerOptions* o, const std::string& prefix = "");
+void RegisterRestOptions(OptionRegistry& r, RestOptions* o, const std::string& prefix = "");
 
 // The segmenter for a model file, by extension: `.pt` the learned segmenter (libtorch),
 // `.onnx` / `.pb` OpenCV DNN. Loads one at once to check the file (InputError naming it),

@@ -1,5 +1,5 @@
 // `aviary track`: 3D tracks from candidates.csv (docs/track.md), streamed frame by frame
-// through the Tracker, written as tracks.csv and optionally MOTChallenge-3D text.
+// through the Tracker and the RestJoiner, written as tracks.csv and optionally MOTChallenge-3D text.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -9,6 +9,7 @@
 #include "aviary/cli/command.h"
 #include "aviary/cli/stage_options.h"
 #include "aviary/reconstruct/candidates.h"
+#include "aviary/track/departures.h"
 #include "aviary/track/track.h"
 #include "aviary/track/tracks_io.h"
 #include "aviary/util/error.h"
@@ -29,10 +30,12 @@ class TrackCommand : public Command {
     r.Add("mot", &mot_, "also write the tracks as MOTChallenge-3D text (for aviary eval mot)");
     r.Add("fps", &o.fps, "frame rate of the candidates, Hz (velocities are in m/s)");
     RegisterTrackerOptions(r, &o);
+    RegisterRestOptions(r, &rests_);
   }
 
   void Run(const OptionRegistry& r) override {
     options_.Check();
+    rests_.Check();
     if (SameFile(out_, candidates_))
       ThrowInput("--out {} would overwrite the candidates", out_.string());
     if (!mot_.empty() && (SameFile(mot_, candidates_) || SameFile(mot_, out_))) {
@@ -42,6 +45,7 @@ class TrackCommand : public Command {
     const auto started = std::chrono::steady_clock::now();
     CandidatesReader reader(candidates_);
     Tracker tracker(options_);
+    RestJoiner joiner(rests_, options_.fps, TrackerOutputLag(options_));
     TracksWriter writer(out_, options_.fps);
     std::vector<MotDetection> mot;
     long points = 0, filled = 0, weak = 0;
@@ -71,13 +75,15 @@ class TrackCommand : public Command {
     const long total = reader.frames();
     while (reader.Read(&frame)) {
       tracker.Push(frame);
-      keep(tracker.TakeFinished());
+      std::vector<TrackStart> started = tracker.TakeStarted();
+      keep(joiner.Push(frame.frame.value(), std::move(started), tracker.TakeFinished()));
       if (++done * 10 >= next_report * total) {
         spdlog::info("track: {} of {} frames ({}%)", done, total, done * 100 / total);
         next_report = done * 10 / total + 1;
       }
     }
-    keep(tracker.Finish());
+    std::vector<Track> last = tracker.Finish();
+    keep(joiner.Finish(tracker.TakeStarted(), std::move(last)));
     writer.Commit();
     if (!mot_.empty()) {
       WriteMot3d(mot_, std::move(mot));
@@ -98,6 +104,7 @@ class TrackCommand : public Command {
  private:
   fs::path candidates_, out_, mot_;
   TrackerOptions options_;
+  RestOptions rests_;
 };
 
 }  // namespace

@@ -36,6 +36,8 @@ TEST(TrackCli, TracksASimulatedSceneWell) {
   EXPECT_THAT(r.out, HasSubstr("tracks over 1200 frames, mean length"));
   EXPECT_THAT(r.err, HasSubstr("track: 1200 of 1200 frames (100%)"));
   EXPECT_THAT(ReadTextFile(fs::path(tracks.string() + ".options.toml")), HasSubstr("max_gap = 20"));
+  EXPECT_THAT(ReadTextFile(fs::path(tracks.string() + ".options.toml")),
+              HasSubstr("flight_gap = 100"));
 
   const MotSequence gt =
       ReadMotFile(sim / "truth" / "gt_mot3d.txt", MotFormat::kMot3d, MotRole::kGroundTruth);
@@ -43,8 +45,10 @@ TEST(TrackCli, TracksASimulatedSceneWell) {
   MotMatchOptions match;
   match.dist = 0.1;
   const MotMetrics m = EvaluateMot(gt, pred, match);
-  // Measured on this scene with the default options: MOTA 0.9903, IDF1 0.9018, HOTA 0.8356
-  // (15 birds, 30 s; before --max-gap 20 --join-distance 0.2: 0.9966, 0.9028, 0.8380). The margins allow for a different but sane tuning.
+  // Measured on this scene with the default options: MOTA 0.9856, IDF1 0.9025, HOTA 0.8311
+  // (15 birds, 30 s; without the rest joiner 0.9903, 0.9018, 0.8356; before --max-gap 20
+  // --join-distance 0.2: 0.9966, 0.9028, 0.8380). The margins allow for a different but
+  // sane tuning.
   EXPECT_GT(m.mota, 0.97);
   EXPECT_GT(m.idf1, 0.85);
   EXPECT_GT(m.hota, 0.75);

@@ -71,6 +71,7 @@ class BackEnd {
         tracks_(dir / "tracks.csv", options.tracker.fps),
         mot_(dir / "tracks_mot3d.txt"),
         tracker_(options.tracker),
+        joiner_(options.rests, options.tracker.fps, TrackerOutputLag(options.tracker)),
         max_weak_share_(options.tracker.max_weak_share),
         summary_(summary) {}
 
@@ -92,7 +93,8 @@ class BackEnd {
     summary_->reconstruct_seconds += Seconds(t0, Clock::now());
     for (const auto& c : rest) Write(c);
     const auto t1 = Clock::now();
-    WriteTracks(tracker_.Finish());
+    std::vector<Track> last = tracker_.Finish();
+    WriteTracks(joiner_.Finish(tracker_.TakeStarted(), std::move(last)));
     summary_->track_seconds += Seconds(t1, Clock::now());
     candidates_.Commit();
     tracks_.Commit();
@@ -105,7 +107,8 @@ class BackEnd {
     candidates_.Write(c);
     const auto t0 = Clock::now();
     tracker_.Push(c);
-    WriteTracks(tracker_.TakeFinished());
+    std::vector<TrackStart> started = tracker_.TakeStarted();
+    WriteTracks(joiner_.Push(c.frame.value(), std::move(started), tracker_.TakeFinished()));
     summary_->track_seconds += Seconds(t0, Clock::now());
   }
   void WriteTracks(const std::vector<Track>& tracks) {
@@ -126,6 +129,7 @@ class BackEnd {
   TracksWriter tracks_;
   Mot3dStream mot_;
   Tracker tracker_;
+  RestJoiner joiner_;
   double max_weak_share_;  // the tracker's: tracks mostly of weak points are not written
   RunSummary* summary_;
 };
@@ -135,6 +139,7 @@ class BackEnd {
 void RunOptions::Check() const {
   reconstruct.Check();
   tracker.Check();
+  rests.Check();
   if (start < 0) ThrowInput("--start {}: expected a frame >= 0", start);
   if (frames == 0) ThrowInput("--frames 0: nothing to do (use -1 for the whole recording)");
   if (tokens < 0) ThrowInput("--tokens {}: expected >= 0", tokens);

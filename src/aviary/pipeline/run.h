@@ -15,6 +15,7 @@
 #include "aviary/geometry/rig.h"
 #include "aviary/io/recording.h"
 #include "aviary/reconstruct/reconstructor.h"
+#include "aviary/track/departures.h"
 #include "aviary/track/track.h"
 
 namespace aviary {
@@ -24,6 +25,8 @@ struct RunOptions {
   ReconstructMethod method = ReconstructMethod::kPointcloud;
   ReconstructOptions reconstruct;
   TrackerOptions tracker;  // its fps is replaced by the recording's rate where known
+  // Rests, landings and take-offs joined as the tracks come out (RestJoiner; docs/track.md).
+  RestOptions rests;
   // Precomputed detections (detections.rle of `aviary detect` or of an earlier run): then
   // nothing is decoded or detected, and frames start..start+frames-1 of the file are
   // reconstructed and tracked. Empty: detect the recording.

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <optional>
+#include <set>
 #include <tuple>
 
 #include "aviary/track/tracklets.h"
@@ -248,64 +251,197 @@ std::optional<double> FlightJoinScore(const TrackPoint& end, const TrackPoint& s
   return o.flight_lateral > 0 ? lateral / o.flight_lateral : 0.0;
 }
 
+// The score of joining `end` (a track's last point) to `start` (a later track's first
+// point) as a rest or a landing or take-off (RestOptions), or nullopt.
+std::optional<double> StopJoinScore(const TrackPoint& end, const TrackPoint& start, double fps,
+                                    const RestOptions& o) {
+  const long gap = start.frame.value() - end.frame.value() - 1;
+  if (gap < 1) return std::nullopt;
+  const double d = (start.position - end.position).norm();
+  if (gap <= o.max_gap && d <= o.distance) return o.distance > 0 ? d / o.distance : 0.0;
+  if (o.flight_gap > 0) return FlightJoinScore(end, start, gap, fps, o);
+  return std::nullopt;
+}
+
+// The order in which joins are taken: score, gap, then the two tracks' ids.
+using JoinKey = std::tuple<double, long, long, long>;
+
+// b's points appended to a, the frames between on the straight line.
+void AppendAcrossGap(Track* a, const Track& b, double fps) {
+  const TrackPoint end = a->points.back();
+  const TrackPoint start = b.points.front();
+  const long steps = start.frame.value() - end.frame.value();
+  const Eigen::Vector3d velocity = (start.position - end.position) * fps / double(steps);
+  const auto line = track_internal::LinePoints(end.frame.value(), end.position,
+                                               start.frame.value(), start.position, velocity);
+  a->points.insert(a->points.end(), line.begin(), line.end());
+  a->points.insert(a->points.end(), b.points.begin(), b.points.end());
+}
+
 }  // namespace
+
+bool RestOptions::Active() const { return max_gap > 0 || flight_gap > 0; }
+
+int RestOptions::Window() const { return std::max(max_gap, flight_gap); }
 
 std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOptions& options) {
   options.Check();
-  if (options.max_gap <= 0 && options.flight_gap <= 0) return tracks;
+  if (!options.Active()) return tracks;
   AVIARY_CHECK(fps > 0);
   std::sort(tracks.begin(), tracks.end(),
             [](const Track& a, const Track& b) { return a.id < b.id; });
   const std::size_t n = tracks.size();
-  // Each join removes one track (b's points go to a): at most n - 1 of them.
-  while (true) {
-    std::size_t best_a = n, best_b = n;
-    std::tuple<double, long, long, long> best_key;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (tracks[i].points.empty()) continue;
-      const TrackPoint& end = tracks[i].points.back();
-      for (std::size_t j = 0; j < n; ++j) {
-        if (j == i || tracks[j].points.empty()) continue;
-        const TrackPoint& start = tracks[j].points.front();
-        const long gap = start.frame.value() - end.frame.value() - 1;
-        if (gap < 1) continue;
-        // A rest, scored by its distance over the rest distance, or a landing or take-off.
-        std::optional<double> score;
-        const double d = (start.position - end.position).norm();
-        if (gap <= options.max_gap && d <= options.distance) {
-          score = options.distance > 0 ? d / options.distance : 0.0;
-        }
-        if (!score && options.flight_gap > 0) {
-          score = FlightJoinScore(end, start, gap, fps, options);
-        }
-        if (!score) continue;
-        const auto key =
-            std::make_tuple(*score, gap, tracks[i].id.value(), tracks[j].id.value());
-        if (best_a == n || key < best_key) {
-          best_key = key;
-          best_a = i;
-          best_b = j;
-        }
-      }
+  // Every possible join, taken greedily in key order, each end and start once.
+  std::vector<std::pair<JoinKey, std::pair<std::size_t, std::size_t>>> joins;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const auto score = StopJoinScore(tracks[i].points.back(), tracks[j].points.front(), fps,
+                                       options);
+      if (!score) continue;
+      const long gap =
+          tracks[j].first_frame().value() - tracks[i].last_frame().value() - 1;
+      joins.push_back(
+          {{*score, gap, tracks[i].id.value(), tracks[j].id.value()}, {i, j}});
     }
-    if (best_a == n) break;
-    Track& a = tracks[best_a];
-    Track& b = tracks[best_b];
-    const TrackPoint end = a.points.back();
-    const TrackPoint start = b.points.front();
-    const long steps = start.frame.value() - end.frame.value();
-    const Eigen::Vector3d velocity = (start.position - end.position) * fps / double(steps);
-    const auto line = track_internal::LinePoints(end.frame.value(), end.position,
-                                                 start.frame.value(), start.position, velocity);
-    a.points.insert(a.points.end(), line.begin(), line.end());
-    a.points.insert(a.points.end(), b.points.begin(), b.points.end());
-    b.points.clear();
+  }
+  std::sort(joins.begin(), joins.end());
+  std::vector<long> next(n, -1);
+  std::vector<bool> taken(n, false);
+  for (const auto& [key, pair] : joins) {
+    const auto [i, j] = pair;
+    if (next[i] >= 0 || taken[j]) continue;
+    next[i] = static_cast<long>(j);
+    taken[j] = true;
   }
   std::vector<Track> out;
-  for (Track& t : tracks) {
-    if (!t.points.empty()) out.push_back(std::move(t));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (taken[i]) continue;
+    Track t = std::move(tracks[i]);
+    for (long k = next[i]; k >= 0; k = next[k]) AppendAcrossGap(&t, tracks[k], fps);
+    out.push_back(std::move(t));
   }
   Renumber(&out);
+  return out;
+}
+
+RestJoiner::RestJoiner(const RestOptions& options, double fps, long long lag)
+    : options_(options), fps_(fps) {
+  options_.Check();
+  AVIARY_CHECK(fps > 0 && lag >= 0);
+  settle_ = lag + 2 * (static_cast<long long>(options_.Window()) + 1);
+}
+
+std::vector<Track> RestJoiner::Push(long long now, std::vector<TrackStart> starts,
+                                    std::vector<Track> finished) {
+  if (!options_.Active()) return finished;
+  const bool news = !starts.empty() || !finished.empty();
+  Add(std::move(starts), std::move(finished));
+  // Nothing new and nothing due: what Step would find is what it found last time.
+  if (!news && now < next_due_) return {};
+  return Step(now, false);
+}
+
+std::vector<Track> RestJoiner::Finish(std::vector<TrackStart> starts,
+                                      std::vector<Track> finished) {
+  if (!options_.Active()) return finished;
+  Add(std::move(starts), std::move(finished));
+  std::vector<Track> out = Step(0, true);
+  AVIARY_CHECK(nodes_.empty());
+  return out;
+}
+
+void RestJoiner::Add(std::vector<TrackStart> starts, std::vector<Track> finished) {
+  for (TrackStart& s : starts) {
+    Node& n = nodes_[s.id.value()];
+    n.first = s.first;
+    n.started = true;
+  }
+  for (Track& t : finished) {
+    Node& n = nodes_[t.id.value()];
+    if (!n.started) {  // a tracker that gave no start for it: its first point is final now
+      n.first = t.points.front();
+      n.started = true;
+    }
+    n.track = std::move(t);
+  }
+}
+
+std::vector<Track> RestJoiner::Step(long long now, bool finishing) {
+  const auto settled = [&](long long frame) { return finishing || frame + settle_ < now; };
+  // The greedy choice over what is known (as JoinRests over the whole input); the joins of
+  // ends old enough that every start and rival they could meet is known are final.
+  std::vector<std::pair<long long, long>> starts;  // (first frame, id), open starts
+  for (const auto& [j, b] : nodes_) {
+    if (b.started && !b.taken) starts.emplace_back(b.first.frame.value(), j);
+  }
+  std::sort(starts.begin(), starts.end());
+  std::vector<std::pair<JoinKey, std::pair<long, long>>> joins;
+  for (const auto& [i, a] : nodes_) {
+    if (!a.track || a.end_decided) continue;
+    const TrackPoint& end = a.track->points.back();
+    const long long e = end.frame.value();
+    for (auto it = std::lower_bound(starts.begin(), starts.end(), std::make_pair(e + 2, 0L));
+         it != starts.end() && it->first <= e + 1 + options_.Window(); ++it) {
+      const long j = it->second;
+      if (j == i) continue;
+      if (const auto score = StopJoinScore(end, nodes_.at(j).first, fps_, options_)) {
+        joins.push_back({{*score, static_cast<long>(it->first - e - 1), i, j}, {i, j}});
+      }
+    }
+  }
+  std::sort(joins.begin(), joins.end());
+  std::map<long, long> next;
+  std::set<long> taken;
+  for (const auto& [key, pair] : joins) {
+    if (next.count(pair.first) || taken.count(pair.second)) continue;
+    next[pair.first] = pair.second;
+    taken.insert(pair.second);
+  }
+  for (auto& [i, a] : nodes_) {
+    if (!a.track || a.end_decided || !settled(a.track->last_frame().value())) continue;
+    a.end_decided = true;
+    if (const auto it = next.find(i); it != next.end()) {
+      a.next = it->second;
+      nodes_.at(it->second).taken = true;
+    }
+  }
+  // Chains whose head no end can still take and whose every end is decided: out.
+  std::vector<Track> out;
+  for (auto it = nodes_.begin(); it != nodes_.end();) {
+    const Node& head = it->second;
+    bool complete = head.started && !head.taken && settled(head.first.frame.value() - 2);
+    long last = it->first;
+    while (complete) {
+      const Node& n = last == it->first ? head : nodes_.at(last);
+      complete = n.track && n.end_decided;
+      if (!complete || n.next < 0) break;
+      last = n.next;
+    }
+    if (!complete) {
+      ++it;
+      continue;
+    }
+    Track t = std::move(*it->second.track);
+    for (long k = it->second.next; k >= 0;) {
+      const auto member = nodes_.find(k);
+      AppendAcrossGap(&t, *member->second.track, fps_);
+      k = member->second.next;
+      nodes_.erase(member);
+    }
+    out.push_back(std::move(t));
+    it = nodes_.erase(it);
+  }
+  // The next frame at which an end settles or a head is confirmed without new input.
+  next_due_ = std::numeric_limits<long long>::max();
+  for (const auto& [i, n] : nodes_) {
+    if (n.track && !n.end_decided) {
+      next_due_ = std::min(next_due_, n.track->last_frame().value() + settle_ + 1);
+    }
+    if (n.started && !n.taken && n.first.frame.value() - 2 + settle_ >= now) {
+      next_due_ = std::min(next_due_, n.first.frame.value() - 2 + settle_ + 1);
+    }
+  }
   return out;
 }
 

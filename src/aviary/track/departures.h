@@ -23,6 +23,8 @@
 // same perch, both followed back to a sequence's first frame) is cut to its ghost part too.
 #pragma once
 
+#include <map>
+#include <optional>
 #include <vector>
 
 #include "aviary/track/track.h"
@@ -66,6 +68,8 @@ struct RestOptions {
   double flight_speed = 1.0;     // m/s
   double still_share = 0.5;      // of the flying end's speed
   double flight_reach = 1.5;     // the flight covers at most this share of end speed x time
+  bool Active() const;  // rests or flights on
+  int Window() const;   // the longest gap joined, frames
   // InputError naming the flag (--rest-gap, --rest-distance) for a value out of range.
   void Check() const;
 };
@@ -106,9 +110,48 @@ std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<Candi
                               const TrackerOptions& tracker, const EndOptions& options);
 
 // `tracks` of one frame range (after SpliceDepartures), `fps` the frame rate (for the filled
-// points' velocity). Returns the tracks with rests joined, ids renumbered as SpliceDepartures
-// does. Deterministic; as given when options.max_gap is 0.
+// points' velocity). Returns the tracks with rests, landings and take-offs joined (every
+// possible join taken greedily in key order: score, gap, the two ids; each end and start
+// once), ids renumbered as SpliceDepartures does. Deterministic; as given when
+// !options.Active().
 std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOptions& options);
+
+// JoinRests on a stream: the tracks of `aviary track` and `aviary run`, joined as they come
+// out of the streaming Tracker, in bounded memory. Per pushed frame, give it the starts
+// (Tracker::TakeStarted) and the tracks (Tracker::TakeFinished) the tracker gave out; it
+// returns the tracks complete, joined (the head's id; the ids of the tracks joined to it are
+// not used again). An end is decided once it is `lag` + 2 (Window() + 1) frames old: by then
+// every start within the window and every end competing for those starts is known (`lag`:
+// TrackerOutputLag, how late the tracker gives out a start or a finished track), so the
+// joins are JoinRests' over the whole input, unrenumbered. Held: the tracks that ended within
+// that many frames, and those whose end joined the start of a track still running (until it
+// ends). Off (tracks passed through as given) when !options.Active().
+class RestJoiner {
+ public:
+  RestJoiner(const RestOptions& options, double fps, long long lag);
+  std::vector<Track> Push(long long now, std::vector<TrackStart> starts,
+                          std::vector<Track> finished);
+  // After Tracker::Finish(): every track left, joined.
+  std::vector<Track> Finish(std::vector<TrackStart> starts, std::vector<Track> finished);
+  std::size_t held() const { return nodes_.size(); }
+
+ private:
+  struct Node {
+    TrackPoint first;            // the track's first point
+    bool started = false;        // first is known
+    std::optional<Track> track;  // once finished
+    bool end_decided = false;
+    long next = -1;      // the track its end joined
+    bool taken = false;  // its start was joined by an earlier track's end
+  };
+  void Add(std::vector<TrackStart> starts, std::vector<Track> finished);
+  std::vector<Track> Step(long long now, bool finishing);
+  RestOptions options_;
+  double fps_;
+  long long settle_ = 0;
+  long long next_due_ = 0;      // Step has nothing new to decide before this frame
+  std::map<long, Node> nodes_;  // by track id
+};
 
 // `tracks`: the tracks of one frame range (TrackCandidates), `min_track_frames` the
 // tracker's. Returns the tracks after splicing, with ids renumbered 0, 1, ... in the

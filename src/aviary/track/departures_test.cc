@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <random>
+#include <tuple>
+
 #include "aviary/util/error.h"
 #include "aviary/util/testing.h"
 
@@ -304,6 +308,118 @@ TEST(JoinRests, ATakeOffJoinsTheFlightThatLeadsBackToTheSeat) {
   const Track* left = AtFrame(out, 0, other);
   ASSERT_NE(left, nullptr);
   EXPECT_EQ(left->last_frame(), frame_t(40));
+}
+
+// Birds that sit on perches 0.6 m apart, unseen for 25 to 50 frames in the middle of each
+// stay (a rest longer than the tracker's --max-gap; every third stay 150 frames, longer than
+// any join), and fly to another perch at 2.4 m/s, unseen for the last 16 frames before they
+// land (a landing lost on the way down).
+std::vector<CandidateFrame> PerchScene(int frames, int birds, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> stay(250, 400), pause(25, 50);
+  std::normal_distribution<double> noise(0.0, 0.004);
+  std::vector<CandidateFrame> out(frames);
+  for (int f = 0; f < frames; ++f) out[f].frame = frame_t(f);
+  const auto perch = [](int k) {
+    return Eigen::Vector3d(0.5 + 0.6 * (k % 8), 0.4 + 0.6 * (k / 8), 1.5);
+  };
+  for (int b = 0; b < birds; ++b) {
+    int at = 2 * b;  // perches 0..15; bird b starts on 2b
+    int f = 0;
+    for (int visit = 0; f < frames; ++visit) {
+      const int sit = stay(rng), hidden = visit % 3 == 2 ? 150 : pause(rng);
+      const int hide_from = f + sit / 4;
+      for (int g = f; g < std::min(frames, f + sit); ++g) {
+        if (g >= hide_from && g < hide_from + hidden) continue;
+        Candidate c;
+        c.position_in_world = perch(at) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+        c.n_points = 30;
+        out[g].candidates.push_back(c);
+      }
+      f += sit;
+      // Fly to the perch two along (wrapping), straight at 2.4 m/s.
+      const int to = (at + 2 + 3 * (b % 2)) % 16;
+      const Eigen::Vector3d a = perch(at), d = perch(to) - perch(at);
+      const int n = std::max(20, static_cast<int>(d.norm() / 2.4 * 40));
+      for (int g = 0; g < n && f + g < frames; ++g) {
+        if (g >= n - 16) continue;  // lost on the way down
+        Candidate c;
+        c.position_in_world = a + d * (double(g + 1) / n) +
+                              Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+        c.n_points = 30;
+        out[f + g].candidates.push_back(c);
+      }
+      f += n;
+      at = to;
+    }
+  }
+  return out;
+}
+
+// Tracks ordered as the tracker numbers them (first frame, first position), ids ignored.
+std::vector<std::vector<TrackPoint>> Points(std::vector<Track> tracks) {
+  std::sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) {
+    const auto& p = a.points.front();
+    const auto& q = b.points.front();
+    return std::make_tuple(p.frame.value(), p.position.x(), p.position.y(), p.position.z()) <
+           std::make_tuple(q.frame.value(), q.position.x(), q.position.y(), q.position.z());
+  });
+  std::vector<std::vector<TrackPoint>> out;
+  for (const Track& t : tracks) out.push_back(t.points);
+  return out;
+}
+
+TEST(RestJoiner, JoinsAStreamAsJoinRestsJoinsTheWholeInputInBoundedMemory) {
+  const auto frames = PerchScene(6000, 6, 7);
+  TrackerOptions options;
+  const std::vector<Track> tracked = TrackCandidates(frames, options);
+  const std::vector<Track> batch = JoinRests(tracked, options.fps, RestOptions{});
+  // The scene has rests and lost landings to join: far fewer tracks once joined.
+  ASSERT_GT(tracked.size(), 60u);
+  EXPECT_LT(batch.size() * 2, tracked.size());
+  Tracker tracker(options);
+  RestJoiner joiner(RestOptions{}, options.fps, TrackerOutputLag(options));
+  std::vector<Track> streamed;
+  std::map<long, TrackPoint> firsts;
+  std::size_t most_held = 0;
+  const auto keep = [&](std::vector<TrackStart> starts, std::vector<Track> done) {
+    for (const TrackStart& s : starts) firsts[s.id.value()] = s.first;
+    for (const Track& t : done) {
+      // Each track's announced start is its first point.
+      ASSERT_TRUE(firsts.count(t.id.value())) << t.id.value();
+      EXPECT_EQ(firsts[t.id.value()].frame, t.points.front().frame);
+      EXPECT_EQ(firsts[t.id.value()].position, t.points.front().position);
+      EXPECT_EQ(firsts[t.id.value()].velocity, t.points.front().velocity);
+    }
+  };
+  for (const CandidateFrame& f : frames) {
+    tracker.Push(f);
+    std::vector<TrackStart> starts = tracker.TakeStarted();
+    std::vector<Track> done = tracker.TakeFinished();
+    keep(starts, done);
+    for (Track& t : joiner.Push(f.frame.value(), starts, std::move(done))) {
+      streamed.push_back(std::move(t));
+    }
+    most_held = std::max(most_held, joiner.held());
+  }
+  std::vector<Track> last = tracker.Finish();
+  std::vector<TrackStart> starts = tracker.TakeStarted();
+  keep(starts, last);
+  for (Track& t : joiner.Finish(starts, std::move(last))) streamed.push_back(std::move(t));
+  EXPECT_EQ(Points(streamed), Points(batch));
+  // What is held: each bird's chain of joined tracks since its last unjoinable pause (3
+  // stays, about 1100 frames: a dozen tracks) and the tracks of the last settling window;
+  // not growing with the input. Measured: at most 44 of the 212 tracks.
+  EXPECT_LT(most_held, 60u);
+  EXPECT_LT(most_held * 3, tracked.size());
+  RecordProperty("most_held", static_cast<int>(most_held));
+  RecordProperty("tracks", static_cast<int>(tracked.size()));
+  // Off: the tracks pass through.
+  RestOptions off;
+  off.max_gap = 0;
+  off.flight_gap = 0;
+  RestJoiner none(off, options.fps, 0);
+  EXPECT_EQ(none.Push(5, {}, tracked), tracked);
 }
 
 TEST(FollowTwins, ATrackThatEndsBesideItsTwinGoesOnWithIt) {

@@ -102,6 +102,12 @@ struct Track {
   bool operator==(const Track&) const = default;
 };
 
+// A kept track's first point, known long before the track ends (Tracker::TakeStarted).
+struct TrackStart {
+  track_t id;
+  TrackPoint first;  // frame, position, velocity as the finished track will have them
+};
+
 namespace track_internal {
 class TrackletLinker;
 struct ActiveTracklet;
@@ -131,6 +137,10 @@ class Tracker {
   std::vector<Track> TakeFinished();
   // Ends every tracklet and returns the remaining tracks; the tracker is then spent.
   std::vector<Track> Finish();
+  // The first points of the tracks given ids since the last call, in id order (a track gets
+  // its id once it is kept, long before it ends; its first point is final then). Kept until
+  // taken: a caller that never takes them holds one point per track.
+  std::vector<TrackStart> TakeStarted();
 
   // Tracklets held now (active + awaiting re-tracking or emission), for the memory bound.
   std::size_t held_tracklets() const;
@@ -155,6 +165,7 @@ class Tracker {
   // Chain heads waiting for an id, in id order: (first frame, x, y, z, serial).
   std::set<std::tuple<long long, double, double, double, long>> heads_;
   std::vector<Track> finished_;
+  std::vector<TrackStart> started_;
   long long now_ = -1;          // last frame pushed
   long long first_frame_ = -1;  // first frame pushed
   // The frames pushed within extend_start frames of the first one (what ExtendStart reads).
@@ -162,6 +173,12 @@ class Tracker {
   long next_id_ = 0;
   bool spent_ = false;
 };
+
+// How many frames after a track's first frame the tracker gives out its start at the latest
+// (TakeStarted), and after its last frame the track (TakeFinished), with these options: its
+// decision horizon twice, the gap joined, the frames a track needs to be kept and a start to
+// be final, and the start rule's reach. RestJoiner waits this long.
+long long TrackerOutputLag(const TrackerOptions& options);
 
 // The batch call: every track of `frames` (a frame range in increasing order), sorted by id.
 std::vector<Track> TrackCandidates(const std::vector<CandidateFrame>& frames,

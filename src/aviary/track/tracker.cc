@@ -147,6 +147,13 @@ void Tracker::Push(const CandidateFrame& frame) {
 
 std::vector<Track> Tracker::TakeFinished() { return std::exchange(finished_, {}); }
 
+std::vector<TrackStart> Tracker::TakeStarted() { return std::exchange(started_, {}); }
+
+long long TrackerOutputLag(const TrackerOptions& o) {
+  return 2 * DecisionHorizon(o) + o.max_gap + o.min_track_frames + StartMaturity(o) +
+         o.extend_start;
+}
+
 std::vector<Track> Tracker::Finish() {
   AVIARY_CHECK(!spent_);
   AddEnded(linker_->Flush(), true);
@@ -441,6 +448,15 @@ void Tracker::AssignIds(bool finishing) {
         continue;
       }
       h.id = next_id_++;
+      TrackStart start{track_t(h.id), {}};
+      if (!h.merged.empty()) {
+        start.first = h.merged.front();
+      } else {  // the first tracklet still running: its start node is its first point
+        start.first.frame = frame_t(h.first_frame);
+        start.first.position = h.start.position;
+        start.first.velocity = h.start.velocity;
+      }
+      started_.push_back(start);
     }
     if (h.chain_finished) {
       finished_.push_back(BuildTrack(serial));
