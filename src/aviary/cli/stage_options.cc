@@ -327,15 +327,20 @@ void RegisterRestOptions(OptionRegistry& r, RestOptions* o, const std::string& p
            "off; docs/track.md)");
   AddStage(r, p, "flight_lateral", &o->flight_lateral,
            "landings and take-offs: the greatest distance of the still end from the line of "
-           "flight, metres");
+           "flight (stop-overs: between the two lines), metres");
   AddStage(r, p, "flight_speed", &o->flight_speed,
-           "landings and take-offs: the flying end moves at least this fast, m/s");
+           "landings, take-offs, stop-overs: a flying end moves at least this fast, m/s");
   AddStage(r, p, "still_share", &o->still_share,
            "landings and take-offs: the still end moves at most this share of the flying end's "
            "speed");
+  AddStage(r, p, "stopover_gap", &o->stopover_gap,
+           "stop-overs: a track ending in flight and one beginning in flight up to this many "
+           "frames later whose lines of flight meet are one bird (a pause nobody saw between "
+           "two legs of a trip; 0: off; docs/track.md)");
   AddStage(r, p, "flight_reach", &o->flight_reach,
            "landings and take-offs: the still end lies at most this many times (flying speed x "
-           "time between) along the line of flight (plus --flight-lateral)");
+           "time between) along the line of flight (plus --flight-lateral; stop-overs: each "
+           "end's way to where the lines meet)");
 }
 
 }  // namespace aviary::cli

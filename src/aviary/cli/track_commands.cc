@@ -1,5 +1,6 @@
 // `aviary track`: 3D tracks from candidates.csv (docs/track.md), streamed frame by frame
-// through the Tracker and the RestJoiner, written as tracks.csv and optionally MOTChallenge-3D text.
+// through the Tracker and the RestJoiner, written as tracks.csv and optionally
+// MOTChallenge-3D text.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 

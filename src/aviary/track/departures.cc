@@ -37,6 +37,9 @@ void RestOptions::Check() const {
   if (flight_gap < 0 || flight_gap > 100000) {
     ThrowInput("--flight-gap must be in [0, 100000] frames (got {})", flight_gap);
   }
+  if (stopover_gap < 0 || stopover_gap > 100000) {
+    ThrowInput("--stopover-gap must be in [0, 100000] frames (got {})", stopover_gap);
+  }
   const auto check = [](double value, const char* flag, double lo, double hi, const char* unit) {
     if (!std::isfinite(value) || value < lo || value > hi) {
       ThrowInput("{} must be in [{}, {}] {} (got {})", flag, lo, hi, unit, value);
@@ -223,21 +226,56 @@ std::vector<Track> ExtendEnds(std::vector<Track> tracks, const std::vector<Candi
 
 namespace {
 
-// RestOptions' landing or take-off from `end` to `start` (`gap` frames between): its offset
-// from the line of flight over flight_lateral, in [0, 1]; nullopt when it is neither.
+// RestOptions' stop-over from `end` to `start`, both flying: the end's line of flight ahead
+// and the start's behind meet (within flight_lateral) where each can reach in the time
+// between; the closest approach's distance over flight_lateral, or nullopt.
+std::optional<double> StopoverScore(const TrackPoint& end, const TrackPoint& start, long gap,
+                                    double fps, const RestOptions& o) {
+  const double seconds = double(gap + 1) / fps;
+  const double end_speed = end.velocity.norm(), start_speed = start.velocity.norm();
+  const Eigen::Vector3d u = end.velocity / end_speed, w = -start.velocity / start_speed;
+  const Eigen::Vector3d r = start.position - end.position;
+  // Closest points end + s u and start + t w of the two lines (s, t >= 0: ahead, behind).
+  const double b = u.dot(w), denominator = 1 - b * b;
+  double s = 0, t = 0;
+  if (denominator > 1e-6) {
+    s = (r.dot(u) - b * r.dot(w)) / denominator;
+    t = (b * r.dot(u) - r.dot(w)) / denominator;
+  } else {  // parallel: one straight flight through the gap; meet halfway along it
+    s = r.dot(u) / 2;
+    t = s;
+  }
+  const double slack = o.flight_lateral;
+  if (s < -slack || t < -slack) return std::nullopt;
+  if (s > o.flight_reach * end_speed * seconds + slack ||
+      t > o.flight_reach * start_speed * seconds + slack) {
+    return std::nullopt;
+  }
+  const double miss = ((end.position + s * u) - (start.position + t * w)).norm();
+  if (miss > o.flight_lateral) return std::nullopt;
+  return o.flight_lateral > 0 ? miss / o.flight_lateral : 0.0;
+}
+
+// RestOptions' landing, take-off or stop-over from `end` to `start` (`gap` frames between):
+// its offset from the line(s) of flight over flight_lateral, in [0, 1]; nullopt when it is
+// none of them.
 std::optional<double> FlightJoinScore(const TrackPoint& end, const TrackPoint& start, long gap,
                                       double fps, const RestOptions& o) {
-  if (gap > o.flight_gap) return std::nullopt;
   const double end_speed = end.velocity.norm(), start_speed = start.velocity.norm();
   Eigen::Vector3d from, to, velocity;
-  if (end_speed >= o.flight_speed && start_speed <= o.still_share * end_speed) {  // landing
-    from = end.position;
+  const bool flights = gap <= o.flight_gap;
+  if (flights && end_speed >= o.flight_speed && start_speed <= o.still_share * end_speed) {
+    from = end.position;  // landing
     to = start.position;
     velocity = end.velocity;
-  } else if (start_speed >= o.flight_speed && end_speed <= o.still_share * start_speed) {  // take-off
-    from = start.position;
+  } else if (flights && start_speed >= o.flight_speed &&
+             end_speed <= o.still_share * start_speed) {
+    from = start.position;  // take-off
     to = end.position;
     velocity = -start.velocity;
+  } else if (gap <= o.stopover_gap && end_speed >= o.flight_speed &&
+             start_speed >= o.flight_speed) {
+    return StopoverScore(end, start, gap, fps, o);
   } else {
     return std::nullopt;
   }
@@ -259,8 +297,7 @@ std::optional<double> StopJoinScore(const TrackPoint& end, const TrackPoint& sta
   if (gap < 1) return std::nullopt;
   const double d = (start.position - end.position).norm();
   if (gap <= o.max_gap && d <= o.distance) return o.distance > 0 ? d / o.distance : 0.0;
-  if (o.flight_gap > 0) return FlightJoinScore(end, start, gap, fps, o);
-  return std::nullopt;
+  return FlightJoinScore(end, start, gap, fps, o);
 }
 
 // The order in which joins are taken: score, gap, then the two tracks' ids.
@@ -280,9 +317,9 @@ void AppendAcrossGap(Track* a, const Track& b, double fps) {
 
 }  // namespace
 
-bool RestOptions::Active() const { return max_gap > 0 || flight_gap > 0; }
+bool RestOptions::Active() const { return max_gap > 0 || flight_gap > 0 || stopover_gap > 0; }
 
-int RestOptions::Window() const { return std::max(max_gap, flight_gap); }
+int RestOptions::Window() const { return std::max({max_gap, flight_gap, stopover_gap}); }
 
 std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOptions& options) {
   options.Check();

@@ -55,11 +55,12 @@ struct DepartureOptions {
 // ended where it left. The tracker's joins refuse both (the speed changes by more than
 // --join-max-speed-change). A *landing*: a track that ends flying (speed at least
 // `flight_speed`) and one that begins nearly still (at most `still_share` of that speed) 1 to
-// `flight_gap` frames later, ahead of the end on its line of flight: at most `flight_lateral` off the line, and
-// no farther along it than `flight_reach` times the end speed times the time between plus
-// `flight_lateral`. A *take-off* is the same backwards in time (an end still, a later start
-// flying away from it). These join in the same nearest-first order as rests (a rest by its
-// distance over `distance`, a flight by its offset from the line over `flight_lateral`).
+// `flight_gap` frames later, ahead of the end on its line of flight: at most
+// `flight_lateral` off the line, and no farther along it than `flight_reach` times the end
+// speed times the time between plus `flight_lateral`. A *take-off* is the same backwards in
+// time (an end still, a later start flying away from it). These join in the same
+// nearest-first order as rests (a rest by its distance over `distance`, a flight by its
+// offset from the line over `flight_lateral`).
 struct RestOptions {
   int max_gap = 60;       // frames (1.5 s at 40 Hz); 0: off
   double distance = 0.15;  // metres
@@ -68,9 +69,16 @@ struct RestOptions {
   double flight_speed = 1.0;     // m/s
   double still_share = 0.5;      // of the flying end's speed
   double flight_reach = 1.5;     // the flight covers at most this share of end speed x time
-  bool Active() const;  // rests or flights on
+  // Stop-overs: an end and a start 1 to stopover_gap frames later, both flying (at least
+  // flight_speed), the end's line of flight ahead and the start's behind meeting within
+  // flight_lateral, each within its reach (flight_reach x its speed x the time between, plus
+  // flight_lateral): a pause on a perch or the mesh between two legs of a trip that nothing
+  // saw. 0: off.
+  int stopover_gap = 40;  // frames (1 s)
+  bool Active() const;  // rests, flights or stop-overs on
   int Window() const;   // the longest gap joined, frames
-  // InputError naming the flag (--rest-gap, --rest-distance) for a value out of range.
+  // InputError naming the flag (--rest-gap, --rest-distance, --flight-..., --still-share,
+  // --stopover-gap) for a value out of range.
   void Check() const;
 };
 

@@ -193,6 +193,7 @@ TEST(JoinRests, APauseLongerThanTheTrackersGapIsJoined) {
   RestOptions off;
   off.max_gap = 0;
   off.flight_gap = 0;
+  off.stopover_gap = 0;
   EXPECT_EQ(JoinRests(tracks, 40, off), tracks);
   RestOptions near;
   near.distance = 0.01;
@@ -273,8 +274,10 @@ TEST(JoinRests, ALandingLostOnTheWayDownJoinsTheStillTrackAheadOnItsLine) {
                       RestOptions{})
                 .size(),
             1u);
-  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d(0, 1.3, 0)), 40, RestOptions{}).size(), 2u);
-  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d(0, 1.1, 0)), 40, RestOptions{}).size(), 1u);
+  RestOptions landings;
+  landings.stopover_gap = 0;  // a start flying across the end's line is a stop-over (below)
+  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d(0, 1.3, 0)), 40, landings).size(), 2u);
+  EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d(0, 1.1, 0)), 40, landings).size(), 1u);
   RestOptions soon;
   soon.flight_gap = 15;  // the gap is 16 frames
   EXPECT_EQ(JoinRests(landing(seat, Eigen::Vector3d::Zero()), 40, soon).size(), 2u);
@@ -308,6 +311,43 @@ TEST(JoinRests, ATakeOffJoinsTheFlightThatLeadsBackToTheSeat) {
   const Track* left = AtFrame(out, 0, other);
   ASSERT_NE(left, nullptr);
   EXPECT_EQ(left->last_frame(), frame_t(40));
+}
+
+TEST(JoinRests, AStopOverNobodySawJoinsTwoLegsOfATrip) {
+  // Flies along x at 2 m/s until frame 50, pauses unseen 20 cm further on, leaves along y at
+  // 2 m/s and is found again at frame 85, 30 cm from the pause: the two lines of flight meet
+  // at the pause (20 cm ahead of the end, 30 cm behind the start).
+  const Eigen::Vector3d end = Flight(50, 0);
+  const auto legs = [&](const Eigen::Vector3d& seen, const Eigen::Vector3d& leave) {
+    return std::vector<Track>{
+        WithVelocity(MakeTrack(0, 0, 50, [](long f) -> Eigen::Vector3d { return Flight(f, 0); }),
+                     Eigen::Vector3d(2.4, 0, 0)),
+        WithVelocity(MakeTrack(1, 85, 120,
+                               [&](long f) -> Eigen::Vector3d {
+                                 return seen + leave * double(f - 85) / 40;
+                               }),
+                     leave)};
+  };
+  const Eigen::Vector3d seen = end + Eigen::Vector3d(0.2, 0.3, 0), away(0, 2, 0);
+  const auto out = JoinRests(legs(seen, away), 40, RestOptions{});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].last_frame(), frame_t(120));
+  EXPECT_TRUE(out[0].points[70].filled);
+  // Not a stop-over: the lines pass 20 cm apart, the start flies towards the pause (its
+  // backward line meets the end's behind it), or the gap (34 frames) is too long; or off.
+  EXPECT_EQ(JoinRests(legs(seen + Eigen::Vector3d(0, 0, 0.2), away), 40, RestOptions{}).size(),
+            2u);
+  EXPECT_EQ(JoinRests(legs(seen, -away), 40, RestOptions{}).size(), 2u);
+  RestOptions soon;
+  soon.stopover_gap = 33;
+  EXPECT_EQ(JoinRests(legs(seen, away), 40, soon).size(), 2u);
+  soon.stopover_gap = 34;
+  EXPECT_EQ(JoinRests(legs(seen, away), 40, soon).size(), 1u);
+  // A straight flight through the gap (parallel lines) is one too.
+  EXPECT_EQ(JoinRests(legs(end + Eigen::Vector3d(1.0, 0.03, 0), Eigen::Vector3d(2.4, 0, 0)), 40,
+                      RestOptions{})
+                .size(),
+            1u);
 }
 
 // Birds that sit on perches 0.6 m apart, unseen for 25 to 50 frames in the middle of each
@@ -418,6 +458,7 @@ TEST(RestJoiner, JoinsAStreamAsJoinRestsJoinsTheWholeInputInBoundedMemory) {
   RestOptions off;
   off.max_gap = 0;
   off.flight_gap = 0;
+  off.stopover_gap = 0;
   RestJoiner none(off, options.fps, 0);
   EXPECT_EQ(none.Push(5, {}, tracked), tracked);
 }
@@ -534,6 +575,9 @@ TEST(SpliceDepartures, BadOptionsNameTheFlag) {
   r = {};
   r.flight_gap = -2;
   EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--flight-gap"), std::string::npos);
+  r = {};
+  r.stopover_gap = -1;
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--stopover-gap"), std::string::npos);
   r = {};
   r.flight_lateral = std::nan("");
   EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--flight-lateral"), std::string::npos);
