@@ -153,6 +153,9 @@ class EvalDetections : public Command {
           "visible pixels a bird needs in a view to count as truth there");
     r.Add("sources", &options_.sources,
           "mask sources scored, comma-separated: motion, cnn, shadow (the others are ignored)");
+    r.Add("join_shadows", &options_.join_shadows,
+          "merge each view's shadow masks into the motion masks they touch first, as the 3D "
+          "stage does (then --sources applies)");
     r.Add("json", &json_, "write every figure to this JSON file (and its .options.toml)");
   }
 

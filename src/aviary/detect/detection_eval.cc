@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "aviary/detect/masks.h"
 #include "aviary/io/instance_io.h"
 #include "aviary/util/csv.h"
 #include "aviary/util/error.h"
@@ -78,6 +79,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
   const BirdStates states(dataset / "truth" / "trajectories.csv");
   DetectionEvalReport report;
   report.sources = options.sources;
+  report.join_shadows = options.join_shadows;
   const std::array<bool, 3> scored = options.ScoredSources();
   std::vector<InstanceReader> truth;
   for (const auto& camera : reader.cameras()) {
@@ -111,6 +113,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
         ++next[v];
       }
       std::vector<InstanceMask>& masks = frame.views[v];
+      if (options.join_shadows) JoinShadowMasks(&masks, kShadowJoinGap);
       std::erase_if(masks, [&](const InstanceMask& m) { return !scored[m.source]; });
       evaluator.Add(v, ids, masks, [&](int bird) {
         return states.Get(f, bird, report.cameras[v]);
@@ -127,6 +130,9 @@ std::string DetectionEvalTable(const DetectionEvalReport& report) {
   std::string out = fmt::format(
       "{} frames x {} views; masks matched to truth instances at mask IoU >= threshold\n",
       report.frames, report.cameras.size());
+  if (report.join_shadows) {
+    out += "shadow masks merged into the motion masks they touch (as the 3D stage sees them)\n";
+  }
   if (report.sources != DetectionEvalOptions{}.sources) {
     out += fmt::format("masks of sources {} only\n", report.sources);
   }
@@ -157,7 +163,8 @@ std::string DetectionEvalJson(const DetectionEvalReport& report,
                          {"ignored_masks", e.ignored_masks},
                          {"iou", options.iou},
                          {"min_pixels", options.min_pixels},
-                         {"sources", options.sources}};
+                         {"sources", options.sources},
+                         {"join_shadows", options.join_shadows}};
   for (std::size_t v = 0; v < report.cameras.size(); ++v) {
     nlohmann::json view = CountsJson(e.per_view[v]);
     view["camera"] = report.cameras[v];

@@ -16,6 +16,7 @@ struct DetectionEvalReport {
   std::vector<std::string> cameras;  // per_view's order (the detections file's)
   long frames = 0;                   // frames of the detections file scored
   std::string sources;               // the mask sources scored (DetectionEvalOptions)
+  bool join_shadows = false;         // shadow masks merged first (DetectionEvalOptions)
 };
 
 // Scores every frame of `detections` against `dataset`'s truth: perched = perched, hopping

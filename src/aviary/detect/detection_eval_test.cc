@@ -69,6 +69,39 @@ TEST(DetectionEval, ScoresADatasetFileByFile) {
   EXPECT_THAT(DetectionEvalTable(report), HasSubstr("flying"));
 }
 
+TEST(DetectionEval, JoinedShadowMasksAreScoredAsTheThreeDStageSeesThem) {
+  // Bird 1 (flying, columns 10..14 of rows 0..4: 25 pixels) found at frame 1 as a motion
+  // mask on columns 10..11 and a shadow mask on columns 13..14, a column apart: 10 pixels
+  // each, IoU 0.4, neither matches. Merged, as the 3D stage merges them, they cover 20 of its
+  // 25 pixels: IoU 0.8.
+  testing::TempDir dir;
+  WriteDataset(dir / "d");
+  {
+    DetectionsWriter writer(dir / "det.rle", {{"cam0", 20, 10}});
+    writer.Write({frame_t(0), {{}}});
+    InstanceMask left, right;
+    left.frame = right.frame = frame_t(1);
+    right.source = InstanceMask::kShadow;
+    for (int r = 0; r < 5; ++r) {
+      left.runs.push_back({r, 10, 12});
+      right.runs.push_back({r, 13, 15});
+    }
+    writer.Write({frame_t(1), {{left, right}}});
+    writer.Commit();
+  }
+  const auto apart = EvaluateDetectionsOnDataset(dir / "d", dir / "det.rle", {});
+  EXPECT_EQ(apart.evaluation.flying.found, 0);
+  EXPECT_EQ(apart.evaluation.flying.masks, 2);
+  DetectionEvalOptions joined;
+  joined.join_shadows = true;
+  const auto report = EvaluateDetectionsOnDataset(dir / "d", dir / "det.rle", joined);
+  EXPECT_EQ(report.evaluation.flying.found, 1);
+  EXPECT_EQ(report.evaluation.flying.masks, 1);
+  EXPECT_DOUBLE_EQ(report.evaluation.flying.precision(), 1);
+  EXPECT_THAT(DetectionEvalTable(report), HasSubstr("shadow masks merged"));
+  EXPECT_EQ(nlohmann::json::parse(DetectionEvalJson(report, joined))["join_shadows"], true);
+}
+
 std::string ErrorOf(const std::function<void()>& f) {
   try {
     f();

@@ -23,6 +23,9 @@ struct DetectionEvalOptions {
   // The mask sources scored, comma-separated (motion, cnn, shadow); the others are ignored,
   // as if the detector had not made them.
   std::string sources = "motion,cnn,shadow";
+  // Score the masks as the 3D stage sees them: each view's shadow masks merged into the motion
+  // masks they touch first (JoinShadowMasks, kShadowJoinGap), before --sources applies.
+  bool join_shadows = false;
 
   void Check() const;  // InputError naming --iou / --min-pixels / --sources
   // Per InstanceMask::Source, whether `sources` names it (InputError naming --sources for a

@@ -68,6 +68,9 @@ void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas);
 // would). Shadow masks that touch no motion mask and every other mask are left as they are.
 // Returns the number of shadow masks merged.
 int JoinShadowMasks(std::vector<InstanceMask>* masks, int gap);
+// The gap the 3D stage joins with: the detector's 3x3 opening of the shadow pixels leaves up
+// to 2 pixels between a shadow mask and the motion mask it belongs to (docs/detect.md).
+inline constexpr int kShadowJoinGap = 2;
 
 struct DetectionCamera {
   std::string name;  // no white space

@@ -100,10 +100,6 @@ class ShadowJoiner : public Reconstructor {
   }
 
  private:
-  // Pixels between a shadow mask and the motion mask it belongs to: the detector's 3x3
-  // opening of the shadow pixels leaves up to 2 of them (docs/detect.md, "Background
-  // subtraction").
-  static constexpr int kShadowJoinGap = 2;
   std::unique_ptr<Reconstructor> inner_;
 };
 
