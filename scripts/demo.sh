@@ -39,6 +39,9 @@ step "4. aviary run: detect (background subtraction + the segmenter every 20th f
 step "5. How each stage did against the simulator's truth"
 echo "-- detections (masks at IoU 0.5):"
 "$aviary" -q eval detections --dataset "$out/scene" --detections "$out/run/detections.rle" | head -5
+echo "   the same, shadow masks merged into the motion masks they touch (as the 3D stage sees them):"
+"$aviary" -q eval detections --dataset "$out/scene" --detections "$out/run/detections.rle" \
+  --join-shadows | grep -E '^(overall|perched|flying) '
 echo "-- 3D candidates (within 0.05 / 0.1 m of birds seen by 2 views):"
 "$aviary" -q eval candidates --dataset "$out/scene" --candidates "$out/run/candidates.csv" | tail -5
 echo "-- tracks (CLEAR MOT, IDF1, HOTA at 0.1 m):"
