@@ -174,10 +174,12 @@ class Tracker {
   bool spent_ = false;
 };
 
-// How many frames after a track's first frame the tracker gives out its start at the latest
-// (TakeStarted), and after its last frame the track (TakeFinished), with these options: its
-// decision horizon twice, the gap joined, the frames a track needs to be kept and a start to
-// be final, and the start rule's reach. RestJoiner waits this long.
+// How many frames after a track's first frame the tracker gives out its start (TakeStarted),
+// and after its last frame the track (TakeFinished), with these options: its decision horizon
+// twice, the gap joined, the frames a track needs to be kept and a start to be final, and the
+// start rule's reach. A bound in practice, not a proof (a dense flock's open components could
+// exceed it); RestJoiner waits this long, and a start given out later than that is not joined
+// to an end decided before it.
 long long TrackerOutputLag(const TrackerOptions& options);
 
 // The batch call: every track of `frames` (a frame range in increasing order), sorted by id.
