@@ -80,7 +80,11 @@ void PrintRunSummary(const RunSummary& s, const fs::path& out) {
                                        : "")
                      : "",
       s.reconstruct_seconds, s.candidates, s.track_seconds, s.tracks, s.track_points,
-      s.weak_tracks > 0 ? fmt::format("; {} weak tracks dropped", s.weak_tracks) : "",
+      (s.joined_tracks > 0
+           ? fmt::format("; {} joined to earlier ones after a rest, landing, take-off or "
+                         "stop-over", s.joined_tracks)
+           : "") +
+          (s.weak_tracks > 0 ? fmt::format("; {} weak tracks dropped", s.weak_tracks) : ""),
       out.string());
 }
 

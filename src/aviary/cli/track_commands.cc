@@ -99,7 +99,12 @@ class TrackCommand : public Command {
         out_.string(), writer.tracks(), total,
         writer.tracks() ? static_cast<double>(points) / writer.tracks() : 0.0, points, filled,
         seconds, 1000 * seconds / total, mot_.empty() ? "" : "; MOT3D in " + mot_.string(),
-        weak > 0 ? fmt::format("; {} weak tracks dropped (--max-weak-share)", weak) : "");
+        (joiner.joined() > 0
+             ? fmt::format("; {} joined to earlier ones after a rest, landing, take-off or "
+                           "stop-over",
+                           joiner.joined())
+             : "") +
+            (weak > 0 ? fmt::format("; {} weak tracks dropped (--max-weak-share)", weak) : ""));
   }
 
  private:

@@ -34,6 +34,7 @@ TEST(TrackCli, TracksASimulatedSceneWell) {
                                  tracks.string(), mot.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("tracks over 1200 frames, mean length"));
+  EXPECT_THAT(r.out, HasSubstr("joined to earlier ones after a rest, landing, take-off"));
   EXPECT_THAT(r.err, HasSubstr("track: 1200 of 1200 frames (100%)"));
   EXPECT_THAT(ReadTextFile(fs::path(tracks.string() + ".options.toml")), HasSubstr("max_gap = 20"));
   EXPECT_THAT(ReadTextFile(fs::path(tracks.string() + ".options.toml")),

@@ -95,6 +95,7 @@ class BackEnd {
     const auto t1 = Clock::now();
     std::vector<Track> last = tracker_.Finish();
     WriteTracks(joiner_.Finish(tracker_.TakeStarted(), std::move(last)));
+    summary_->joined_tracks = joiner_.joined();
     summary_->track_seconds += Seconds(t1, Clock::now());
     candidates_.Commit();
     tracks_.Commit();
@@ -301,6 +302,7 @@ std::string RunSummaryJson(const RunSummary& s) {
   j["tracks"] = s.tracks;
   j["track_points"] = s.track_points;
   j["weak_tracks"] = s.weak_tracks;
+  j["joined_tracks"] = s.joined_tracks;
   j["segmenter"] = s.segmenter;
   j["seconds"] = {{"wall", s.wall_seconds},
                   {"decode", s.decode_seconds},

@@ -53,6 +53,7 @@ struct RunSummary {
   long tracks = 0;
   long track_points = 0;
   long weak_tracks = 0;  // tracks not written: mostly weak points (--max-weak-share)
+  long joined_tracks = 0;  // tracks written as part of an earlier one (RestJoiner)
   // Wall time of the whole run, and the time spent in each stage summed over frames (the
   // stages overlap, so they add up to more than the wall time on several cores). Decoding
   // runs on one thread: decode_seconds is what plain decoding of these frames costs.

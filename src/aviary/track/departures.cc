@@ -465,6 +465,7 @@ std::vector<Track> RestJoiner::Step(long long now, bool finishing) {
       AppendAcrossGap(&t, *member->second.track, fps_);
       k = member->second.next;
       nodes_.erase(member);
+      ++joined_;
     }
     out.push_back(std::move(t));
     it = nodes_.erase(it);

@@ -142,6 +142,8 @@ class RestJoiner {
   // After Tracker::Finish(): every track left, joined.
   std::vector<Track> Finish(std::vector<TrackStart> starts, std::vector<Track> finished);
   std::size_t held() const { return nodes_.size(); }
+  // Tracks given out so far as part of an earlier one (each join removes one track).
+  long joined() const { return joined_; }
 
  private:
   struct Node {
@@ -158,6 +160,7 @@ class RestJoiner {
   double fps_;
   long long settle_ = 0;
   long long next_due_ = 0;      // Step has nothing new to decide before this frame
+  long joined_ = 0;
   std::map<long, Node> nodes_;  // by track id
 };
 

@@ -447,6 +447,7 @@ TEST(RestJoiner, JoinsAStreamAsJoinRestsJoinsTheWholeInputInBoundedMemory) {
   keep(starts, last);
   for (Track& t : joiner.Finish(starts, std::move(last))) streamed.push_back(std::move(t));
   EXPECT_EQ(Points(streamed), Points(batch));
+  EXPECT_EQ(joiner.joined(), static_cast<long>(tracked.size() - streamed.size()));
   // What is held: each bird's chain of joined tracks since its last unjoinable pause (3
   // stays, about 1100 frames: a dozen tracks) and the tracks of the last settling window;
   // not growing with the input. Measured: at most 44 of the 212 tracks.
