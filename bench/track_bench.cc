@@ -70,12 +70,9 @@ void BM_TrackPerFrame(benchmark::State& state) {
     aviary::RestJoiner joiner(rests, options.fps, aviary::TrackerOutputLag(options));
     for (const auto& f : frames) {
       tracker.Push(f);
-      auto started = tracker.TakeStarted();
-      tracks += static_cast<long>(
-          joiner.Push(f.frame.value(), std::move(started), tracker.TakeFinished()).size());
+      tracks += static_cast<long>(joiner.PushFrom(f.frame.value(), tracker).size());
     }
-    auto last = tracker.Finish();
-    tracks += static_cast<long>(joiner.Finish(tracker.TakeStarted(), std::move(last)).size());
+    tracks += static_cast<long>(joiner.FinishFrom(tracker).size());
   }
   // Seconds per frame, printed with an SI prefix (u: microseconds, m: milliseconds).
   state.counters["s_per_frame"] =

@@ -1,7 +1,7 @@
 // The tracker on a simulated scene, as docs/track.md reports it. Makes candidates from the
 // scene's truth (body centres + noise, misses, ghosts: testing::CandidatesFromTruth), writes
 // them for `aviary track`, and runs the WILD protocol on every motion sequence: the tracker on
-// the sequence's frames only (TrackCandidates, then SpliceDepartures), the hypothesis nearest
+// the sequence's frames only (TrackCandidates, then ApplySequenceRules), the hypothesis nearest
 // the start head at the first frame, its position at the last frame (WildEndPoint); and the
 // oracle (the leaf of the sequence's tracklet tree nearest the true end). Prints both tables.
 //   track_scene SIM_DIR OUT_DIR [NOISE_M MISS_RATE GHOSTS_PER_FRAME SEED]
@@ -54,14 +54,10 @@ int main(int argc, char** argv) {
       const std::vector<CandidateFrame> slice(frames.begin() + (s.start_frame.value() - first),
                                               frames.begin() + (s.end_frame.value() - first) + 1);
       tracked_frames += static_cast<long>(slice.size());
-      // As `aviary wild benchmark` does: departures spliced, rests joined, twins followed,
-      // ends extended (track/departures.h).
-      const auto tracks = ExtendEnds(
-          FollowTwins(JoinRests(SpliceDepartures(TrackCandidates(slice, options),
-                                                 options.min_track_frames, DepartureOptions{}),
-                                options.fps, RestOptions{}),
-                      TwinOptions{}),
-          slice, options, EndOptions{});
+      // As `aviary wild benchmark` does, with its default rules (track/departures.h).
+      const auto tracks =
+          ApplySequenceRules(TrackCandidates(slice, options), slice, options, DepartureOptions{},
+                             RestOptions{}, TwinOptions{}, EndOptions{});
       if (const auto end = WildEndPoint(tracks, s.start_frame, s.start_head, s.end_frame)) {
         tracked.push_back({s.seq_id, *end, ""});
         tracked_csv += fmt::format("{},{},{},{}\n", s.seq_id, end->x(), end->y(), end->z());

@@ -76,15 +76,13 @@ class TrackCommand : public Command {
     const long total = reader.frames();
     while (reader.Read(&frame)) {
       tracker.Push(frame);
-      std::vector<TrackStart> started = tracker.TakeStarted();
-      keep(joiner.Push(frame.frame.value(), std::move(started), tracker.TakeFinished()));
+      keep(joiner.PushFrom(frame.frame.value(), tracker));
       if (++done * 10 >= next_report * total) {
         spdlog::info("track: {} of {} frames ({}%)", done, total, done * 100 / total);
         next_report = done * 10 / total + 1;
       }
     }
-    std::vector<Track> last = tracker.Finish();
-    keep(joiner.Finish(tracker.TakeStarted(), std::move(last)));
+    keep(joiner.FinishFrom(tracker));
     writer.Commit();
     if (!mot_.empty()) {
       WriteMot3d(mot_, std::move(mot));

@@ -80,7 +80,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
   DetectionEvalReport report;
   report.sources = options.sources;
   report.join_shadows = options.join_shadows;
-  const std::array<bool, 3> scored = options.ScoredSources();
+  const auto scored = options.ScoredSources();
   std::vector<InstanceReader> truth;
   for (const auto& camera : reader.cameras()) {
     const fs::path file = InstanceFilePath(instances_dir, camera.name);

@@ -14,19 +14,17 @@ void DetectionEvalOptions::Check() const {
   ScoredSources();
 }
 
-std::array<bool, 3> DetectionEvalOptions::ScoredSources() const {
-  std::array<bool, 3> scored{};
+std::array<bool, std::size(kMaskSources)> DetectionEvalOptions::ScoredSources() const {
+  std::array<bool, std::size(kMaskSources)> scored{};
   // Every comma-separated name (an empty list is one empty name) must be a source.
   for (std::size_t begin = 0; begin <= sources.size();) {
     const std::size_t end = std::min(sources.find(',', begin), sources.size());
     const std::string name = sources.substr(begin, end - begin);
-    bool known = false;
-    for (const auto source : {InstanceMask::kMotion, InstanceMask::kCnn, InstanceMask::kShadow}) {
-      if (name == ToString(source)) scored[source] = known = true;
-    }
-    if (!known) {
+    const auto source = ParseMaskSource(name);
+    if (!source) {
       ThrowInput("--sources {}: '{}' is not a mask source (motion, cnn, shadow)", sources, name);
     }
+    scored[*source] = true;
     begin = end + 1;
   }
   return scored;

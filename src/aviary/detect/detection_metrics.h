@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <iterator>
 #include <functional>
 #include <string>
 #include <vector>
@@ -30,7 +31,7 @@ struct DetectionEvalOptions {
   void Check() const;  // InputError naming --iou / --min-pixels / --sources
   // Per InstanceMask::Source, whether `sources` names it (InputError naming --sources for a
   // name that is not a source).
-  std::array<bool, 3> ScoredSources() const;
+  std::array<bool, std::size(kMaskSources)> ScoredSources() const;
 };
 
 struct DetectionCounts {

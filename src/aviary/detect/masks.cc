@@ -243,6 +243,13 @@ const char* ToString(InstanceMask::Source source) {
   return "?";
 }
 
+std::optional<InstanceMask::Source> ParseMaskSource(std::string_view name) {
+  for (const auto source : kMaskSources) {
+    if (name == ToString(source)) return source;
+  }
+  return std::nullopt;
+}
+
 DetectionsWriter::DetectionsWriter(const std::filesystem::path& path,
                                    std::vector<DetectionCamera> cameras)
     : cameras_(std::move(cameras)), file_(path) {
@@ -387,15 +394,9 @@ bool DetectionsReader::Read(DetectionFrame* frame) {
                        cameras_.size() - 1));
     }
     mask.camera = camera_t(view);
-    if (fields[2] == "motion") {
-      mask.source = InstanceMask::kMotion;
-    } else if (fields[2] == "cnn") {
-      mask.source = InstanceMask::kCnn;
-    } else if (fields[2] == "shadow") {
-      mask.source = InstanceMask::kShadow;
-    } else {
-      Fail(fmt::format("unknown mask source '{}' (motion, cnn or shadow)", fields[2]));
-    }
+    const auto source = ParseMaskSource(fields[2]);
+    if (!source) Fail(fmt::format("unknown mask source '{}' (motion, cnn or shadow)", fields[2]));
+    mask.source = *source;
     const std::string score_text(fields[3]);
     char* end = nullptr;
     mask.score = std::strtof(score_text.c_str(), &end);

@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -47,6 +49,11 @@ struct InstanceMask {
 };
 
 const char* ToString(InstanceMask::Source source);
+// Every source, in enum order (their names: ToString).
+inline constexpr InstanceMask::Source kMaskSources[] = {InstanceMask::kMotion, InstanceMask::kCnn,
+                                                        InstanceMask::kShadow};
+// The source named `name` (ToString's), or nullopt.
+std::optional<InstanceMask::Source> ParseMaskSource(std::string_view name);
 
 // How elongated a mask is: sqrt(largest / smallest eigenvalue) of the covariance of its pixels'
 // positions, each pixel (or step x step block of a subsampled mask) a uniform square, so a

@@ -93,8 +93,7 @@ class BackEnd {
     summary_->reconstruct_seconds += Seconds(t0, Clock::now());
     for (const auto& c : rest) Write(c);
     const auto t1 = Clock::now();
-    std::vector<Track> last = tracker_.Finish();
-    WriteTracks(joiner_.Finish(tracker_.TakeStarted(), std::move(last)));
+    WriteTracks(joiner_.FinishFrom(tracker_));
     summary_->joined_tracks = joiner_.joined();
     summary_->track_seconds += Seconds(t1, Clock::now());
     candidates_.Commit();
@@ -108,8 +107,7 @@ class BackEnd {
     candidates_.Write(c);
     const auto t0 = Clock::now();
     tracker_.Push(c);
-    std::vector<TrackStart> started = tracker_.TakeStarted();
-    WriteTracks(joiner_.Push(c.frame.value(), std::move(started), tracker_.TakeFinished()));
+    WriteTracks(joiner_.PushFrom(c.frame.value(), tracker_));
     summary_->track_seconds += Seconds(t0, Clock::now());
   }
   void WriteTracks(const std::vector<Track>& tracks) {

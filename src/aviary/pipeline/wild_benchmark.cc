@@ -144,11 +144,9 @@ WildBenchmarkResult RunWildBenchmark(const WildDataset& dataset,
     std::erase_if(all, [&](const Track& t) {
       return IsWeakTrack(t, options.tracker.max_weak_share);
     });
-    std::vector<Track> joined = JoinRests(
-        SpliceDepartures(std::move(all), options.tracker.min_track_frames, options.departures),
-        options.tracker.fps, options.rests);
-    const std::vector<Track> tracks = ExtendEnds(FollowTwins(std::move(joined), options.twins),
-                                                 slice, options.tracker, options.ends);
+    const std::vector<Track> tracks =
+        ApplySequenceRules(std::move(all), slice, options.tracker, options.departures,
+                           options.rests, options.twins, options.ends);
     if (!options.tracks_dir.empty()) {
       WriteTracks(options.tracks_dir / fmt::format("seq_{}_tracks.csv", seq.seq_id), tracks,
                   options.tracker.fps);

@@ -28,23 +28,20 @@ void DepartureOptions::Check() const {
 }
 
 void RestOptions::Check() const {
-  if (max_gap < 0 || max_gap > 100000) {
-    ThrowInput("--rest-gap must be in [0, 100000] frames (got {})", max_gap);
-  }
-  if (!std::isfinite(distance) || distance < 0 || distance > 5) {
-    ThrowInput("--rest-distance must be in [0, 5] metres (got {})", distance);
-  }
-  if (flight_gap < 0 || flight_gap > 100000) {
-    ThrowInput("--flight-gap must be in [0, 100000] frames (got {})", flight_gap);
-  }
-  if (stopover_gap < 0 || stopover_gap > 100000) {
-    ThrowInput("--stopover-gap must be in [0, 100000] frames (got {})", stopover_gap);
-  }
+  const auto frames = [](int value, const char* flag) {
+    if (value < 0 || value > 100000) {
+      ThrowInput("{} must be in [0, 100000] frames (got {})", flag, value);
+    }
+  };
+  frames(max_gap, "--rest-gap");
+  frames(flight_gap, "--flight-gap");
+  frames(stopover_gap, "--stopover-gap");
   const auto check = [](double value, const char* flag, double lo, double hi, const char* unit) {
     if (!std::isfinite(value) || value < lo || value > hi) {
       ThrowInput("{} must be in [{}, {}] {} (got {})", flag, lo, hi, unit, value);
     }
   };
+  check(distance, "--rest-distance", 0, 5, "metres");
   check(flight_lateral, "--flight-lateral", 0, 5, "metres");
   check(flight_speed, "--flight-speed", 0, 50, "m/s");
   check(still_share, "--still-share", 0, 1, "");
@@ -302,6 +299,20 @@ std::optional<double> StopJoinScore(const TrackPoint& end, const TrackPoint& sta
 
 // The order in which joins are taken: score, gap, then the two tracks' ids.
 using JoinKey = std::tuple<double, long, long, long>;
+using Join = std::pair<JoinKey, std::pair<long, long>>;  // key, (end's track, start's track)
+
+// The joins taken greedily in key order, each end and each start once: end -> start.
+std::map<long, long> TakeGreedily(std::vector<Join> joins) {
+  std::sort(joins.begin(), joins.end());
+  std::map<long, long> next;
+  std::set<long> taken;
+  for (const auto& [key, pair] : joins) {
+    if (next.count(pair.first) || taken.count(pair.second)) continue;
+    next[pair.first] = pair.second;
+    taken.insert(pair.second);
+  }
+  return next;
+}
 
 // b's points appended to a, the frames between on the straight line.
 void AppendAcrossGap(Track* a, const Track& b, double fps) {
@@ -328,8 +339,8 @@ std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOp
   std::sort(tracks.begin(), tracks.end(),
             [](const Track& a, const Track& b) { return a.id < b.id; });
   const std::size_t n = tracks.size();
-  // Every possible join, taken greedily in key order, each end and start once.
-  std::vector<std::pair<JoinKey, std::pair<std::size_t, std::size_t>>> joins;
+  // Every possible join (by index into `tracks`), taken greedily in key order.
+  std::vector<Join> joins;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i) continue;
@@ -338,24 +349,20 @@ std::vector<Track> JoinRests(std::vector<Track> tracks, double fps, const RestOp
       if (!score) continue;
       const long gap =
           tracks[j].first_frame().value() - tracks[i].last_frame().value() - 1;
-      joins.push_back(
-          {{*score, gap, tracks[i].id.value(), tracks[j].id.value()}, {i, j}});
+      joins.push_back({{*score, gap, tracks[i].id.value(), tracks[j].id.value()},
+                       {static_cast<long>(i), static_cast<long>(j)}});
     }
   }
-  std::sort(joins.begin(), joins.end());
-  std::vector<long> next(n, -1);
+  const std::map<long, long> next = TakeGreedily(std::move(joins));
   std::vector<bool> taken(n, false);
-  for (const auto& [key, pair] : joins) {
-    const auto [i, j] = pair;
-    if (next[i] >= 0 || taken[j]) continue;
-    next[i] = static_cast<long>(j);
-    taken[j] = true;
-  }
+  for (const auto& [i, j] : next) taken[j] = true;
   std::vector<Track> out;
   for (std::size_t i = 0; i < n; ++i) {
     if (taken[i]) continue;
     Track t = std::move(tracks[i]);
-    for (long k = next[i]; k >= 0; k = next[k]) AppendAcrossGap(&t, tracks[k], fps);
+    for (auto k = next.find(static_cast<long>(i)); k != next.end(); k = next.find(k->second)) {
+      AppendAcrossGap(&t, tracks[k->second], fps);
+    }
     out.push_back(std::move(t));
   }
   Renumber(&out);
@@ -388,6 +395,16 @@ std::vector<Track> RestJoiner::Finish(std::vector<TrackStart> starts,
   return out;
 }
 
+std::vector<Track> RestJoiner::PushFrom(long long now, Tracker& tracker) {
+  std::vector<TrackStart> starts = tracker.TakeStarted();
+  return Push(now, std::move(starts), tracker.TakeFinished());
+}
+
+std::vector<Track> RestJoiner::FinishFrom(Tracker& tracker) {
+  std::vector<Track> last = tracker.Finish();
+  return Finish(tracker.TakeStarted(), std::move(last));
+}
+
 void RestJoiner::Add(std::vector<TrackStart> starts, std::vector<Track> finished) {
   for (TrackStart& s : starts) {
     Node& n = nodes_[s.id.value()];
@@ -413,7 +430,7 @@ std::vector<Track> RestJoiner::Step(long long now, bool finishing) {
     if (b.started && !b.taken) starts.emplace_back(b.first.frame.value(), j);
   }
   std::sort(starts.begin(), starts.end());
-  std::vector<std::pair<JoinKey, std::pair<long, long>>> joins;
+  std::vector<Join> joins;
   for (const auto& [i, a] : nodes_) {
     if (!a.track || a.end_decided) continue;
     const TrackPoint& end = a.track->points.back();
@@ -427,14 +444,7 @@ std::vector<Track> RestJoiner::Step(long long now, bool finishing) {
       }
     }
   }
-  std::sort(joins.begin(), joins.end());
-  std::map<long, long> next;
-  std::set<long> taken;
-  for (const auto& [key, pair] : joins) {
-    if (next.count(pair.first) || taken.count(pair.second)) continue;
-    next[pair.first] = pair.second;
-    taken.insert(pair.second);
-  }
+  const std::map<long, long> next = TakeGreedily(std::move(joins));
   for (auto& [i, a] : nodes_) {
     if (!a.track || a.end_decided || !settled(a.track->last_frame().value())) continue;
     a.end_decided = true;
@@ -524,6 +534,18 @@ std::vector<Track> FollowTwins(std::vector<Track> tracks, const TwinOptions& opt
     a.points.insert(a.points.end(), twin.points.begin() + from, twin.points.end());
   }
   return tracks;
+}
+
+std::vector<Track> ApplySequenceRules(std::vector<Track> tracks,
+                                      const std::vector<CandidateFrame>& frames,
+                                      const TrackerOptions& tracker,
+                                      const DepartureOptions& departures,
+                                      const RestOptions& rests, const TwinOptions& twins,
+                                      const EndOptions& ends) {
+  tracks = SpliceDepartures(std::move(tracks), tracker.min_track_frames, departures);
+  tracks = JoinRests(std::move(tracks), tracker.fps, rests);
+  tracks = FollowTwins(std::move(tracks), twins);
+  return ExtendEnds(std::move(tracks), frames, tracker, ends);
 }
 
 }  // namespace aviary

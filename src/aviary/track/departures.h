@@ -141,6 +141,10 @@ class RestJoiner {
                           std::vector<Track> finished);
   // After Tracker::Finish(): every track left, joined.
   std::vector<Track> Finish(std::vector<TrackStart> starts, std::vector<Track> finished);
+  // The same, taking what `tracker` gives out: after tracker.Push(frame `now`), and in place
+  // of tracker.Finish().
+  std::vector<Track> PushFrom(long long now, Tracker& tracker);
+  std::vector<Track> FinishFrom(Tracker& tracker);
   std::size_t held() const { return nodes_.size(); }
   // Tracks given out so far as part of an earlier one (each join removes one track).
   long joined() const { return joined_; }
@@ -163,6 +167,16 @@ class RestJoiner {
   long joined_ = 0;
   std::map<long, Node> nodes_;  // by track id
 };
+
+// The WILD benchmark's rules on the tracks of one sequence's `frames` (TrackCandidates, weak
+// tracks dropped), in order: departures spliced, rests (landings, take-offs, stop-overs)
+// joined, twins followed, ends extended. `aviary wild benchmark` and bench/track_scene.
+std::vector<Track> ApplySequenceRules(std::vector<Track> tracks,
+                                      const std::vector<CandidateFrame>& frames,
+                                      const TrackerOptions& tracker,
+                                      const DepartureOptions& departures,
+                                      const RestOptions& rests, const TwinOptions& twins,
+                                      const EndOptions& ends);
 
 // `tracks`: the tracks of one frame range (TrackCandidates), `min_track_frames` the
 // tracker's. Returns the tracks after splicing, with ids renumbered 0, 1, ... in the
