@@ -44,6 +44,8 @@ void RestOptions::Check() const {
   check(distance, "--rest-distance", 0, 5, "metres");
   check(flight_lateral, "--flight-lateral", 0, 5, "metres");
   check(flight_speed, "--flight-speed", 0, 50, "m/s");
+  // A flying end's line of flight is its velocity's direction: there is none at rest.
+  if (!(flight_speed > 0)) ThrowInput("--flight-speed must be > 0 m/s (got {})", flight_speed);
   check(still_share, "--still-share", 0, 1, "");
   check(flight_reach, "--flight-reach", 0, 100, "");
   if (flight_gap > 0 && !(still_share < 1)) {

@@ -577,6 +577,10 @@ TEST(SpliceDepartures, BadOptionsNameTheFlag) {
   r.flight_gap = -2;
   EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--flight-gap"), std::string::npos);
   r = {};
+  r.flight_speed = 0;  // a still "flying" end would have no line of flight
+  EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--flight-speed must be > 0"),
+            std::string::npos);
+  r = {};
   r.stopover_gap = -1;
   EXPECT_NE(testing::ErrorOf([&] { r.Check(); }).find("--stopover-gap"), std::string::npos);
   r = {};
