@@ -32,6 +32,18 @@ class DetectTrain : public Command {
     r.Add("core_erosion", &sim_.core_erosion,
           "core target: each bird's mask eroded by this many pixels at the input scale (1..8)",
           "--core-erosion");
+    r.Add("head", &head_,
+          "instance head: core (eroded masks seed instances) or centre (a centre heat map and "
+          "offsets, docs/detect.md)");
+    r.Add("centre_sigma", &centre_sigma_,
+          "centre head: the heat map's Gaussian sigma, pixels at the input scale",
+          "--centre-sigma");
+    r.Add("peak_radius", &t.model.peak_radius,
+          "centre head: a seed is a heat-map maximum within this radius, pixels at the input "
+          "scale (stored in the model)",
+          "--peak-radius");
+    r.Add("offset_weight", &t.offset_weight, "centre head: weight of the offsets' L1 loss",
+          "--offset-weight");
     r.Add("widths", &widths_, "channels per resolution level (2 to 5 levels)");
     r.Add("epochs", &t.epochs, "training epochs");
     r.Add("steps", &t.steps_per_epoch, "batches per epoch", "--steps");
@@ -74,6 +86,17 @@ class DetectTrain : public Command {
       train_.model.widths.push_back(static_cast<int>(w));
     }
     train_.model.input_scale = scale_;
+    if (head_ == "core") {
+      train_.model.head = LearnedModelInfo::Head::kCore;
+    } else if (head_ == "centre") {
+      train_.model.head = LearnedModelInfo::Head::kCentre;
+      if (!(centre_sigma_ >= 0.5 && centre_sigma_ <= 32)) {
+        ThrowInput("--centre-sigma {}: outside 0.5..32 pixels", centre_sigma_);
+      }
+      sim_.centre_sigma = centre_sigma_;
+    } else {
+      ThrowInput("--head {}: core or centre", head_);
+    }
     train_.model.trained_on = dataset_.empty()
         ? fmt::format("COCO {} ({} epochs x {} steps, seed {})", coco_.string(), train_.epochs,
                       train_.steps_per_epoch, seed_)
@@ -86,7 +109,8 @@ class DetectTrain : public Command {
       sets = LoadSimulatedTrainingSets(dataset_, sim_);
       train_.model.reference_width = sets.frame_width;
     } else {
-      auto images = LoadCocoTrainingImages(coco_, images_, scale_, sim_.core_erosion);
+      auto images =
+          LoadCocoTrainingImages(coco_, images_, scale_, sim_.core_erosion, sim_.centre_sigma);
       // Hold out the last images (by id order) when there are enough.
       const std::size_t held = images.size() >= 4
           ? std::max<std::size_t>(1, std::lround(images.size() * sim_.held_out_fraction))
@@ -117,6 +141,8 @@ class DetectTrain : public Command {
   SimulatedSetOptions sim_;
   TrainOptions train_;
   double scale_ = 0.5;
+  std::string head_ = "core";
+  double centre_sigma_ = 3;
   std::vector<double> widths_ = {12, 24, 48};
   int seed_ = 1;
 };

@@ -70,6 +70,9 @@ std::string HeaderText(const LearnedModelInfo& info, const std::string& payload)
   text += fmt::format("reference_width {}\n", info.reference_width);
   text += fmt::format("threshold {}\n", info.threshold);
   text += fmt::format("core_threshold {}\n", info.core_threshold);
+  text +=
+      fmt::format("head {}\n", info.head == LearnedModelInfo::Head::kCentre ? "centre" : "core");
+  text += fmt::format("peak_radius {}\n", info.peak_radius);
   text += fmt::format("min_area {}\n", info.min_area);
   text += fmt::format("min_score {}\n", info.min_score);
   std::string trained_on = info.trained_on;
@@ -101,6 +104,9 @@ void CheckInfo(const LearnedModelInfo& info, const std::string& where) {
     ThrowInput("{}: reference_width {} outside 0..100000", where, info.reference_width);
   }
   if (info.min_area < 1) ThrowInput("{}: min_area {} is not positive", where, info.min_area);
+  if (info.peak_radius < 1 || info.peak_radius > 32) {
+    ThrowInput("{}: peak_radius {} outside 1..32", where, info.peak_radius);
+  }
   if (!(info.min_score >= 0 && info.min_score < 1)) {
     ThrowInput("{}: min_score {} outside [0, 1)", where, info.min_score);
   }
@@ -167,6 +173,18 @@ ParsedFile ParseHeader(const fs::path& path, std::ifstream& in) {
       number(&parsed.info.min_area);
     } else if (key == "min_score" && parsed.info.version >= 2) {
       number(&parsed.info.min_score);
+    } else if (key == "head" && parsed.info.version >= 3) {
+      std::string head;
+      fields >> head;
+      if (head == "core") {
+        parsed.info.head = LearnedModelInfo::Head::kCore;
+      } else if (head == "centre") {
+        parsed.info.head = LearnedModelInfo::Head::kCentre;
+      } else {
+        fail(fmt::format("line {}: head '{}' is neither core nor centre", line_number, head));
+      }
+    } else if (key == "peak_radius" && parsed.info.version >= 3) {
+      number(&parsed.info.peak_radius);
     } else if (key == "trained_on") {
       parsed.info.trained_on = line.size() > key.size() + 1 ? line.substr(key.size() + 1) : "";
     } else if (key == "payload_bytes") {
@@ -219,7 +237,7 @@ SegNet ReadPayload(const fs::path& path, const ParsedFile& parsed, std::ifstream
   if (Fnv1a(payload) != parsed.payload_hash) {
     ThrowInput("{}: the weights do not match the header's checksum: the file is damaged", name);
   }
-  SegNet net(parsed.info.widths);
+  SegNet net(parsed.info.widths, Outputs(parsed.info));
   std::size_t at = 0;
   auto take = [&](void* dst, std::size_t bytes) {
     if (payload.size() - at < bytes) ThrowInput("{}: the weights end inside a tensor", name);
@@ -273,16 +291,29 @@ class LearnedSegmenter : public InstanceSegmenter {
       cv::resize(bgr, input, size, 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     }
     LearnedMaps maps = RunNetwork(net_, input, torch::kCPU);
+    // Back at full resolution the offsets are in full-resolution pixels, and so is the
+    // seeds' window.
+    const double to_full = double(bgr.cols) / input.cols;
     if (input.size() != bgr.size()) {
       cv::resize(maps.bird, maps.bird, bgr.size(), 0, 0, cv::INTER_LINEAR);
       cv::resize(maps.core, maps.core, bgr.size(), 0, 0, cv::INTER_LINEAR);
+      if (!maps.offset_x.empty()) {
+        cv::resize(maps.offset_x, maps.offset_x, bgr.size(), 0, 0, cv::INTER_LINEAR);
+        cv::resize(maps.offset_y, maps.offset_y, bgr.size(), 0, 0, cv::INTER_LINEAR);
+        maps.offset_x *= to_full;
+        maps.offset_y *= double(bgr.rows) / input.rows;
+      }
     }
+    maps.peak_radius = std::max(1, static_cast<int>(std::lround(info_.peak_radius * to_full)));
     return maps;
   }
 
   std::vector<InstanceMask> Segment(const cv::Mat& bgr, camera_t camera, frame_t frame) override {
     const LearnedMaps maps = Maps(bgr);
-    std::vector<InstanceMask> found = InstancesFromMaps(maps.bird, maps.core, info_, camera, frame);
+    std::vector<InstanceMask> found =
+        info_.head == LearnedModelInfo::Head::kCentre
+            ? InstancesFromCentres(maps, info_, camera, frame)
+            : InstancesFromMaps(maps.bird, maps.core, info_, camera, frame);
     if (info_.min_score > 0) {
       std::erase_if(found, [&](const InstanceMask& m) { return m.score < info_.min_score; });
     }
@@ -300,8 +331,12 @@ class LearnedSegmenter : public InstanceSegmenter {
 
 }  // namespace
 
-SegNetImpl::SegNetImpl(const std::vector<int>& widths) {
-  AVIARY_CHECK(widths.size() >= 2);
+int Outputs(const LearnedModelInfo& info) {
+  return info.head == LearnedModelInfo::Head::kCentre ? 4 : 2;
+}
+
+SegNetImpl::SegNetImpl(const std::vector<int>& widths, int outputs) {
+  AVIARY_CHECK(widths.size() >= 2 && (outputs == 2 || outputs == 4));
   for (std::size_t i = 0; i < widths.size(); ++i) {
     const int in = i == 0 ? 3 : widths[i - 1];
     torch::nn::Sequential level(Conv(in, widths[i], i == 0 ? 1 : 2), torch::nn::ReLU(),
@@ -312,7 +347,14 @@ SegNetImpl::SegNetImpl(const std::vector<int>& widths) {
     torch::nn::Sequential level(Conv(widths[i] + widths[i - 1], widths[i - 1]), torch::nn::ReLU());
     up_.push_back(register_module(fmt::format("up{}", i), level));
   }
-  head_ = register_module("head", torch::nn::Conv2d(torch::nn::Conv2dOptions(widths[0], 2, 1)));
+  head_ =
+      register_module("head", torch::nn::Conv2d(torch::nn::Conv2dOptions(widths[0], outputs, 1)));
+  if (outputs == 4) {
+    // The centre heat map starts at a prior of 0.1 everywhere (bias -2.19, as CenterNet
+    // does): at 0.5 the focal loss of the ~10^4 background pixels per centre swamps the start.
+    torch::NoGradGuard no_grad;
+    head_->bias[1].fill_(-2.19);
+  }
 }
 
 torch::Tensor SegNetImpl::forward(torch::Tensor x) {
@@ -359,13 +401,23 @@ LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device) {
     cv::copyMakeBorder(bgr, padded, 0, h - bgr.rows, 0, w - bgr.cols, cv::BORDER_REPLICATE);
   }
   torch::NoGradGuard no_grad;
-  torch::Tensor probabilities =
-      torch::sigmoid(net->forward(ImagesToTensor({padded}).to(device))).to(torch::kCPU).contiguous();
+  const torch::Tensor out = net->forward(ImagesToTensor({padded}).to(device));
+  // Channels 0 and 1 are logits of probabilities; 2 and 3 (centre head) offsets, as they are.
+  torch::Tensor maps_tensor = out.clone();
+  maps_tensor.narrow(1, 0, 2).sigmoid_();
+  maps_tensor = maps_tensor.to(torch::kCPU).contiguous();
+  const float* p = maps_tensor.data_ptr<float>();
+  const cv::Rect inside(0, 0, bgr.cols, bgr.rows);
+  auto plane = [&](int k) {
+    return cv::Mat(h, w, CV_32F, const_cast<float*>(p + k * h * w))(inside).clone();
+  };
   LearnedMaps maps;
-  const float* p = probabilities.data_ptr<float>();
-  maps.bird = cv::Mat(h, w, CV_32F, const_cast<float*>(p))(cv::Rect(0, 0, bgr.cols, bgr.rows)).clone();
-  maps.core =
-      cv::Mat(h, w, CV_32F, const_cast<float*>(p + h * w))(cv::Rect(0, 0, bgr.cols, bgr.rows)).clone();
+  maps.bird = plane(0);
+  maps.core = plane(1);
+  if (maps_tensor.size(1) == 4) {
+    maps.offset_x = plane(2);
+    maps.offset_y = plane(3);
+  }
   return maps;
 }
 
@@ -426,8 +478,14 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
   if (options.min_score > 0) info.min_score = options.min_score;
   // The values in use, the model's own or the run's overrides: what a log should show.
   std::string description =
-      fmt::format("learned {} (threshold {}, core threshold {}, min area {})", model.string(),
-                  info.threshold, info.core_threshold, info.min_area);
+      info.head == LearnedModelInfo::Head::kCentre
+          ? fmt::format(
+                "learned {} (centre head, threshold {}, peak threshold {}, peak radius "
+                "{}, min area {})",
+                model.string(), info.threshold, info.core_threshold, info.peak_radius,
+                info.min_area)
+          : fmt::format("learned {} (threshold {}, core threshold {}, min area {})", model.string(),
+                        info.threshold, info.core_threshold, info.min_area);
   return learned::MakeLearnedSegmenter(info, std::move(net), std::move(description));
 }
 

@@ -23,8 +23,9 @@ namespace aviary {
 
 // What a model file's header holds (everything but the weights).
 struct LearnedModelInfo {
-  // 2 adds min_score; version 1 files (no min_score: 0) are still read.
-  static constexpr int kFormatVersion = 2;
+  // 2 adds min_score; 3 adds head and peak_radius. Older files (no min_score: 0; the core
+  // head) are still read.
+  static constexpr int kFormatVersion = 3;
   int version = kFormatVersion;
   // Encoder widths, one per resolution level (full, 1/2, 1/4, ...): 2 to 5 levels.
   std::vector<int> widths = {12, 24, 48};
@@ -36,7 +37,20 @@ struct LearnedModelInfo {
   // the network learned: the total factor is input_scale * reference_width / frame width.
   int reference_width = 0;
   double threshold = 0.5;       // bird probability above which a pixel is a bird pixel
-  double core_threshold = 0.5;  // centre-channel probability above which a pixel seeds an instance
+  // What the network's second output is and how instances are made from it:
+  // kCore: "core" probability (each bird's mask eroded on its own); connected components of
+  //   core > core_threshold seed instances, every bird pixel joins its nearest seed.
+  // kCentre: a heat map of the birds' centres (a Gaussian around each visible mask's centroid)
+  //   and two more outputs, each bird pixel's offset to its bird's centre (as in
+  //   Panoptic-DeepLab): local maxima of the heat map above core_threshold are the seeds, and
+  //   every bird pixel joins the seed nearest to the centre its offset points at. One peak per
+  //   bird however its core is shaped (a head and a body seeded apart make two cores), and two
+  //   peaks for two birds that overlap in the image (which share a core).
+  enum class Head { kCore, kCentre };
+  Head head = Head::kCore;
+  double core_threshold = 0.5;  // core probability (kCore) or heat-map peak (kCentre) of a seed
+  // kCentre: a seed is a heat-map maximum over a (2 r + 1)^2 window, r in input-scale pixels.
+  int peak_radius = 3;
   int min_area = 6;             // smallest instance kept, full-resolution pixels
   // Instances scored (mean bird probability) below this are dropped unless the user gives
   // `--score-threshold` (`aviary detect train --score-threshold`); 0: none. The model's
@@ -71,7 +85,11 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
 // Per-pixel maps of one frame at full resolution (tests, inspection): CV_32F bird and centre
 // probabilities. The segmenter must come from LoadLearnedSegmenter.
 struct LearnedMaps {
-  cv::Mat bird, core;
+  cv::Mat bird, core;  // core: the core probability or (centre head) the centre heat map
+  // Centre head only: each pixel's offset to its bird's centre, full-resolution pixels, and
+  // the seeds' maximum window radius at full resolution.
+  cv::Mat offset_x, offset_y;
+  int peak_radius = 0;
 };
 LearnedMaps LearnedSegmenterMaps(InstanceSegmenter& segmenter, const cv::Mat& bgr);
 
@@ -83,5 +101,15 @@ LearnedMaps LearnedSegmenterMaps(InstanceSegmenter& segmenter, const cv::Mat& bg
 std::vector<InstanceMask> InstancesFromMaps(const cv::Mat& bird, const cv::Mat& core,
                                             const LearnedModelInfo& info, camera_t camera,
                                             frame_t frame);
+
+// The centre head's instances (LearnedModelInfo::Head::kCentre): seeds are the local maxima of
+// `maps.core` (the heat map) over a (2 maps.peak_radius + 1)^2 window above
+// info.core_threshold on bird pixels (a plateau of equal maxima is one seed, at its centroid);
+// in each 8-connected component of bird pixels, a component with no seed is one instance, one
+// with several splits its pixels by the seed nearest to pixel + offset (pixel alone when the
+// offsets are empty). Score as above. Exposed for tests.
+std::vector<InstanceMask> InstancesFromCentres(const LearnedMaps& maps,
+                                               const LearnedModelInfo& info, camera_t camera,
+                                               frame_t frame);
 
 }  // namespace aviary

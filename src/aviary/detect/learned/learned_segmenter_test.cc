@@ -22,7 +22,9 @@ using testing::ErrorOf;
 
 // Frames of a grey textured wall with a few dark brown ellipses ("birds"), some touching;
 // `bars` thin bars of the birds' colour ("perches", not birds) across each frame.
-std::vector<TrainingImage> SyntheticImages(int count, unsigned seed, int bars = 0) {
+// `centre_sigma` > 0: with the centre head's targets.
+std::vector<TrainingImage> SyntheticImages(int count, unsigned seed, int bars = 0,
+                                           double centre_sigma = 0) {
   cv::RNG rng(seed);
   std::vector<TrainingImage> images;
   for (int i = 0; i < count; ++i) {
@@ -43,6 +45,8 @@ std::vector<TrainingImage> SyntheticImages(int count, unsigned seed, int bars = 
     TrainingImage image;
     image.bgr = bgr;
     TargetsFromInstances(ids, &image.bird, &image.core);
+    if (centre_sigma > 0)
+      CentreTargetsFromInstances(ids, centre_sigma, &image.centre, &image.offset);
     image.name = std::to_string(i);
     images.push_back(image);
   }
@@ -123,7 +127,8 @@ TEST(LearnedSegmenter, TrainsSavesLoadsAndFindsBirds) {
 
   const LearnedModelInfo info = ReadLearnedModelInfo(model);
   EXPECT_EQ(info.widths, (std::vector<int>{8, 16}));
-  EXPECT_EQ(info.version, 2);
+  EXPECT_EQ(info.version, 3);
+  EXPECT_EQ(info.head, LearnedModelInfo::Head::kCore);
   EXPECT_EQ(info.min_score, 0);  // SmallOptions stores no score threshold
 
   // Determinism: the same seed on one thread gives the same file, byte for byte; another
@@ -182,15 +187,66 @@ TEST(LearnedSegmenter, TrainsSavesLoadsAndFindsBirds) {
   EXPECT_TRUE(segment(dir / "scored.pt", 0).empty());     // every mask under the model's own
   EXPECT_EQ(segment(dir / "scored.pt", 1e-6), masks);     // the run's threshold wins
   EXPECT_THAT(write("badscore.pt", with_score("1.5")), HasSubstr("min_score 1.5 outside [0, 1)"));
-  // Version 1 files (before min_score) still load, without a stored threshold; a version 1
-  // file with the field is refused.
-  std::string v1 = bytes;
+  // Version 2 files (before head and peak_radius) load as core-head models, version 1 files
+  // (before min_score) without a stored threshold; a file with a field its version does not
+  // have is refused.
+  std::string v2 = bytes;
+  v2.replace(0, std::string("aviary-segnet 3").size(), "aviary-segnet 2");
+  EXPECT_THAT(write("v2-field.pt", v2), HasSubstr("unknown field 'head'"));
+  v2.erase(v2.find("head core\n"), 10);
+  v2.erase(v2.find("peak_radius 3\n"), 14);
+  WriteFileAtomically(dir / "v2.pt", v2);
+  EXPECT_EQ(ReadLearnedModelInfo(dir / "v2.pt").version, 2);
+  EXPECT_EQ(segment(dir / "v2.pt", 0), masks);
+  std::string v1 = v2;
   v1.replace(0, std::string("aviary-segnet 2").size(), "aviary-segnet 1");
   EXPECT_THAT(write("v1-field.pt", v1), HasSubstr("unknown field 'min_score'"));
   v1.erase(v1.find("min_score 0\n"), 12);
   WriteFileAtomically(dir / "v1.pt", v1);
   EXPECT_EQ(ReadLearnedModelInfo(dir / "v1.pt").version, 1);
   EXPECT_EQ(segment(dir / "v1.pt", 0), masks);
+}
+
+// The centre head (--head centre): a heat map of the birds' centres and offsets to them
+// instead of the core; it trains, its model file says so and loads back with the same
+// weights, and its instances are about one per ellipse.
+TEST(LearnedSegmenter, CentreHeadTrainsSavesLoadsAndFindsBirds) {
+  testing::TempDir dir;
+  const auto train = SyntheticImages(12, 1, 0, 2.0), held = SyntheticImages(3, 2, 0, 2.0);
+  TrainOptions o = SmallOptions();
+  o.model.head = LearnedModelInfo::Head::kCentre;
+  o.model.peak_radius = 2;
+  o.epochs = 6;
+  const fs::path model = dir / "c.pt";
+  const TrainReport report = TrainLearnedSegmenter(train, held, o, model);
+  std::cerr << "losses " << report.epoch_loss.front() << " .. " << report.epoch_loss.back()
+            << ", held-out pixel precision " << report.held_out.precision() << " recall "
+            << report.held_out.recall() << "\n";
+  EXPECT_LT(report.epoch_loss.back(), 0.7 * report.epoch_loss.front());
+  EXPECT_GT(report.held_out.recall(), 0.6);
+  EXPECT_GT(report.held_out.precision(), 0.3);
+  const LearnedModelInfo info = ReadLearnedModelInfo(model);
+  EXPECT_EQ(info.head, LearnedModelInfo::Head::kCentre);
+  EXPECT_EQ(info.peak_radius, 2);
+  auto segmenter = LoadLearnedSegmenter(model);
+  EXPECT_THAT(segmenter->Describe(), HasSubstr("centre head"));
+  const PixelCounts again = EvaluatePixels(*segmenter, held);
+  EXPECT_EQ(again.true_positive, report.held_out.true_positive);
+  const LearnedMaps maps = LearnedSegmenterMaps(*segmenter, held[0].bgr);
+  ASSERT_FALSE(maps.offset_x.empty());
+  ASSERT_EQ(maps.offset_y.size(), held[0].bgr.size());
+  std::size_t found = 0;
+  for (const auto& image : held)
+    found += segmenter->Segment(image.bgr, camera_t(0), frame_t(0)).size();
+  std::cerr << "centre head: " << found << " instances for 12 ellipses\n";
+  EXPECT_GE(found, 8u);  // measured 11 (held-out pixels: precision 0.63, recall 0.96)
+  EXPECT_LE(found, 16u);
+  // Options: a centre-head model needs the images' centre targets.
+  EXPECT_THAT(ErrorOf([&] { TrainLearnedSegmenter(SyntheticImages(2, 3), {}, o, dir / "x.pt"); }),
+              HasSubstr("has no centre targets"));
+  o.model.peak_radius = 0;
+  EXPECT_THAT(ErrorOf([&] { TrainLearnedSegmenter(train, {}, o, dir / "x.pt"); }),
+              HasSubstr("--peak-radius 0"));
 }
 
 // The soft Dice term (--dice): training still converges and finds the ellipses, the masks are

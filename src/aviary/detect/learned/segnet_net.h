@@ -17,14 +17,16 @@ namespace aviary::learned {
 
 // U-Net-lite: per level two 3x3 convolutions (the first of each level below the top with
 // stride 2), then per level back up a bilinear 2x upsampling, the skip connection of that
-// level and one 3x3 convolution; a 1x1 head gives two logits per pixel: bird, and bird centre
-// ("core": the bird's pixels away from its outline, which separates birds that touch).
+// level and one 3x3 convolution; a 1x1 head gives per pixel the bird logit, then (core head)
+// the core logit ("core": the bird's pixels away from its outline, which separates birds that
+// touch) or (centre head) the centre heat map's logit and the offset to the bird's centre, x
+// and y in input pixels (LearnedModelInfo::Head).
 // No normalisation layers: training and inference compute the same function, and batch
 // statistics cannot make one image's output depend on another's.
 class SegNetImpl : public torch::nn::Module {
  public:
-  explicit SegNetImpl(const std::vector<int>& widths);
-  // x: N x 3 x H x W (BGR / 255 - 0.5), H and W multiples of Multiple(); N x 2 x H x W logits.
+  SegNetImpl(const std::vector<int>& widths, int outputs);
+  // x: N x 3 x H x W (BGR / 255 - 0.5), H and W multiples of Multiple(); N x outputs x H x W.
   torch::Tensor forward(torch::Tensor x);
   int Multiple() const { return 1 << (static_cast<int>(down_.size()) - 1); }
 
@@ -35,12 +37,16 @@ class SegNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(SegNet);
 
+// The head's outputs per pixel for a model: 2 (core head) or 4 (centre head).
+int Outputs(const LearnedModelInfo& info);
+
 // BGR CV_8UC3 images (all of one size, a multiple of net->Multiple()) as a normalised float
 // tensor N x 3 x H x W.
 torch::Tensor ImagesToTensor(const std::vector<cv::Mat>& images);
 
-// Bird and core probabilities (CV_32F) of one image at the network's input scale, any size
-// (padded by edge replication to a multiple and cropped back).
+// Bird and core (or centre heat-map) probabilities (CV_32F) of one image at the network's
+// input scale, any size (padded by edge replication to a multiple and cropped back), and for a
+// centre-head network the offsets in input pixels.
 LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device);
 
 // Writes the model file (header + weights, docs/formats.md) atomically.

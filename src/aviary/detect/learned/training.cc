@@ -72,6 +72,27 @@ torch::Tensor DiceLoss(const torch::Tensor& logits, const torch::Tensor& target)
   return 1 - (2 * (p * target).sum() + 1) / (p.sum() + target.sum() + 1);
 }
 
+// The centre heat map's loss: CenterNet's penalty-reduced focal loss (Zhou et al. 2019,
+// "Objects as Points"), normalised by the number of centres. Each centre pixel (target 1) is a
+// positive, down-weighted by (1 - p)^2 once found; every other pixel a negative, down-weighted
+// by p^2 and by (1 - target)^4 near a centre, so that the pixels next to a bird's centre are
+// barely punished for being high. Written here: libtorch has no such loss.
+torch::Tensor CentreFocalLoss(const torch::Tensor& logits, const torch::Tensor& target) {
+  const torch::Tensor p = torch::sigmoid(logits).clamp(1e-4, 1 - 1e-4);
+  const torch::Tensor positive = (target >= 1).to(torch::kFloat);
+  const torch::Tensor pos = -(torch::log(p) * (1 - p).pow(2) * positive).sum();
+  const torch::Tensor neg =
+      -(torch::log(1 - p) * p.pow(2) * (1 - target).pow(4) * (1 - positive)).sum();
+  return (pos + neg) / positive.sum().clamp_min(1);
+}
+
+// Offsets: mean absolute error (pixels) over the bird pixels, as Panoptic-DeepLab's L1.
+torch::Tensor OffsetLoss(const torch::Tensor& predicted, const torch::Tensor& target,
+                         const torch::Tensor& bird) {
+  const torch::Tensor weight = bird.unsqueeze(1);
+  return ((predicted - target).abs() * weight).sum() / (2 * weight.sum()).clamp_min(1);
+}
+
 }  // namespace
 
 void TrainOptions::Check() const {
@@ -89,6 +110,12 @@ void TrainOptions::Check() const {
   if (!(dice_weight >= 0 && dice_weight <= 100)) ThrowInput("--dice {}: in [0, 100]", dice_weight);
   if (!(hard_negative_ratio >= 0 && hard_negative_ratio <= 1000)) {
     ThrowInput("--hard-negatives {}: in [0, 1000] (0: off)", hard_negative_ratio);
+  }
+  if (!(offset_weight >= 0 && offset_weight <= 100)) {
+    ThrowInput("--offset-weight {}: in [0, 100]", offset_weight);
+  }
+  if (model.peak_radius < 1 || model.peak_radius > 32) {
+    ThrowInput("--peak-radius {}: 1..32 pixels", model.peak_radius);
   }
   if (threads < 0) ThrowInput("--threads {}: 0 (every core) or more", threads);
   if (device != "auto" && device != "cpu" && device != "cuda") {
@@ -119,6 +146,17 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
                                   const std::function<void(int, int, double)>& progress) {
   options.Check();
   if (train.empty()) ThrowInput("no training images");
+  const bool centre_head = options.model.head == LearnedModelInfo::Head::kCentre;
+  if (centre_head) {
+    for (const auto& image : train) {
+      if (image.centre.empty() || image.offset.empty()) {
+        ThrowInput(
+            "training image {} has no centre targets: the centre head needs images "
+            "loaded with a centre sigma",
+            image.name);
+      }
+    }
+  }
   for (const auto& image : train) {
     if (image.bgr.cols < options.crop || image.bgr.rows < options.crop) {
       ThrowInput("--crop {} is larger than training image {} ({}x{} at the input scale)",
@@ -141,7 +179,8 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
                           ? options.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
   torch::manual_seed(options.seed);
-  SegNet net(options.model.widths);
+  const int outputs = learned::Outputs(options.model);
+  SegNet net(options.model.widths, outputs);
   net->to(device);
   net->train();
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.lr));
@@ -150,7 +189,7 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
   const auto bird_pixels = BirdPixels(train);
   const int crop = options.crop;
   std::vector<cv::Mat> images(options.batch);
-  torch::Tensor target = torch::empty({options.batch, 2, crop, crop}, torch::kFloat);
+  torch::Tensor target = torch::empty({options.batch, outputs, crop, crop}, torch::kFloat);
   const int decay_epoch = std::max(1, options.epochs * 2 / 3);
   for (int epoch = 0; epoch < options.epochs; ++epoch) {
     if (epoch == decay_epoch) {
@@ -184,22 +223,38 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
         }
         const bool flip = std::uniform_int_distribution<int>(0, 1)(rng) == 1;
         const cv::Rect rect(x, y, crop, crop);
-        cv::Mat bird, core;  // fresh buffers: the training images are never written
+        cv::Mat bird, core, heat, offset;  // fresh buffers: the images are never written
         if (flip) {
           cv::flip(image.bgr(rect), images[b], 1);
           cv::flip(image.bird(rect), bird, 1);
-          cv::flip(image.core(rect), core, 1);
+          cv::flip(centre_head ? image.centre(rect) : image.core(rect), heat, 1);
+          if (centre_head) cv::flip(image.offset(rect), offset, 1);
         } else {
           images[b] = image.bgr(rect).clone();
           bird = image.bird(rect);
-          core = image.core(rect);
+          heat = centre_head ? image.centre(rect) : image.core(rect);
+          if (centre_head) offset = image.offset(rect);
         }
+        // A mirrored image mirrors the offsets' x.
+        const float x_sign = flip ? -1.0f : 1.0f;
         for (int r = 0; r < crop; ++r) {
           const uchar* br = bird.ptr<uchar>(r);
-          const uchar* cr = core.ptr<uchar>(r);
-          for (int c = 0; c < crop; ++c) {
-            t[((b * 2 + 0) * crop + r) * crop + c] = br[c];
-            t[((b * 2 + 1) * crop + r) * crop + c] = cr[c];
+          float* tb = t + ((b * outputs + 0) * crop + r) * crop;
+          float* th = t + ((b * outputs + 1) * crop + r) * crop;
+          for (int c = 0; c < crop; ++c) tb[c] = br[c];
+          if (centre_head) {
+            const float* hr = heat.ptr<float>(r);
+            const cv::Vec2f* orow = offset.ptr<cv::Vec2f>(r);
+            float* tx = t + ((b * outputs + 2) * crop + r) * crop;
+            float* ty = t + ((b * outputs + 3) * crop + r) * crop;
+            for (int c = 0; c < crop; ++c) {
+              th[c] = hr[c];
+              tx[c] = x_sign * orow[c][0];
+              ty[c] = orow[c][1];
+            }
+          } else {
+            const uchar* cr = heat.ptr<uchar>(r);
+            for (int c = 0; c < crop; ++c) th[c] = cr[c];
           }
         }
       }
@@ -208,11 +263,19 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
       optimizer.zero_grad();
       const torch::Tensor logits = net->forward(input);
       const double hard = options.hard_negative_ratio;
-      torch::Tensor loss = BalancedLoss(logits.select(1, 0), goal.select(1, 0), hard) +
-                           BalancedLoss(logits.select(1, 1), goal.select(1, 1), hard);
+      torch::Tensor loss = BalancedLoss(logits.select(1, 0), goal.select(1, 0), hard);
+      if (centre_head) {
+        loss = loss + CentreFocalLoss(logits.select(1, 1), goal.select(1, 1)) +
+               options.offset_weight *
+                   OffsetLoss(logits.narrow(1, 2, 2), goal.narrow(1, 2, 2), goal.select(1, 0));
+      } else {
+        loss = loss + BalancedLoss(logits.select(1, 1), goal.select(1, 1), hard);
+      }
       if (options.dice_weight > 0) {
-        loss = loss + options.dice_weight * (DiceLoss(logits.select(1, 0), goal.select(1, 0)) +
-                                             DiceLoss(logits.select(1, 1), goal.select(1, 1)));
+        loss = loss + options.dice_weight * DiceLoss(logits.select(1, 0), goal.select(1, 0));
+        if (!centre_head) {
+          loss = loss + options.dice_weight * DiceLoss(logits.select(1, 1), goal.select(1, 1));
+        }
       }
       loss.backward();
       optimizer.step();

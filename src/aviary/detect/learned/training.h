@@ -23,17 +23,25 @@ struct TrainingImage {
   cv::Mat bgr;   // CV_8UC3
   cv::Mat bird;  // CV_8UC1, 0/1
   cv::Mat core;  // CV_8UC1, 0/1
+  // Centre-head targets (empty unless asked for): the centre heat map (CV_32F, a Gaussian of
+  // the set sigma around each visible mask's centroid, the maximum where two overlap, exactly 1
+  // at the pixel nearest each centroid) and each bird pixel's offset to its bird's centroid
+  // (CV_32FC2, x and y in pixels; 0 off the birds).
+  cv::Mat centre, offset;
   std::string name;  // "<camera>@<frame>" or the COCO file name, for messages
 };
 
 // Targets from an instance map (CV_8UC1 or CV_32S, 0 = background, k > 0 = instance k).
 void TargetsFromInstances(const cv::Mat& ids, cv::Mat* bird, cv::Mat* core, int core_erosion = 1);
+// The centre head's targets from an instance map (as above), sigma in pixels.
+void CentreTargetsFromInstances(const cv::Mat& ids, double sigma, cv::Mat* centre, cv::Mat* offset);
 
 struct SimulatedSetOptions {
   int frames = 48;              // frames sampled evenly over the recording (every view each)
   double held_out_fraction = 0.15;  // the last share of the sampled frames is held out
   double input_scale = 1.0;     // images are resized by this factor (the model's input scale)
   int core_erosion = 1;         // core target: each bird eroded by this many pixels (input scale)
+  double centre_sigma = 0;      // > 0: centre-head targets too, this sigma (input-scale pixels)
 };
 
 struct TrainingSets {
@@ -55,7 +63,8 @@ TrainingSets LoadSimulatedTrainingSets(const std::filesystem::path& dataset,
 // missing image, a size that disagrees, or a compressed (string) RLE.
 std::vector<TrainingImage> LoadCocoTrainingImages(const std::filesystem::path& annotations,
                                                   const std::filesystem::path& images_dir,
-                                                  double input_scale, int core_erosion = 1);
+                                                  double input_scale, int core_erosion = 1,
+                                                  double centre_sigma = 0);
 // The instance map (CV_32S) of one COCO image's annotations, for tests.
 cv::Mat CocoInstanceMap(const std::filesystem::path& annotations, const std::string& file_name);
 
@@ -75,6 +84,9 @@ struct TrainOptions {
   // batch (at least 1% of its pixels), so that bird-like background (perches) is learned as
   // background; 0: the plain class-balanced BCE. docs/detect.md "Hard negatives".
   double hard_negative_ratio = 0;
+  // Centre head (model.head): weight of the offsets' L1 loss (pixels) against the bird map's
+  // balanced BCE and the centre heat map's focal loss.
+  double offset_weight = 0.05;
   unsigned seed = 1;
   int threads = 0;            // libtorch intra-op threads; 0: every core
   std::string device = "auto";  // auto, cpu or cuda

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 TrainingImage MakeImage(const cv::Mat& bgr, const cv::Mat& ids, double scale, int core_erosion,
-                        std::string name) {
+                        double centre_sigma, std::string name) {
   TrainingImage image;
   image.name = std::move(name);
   cv::Mat scaled_ids = ids;
@@ -34,7 +34,15 @@ TrainingImage MakeImage(const cv::Mat& bgr, const cv::Mat& ids, double scale, in
     image.bgr = bgr.clone();
   }
   TargetsFromInstances(scaled_ids, &image.bird, &image.core, core_erosion);
+  if (centre_sigma > 0)
+    CentreTargetsFromInstances(scaled_ids, centre_sigma, &image.centre, &image.offset);
   return image;
+}
+
+void CheckCentreSigma(double sigma) {
+  if (!(sigma == 0 || (sigma >= 0.5 && sigma <= 32))) {
+    ThrowInput("--centre-sigma {}: outside 0.5..32 pixels", sigma);
+  }
 }
 
 // Both loaders take the core erosion; one message for both.
@@ -108,6 +116,51 @@ void TargetsFromInstances(const cv::Mat& ids_in, cv::Mat* bird, cv::Mat* core, i
   }
 }
 
+void CentreTargetsFromInstances(const cv::Mat& ids_in, double sigma, cv::Mat* centre,
+                                cv::Mat* offset) {
+  AVIARY_CHECK(ids_in.type() == CV_8UC1 || ids_in.type() == CV_32S);
+  AVIARY_CHECK(sigma > 0);
+  cv::Mat ids;
+  ids_in.convertTo(ids, CV_32S);
+  // Centroids of the visible masks.
+  std::map<int, cv::Point2d> sum;
+  std::map<int, long> count;
+  for (int r = 0; r < ids.rows; ++r) {
+    const int* row = ids.ptr<int>(r);
+    for (int c = 0; c < ids.cols; ++c) {
+      if (row[c] == 0) continue;
+      sum[row[c]] += cv::Point2d(c, r);
+      ++count[row[c]];
+    }
+  }
+  *centre = cv::Mat::zeros(ids.size(), CV_32F);
+  *offset = cv::Mat::zeros(ids.size(), CV_32FC2);
+  std::map<int, cv::Point2d> centroid;
+  const int reach = static_cast<int>(std::ceil(3 * sigma));
+  for (const auto& [id, s] : sum) {
+    const cv::Point2d m = s / static_cast<double>(count[id]);
+    centroid[id] = m;
+    const int cx = static_cast<int>(std::lround(m.x)), cy = static_cast<int>(std::lround(m.y));
+    for (int r = std::max(0, cy - reach); r <= std::min(ids.rows - 1, cy + reach); ++r) {
+      float* h = centre->ptr<float>(r);
+      for (int c = std::max(0, cx - reach); c <= std::min(ids.cols - 1, cx + reach); ++c) {
+        const double d2 = (c - m.x) * (c - m.x) + (r - m.y) * (r - m.y);
+        h[c] = std::max(h[c], static_cast<float>(std::exp(-d2 / (2 * sigma * sigma))));
+      }
+    }
+    if (cx >= 0 && cy >= 0 && cx < ids.cols && cy < ids.rows) centre->at<float>(cy, cx) = 1;
+  }
+  for (int r = 0; r < ids.rows; ++r) {
+    const int* row = ids.ptr<int>(r);
+    cv::Vec2f* o = offset->ptr<cv::Vec2f>(r);
+    for (int c = 0; c < ids.cols; ++c) {
+      if (row[c] == 0) continue;
+      const cv::Point2d& m = centroid[row[c]];
+      o[c] = cv::Vec2f(static_cast<float>(m.x - c), static_cast<float>(m.y - r));
+    }
+  }
+}
+
 TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedSetOptions& options) {
   if (options.frames < 2) ThrowInput("--frames {}: at least 2 frames are needed", options.frames);
   if (!(options.held_out_fraction > 0 && options.held_out_fraction < 1)) {
@@ -117,6 +170,7 @@ TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedS
     ThrowInput("--input-scale {}: outside 0.25..1", options.input_scale);
   }
   CheckCoreErosion(options.core_erosion);
+  CheckCentreSigma(options.centre_sigma);
   if (!fs::is_directory(dataset)) ThrowInput("{}: dataset directory does not exist", dataset.string());
   const fs::path instances_dir = dataset / "truth" / "instances";
   if (!fs::is_directory(instances_dir)) {
@@ -167,6 +221,7 @@ TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedS
       }
       auto& set = i < options.frames - held_out ? sets.train : sets.held_out;
       set.push_back(MakeImage(views[v], ids, options.input_scale, options.core_erosion,
+                              options.centre_sigma,
                               fmt::format("{}@{}", reader.camera_names()[v], f)));
     }
   }
@@ -303,8 +358,9 @@ cv::Mat CocoInstanceMap(const fs::path& annotations, const std::string& file_nam
 
 std::vector<TrainingImage> LoadCocoTrainingImages(const fs::path& annotations,
                                                   const fs::path& images_dir, double input_scale,
-                                                  int core_erosion) {
+                                                  int core_erosion, double centre_sigma) {
   CheckCoreErosion(core_erosion);
+  CheckCentreSigma(centre_sigma);
   const json doc = ReadCoco(annotations);
   std::vector<TrainingImage> out;
   for (const auto& [id, image] : CocoImages(annotations, doc)) {
@@ -319,7 +375,7 @@ std::vector<TrainingImage> LoadCocoTrainingImages(const fs::path& annotations,
                  annotations.string(), image.width, image.height);
     }
     out.push_back(MakeImage(bgr, InstanceMap(annotations, image), input_scale, core_erosion,
-                              image.file_name));
+                            centre_sigma, image.file_name));
   }
   if (out.empty()) ThrowInput("{}: no images", annotations.string());
   return out;

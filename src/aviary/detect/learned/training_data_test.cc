@@ -1,6 +1,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -75,6 +76,82 @@ TEST(InstancesFromMaps, SplitsTouchingBirdsAtTheirCores) {
   EXPECT_EQ(InstancesFromMaps(bird, core, info, camera_t(1), frame_t(7)).size(), 2u);
 }
 
+TEST(CentreTargetsFromInstances, PeaksAtEachCentroidAndOffsetsPointAtIt) {
+  cv::Mat ids = cv::Mat::zeros(20, 30, CV_8UC1);
+  ids(cv::Rect(2, 2, 5, 5)).setTo(1);  // centroid (4, 4)
+  ids(cv::Rect(7, 2, 5, 5)).setTo(2);  // touching bird 1: centroid (9, 4)
+  cv::Mat heat, offset;
+  CentreTargetsFromInstances(ids, 2.0, &heat, &offset);
+  ASSERT_EQ(heat.type(), CV_32F);
+  ASSERT_EQ(offset.type(), CV_32FC2);
+  EXPECT_EQ(heat.at<float>(4, 4), 1.0f);
+  EXPECT_EQ(heat.at<float>(4, 9), 1.0f);
+  // A Gaussian of sigma 2: one pixel off the centre exp(-1/8), two exp(-4/8); the maximum of
+  // the two birds' where they overlap; 0 beyond 3 sigma.
+  EXPECT_NEAR(heat.at<float>(4, 5), std::exp(-1.0 / 8), 1e-6);
+  EXPECT_NEAR(heat.at<float>(6, 4), std::exp(-4.0 / 8), 1e-6);
+  EXPECT_NEAR(heat.at<float>(4, 6), std::exp(-4.0 / 8), 1e-6);  // 2 from bird 1, 3 from bird 2
+  EXPECT_EQ(heat.at<float>(15, 25), 0.0f);
+  EXPECT_EQ(offset.at<cv::Vec2f>(2, 2), cv::Vec2f(2, 2));
+  EXPECT_EQ(offset.at<cv::Vec2f>(4, 6), cv::Vec2f(-2, 0));  // bird 1's rightmost column
+  EXPECT_EQ(offset.at<cv::Vec2f>(4, 7), cv::Vec2f(2, 0));   // bird 2's leftmost
+  EXPECT_EQ(offset.at<cv::Vec2f>(15, 25), cv::Vec2f(0, 0));
+}
+
+// Two birds that overlap in the image make one bird component: the heat map's two peaks seed
+// two instances and the offsets draw the line between them (here 7 and 3 columns, where the
+// nearest seed alone would cut 5 and 5); a bird whose heat map has one peak is one instance
+// however many blobs its core would have; a component whose heat stays under the threshold is
+// an instance of its own.
+TEST(InstancesFromCentres, SplitsAComponentByItsPeaksAlongTheOffsets) {
+  LearnedMaps maps;
+  maps.bird = cv::Mat::zeros(20, 40, CV_32F);
+  maps.core = cv::Mat::zeros(20, 40, CV_32F);
+  maps.offset_x = cv::Mat::zeros(20, 40, CV_32F);
+  maps.offset_y = cv::Mat::zeros(20, 40, CV_32F);
+  maps.peak_radius = 2;
+  maps.bird(cv::Rect(2, 2, 10, 5)).setTo(0.9);  // columns 2..11, rows 2..6
+  maps.core.at<float>(4, 4) = 0.8;              // peaks at (4, 4) and (9, 4)
+  maps.core(cv::Rect(9, 4, 1, 1)).setTo(0.7);
+  maps.core.at<float>(4, 5) = 0.3;  // lower than its neighbour: not a peak
+  for (int r = 2; r <= 6; ++r) {
+    for (int c = 2; c <= 11; ++c) {
+      const int cx = c <= 8 ? 4 : 9;  // columns 2..8 belong to the left bird
+      maps.offset_x.at<float>(r, c) = static_cast<float>(cx - c);
+      maps.offset_y.at<float>(r, c) = static_cast<float>(4 - r);
+    }
+  }
+  maps.bird(cv::Rect(20, 2, 12, 4)).setTo(0.8);  // one bird, one peak (a plateau of two)
+  maps.core(cv::Rect(25, 3, 2, 1)).setTo(0.9);
+  maps.bird(cv::Rect(20, 12, 4, 4)).setTo(0.7);  // heat under the threshold
+  maps.core(cv::Rect(21, 13, 1, 1)).setTo(0.2);
+  LearnedModelInfo info;
+  info.head = LearnedModelInfo::Head::kCentre;
+  info.min_area = 3;
+  auto masks = InstancesFromCentres(maps, info, camera_t(2), frame_t(5));
+  ASSERT_EQ(masks.size(), 4u);
+  EXPECT_EQ(masks[0].area(), 35);
+  EXPECT_EQ(masks[1].area(), 15);
+  EXPECT_EQ(masks[2].area(), 48);
+  EXPECT_EQ(masks[3].area(), 16);
+  EXPECT_NEAR(masks[3].score, 0.7, 1e-5);
+  EXPECT_EQ(masks[0].source, InstanceMask::kCnn);
+  EXPECT_EQ(masks[0].camera, camera_t(2));
+  EXPECT_EQ(masks[0].frame, frame_t(5));
+  // Without offsets each pixel joins the nearest peak.
+  maps.offset_x.release();
+  maps.offset_y.release();
+  masks = InstancesFromCentres(maps, info, camera_t(2), frame_t(5));
+  ASSERT_EQ(masks.size(), 4u);
+  EXPECT_EQ(masks[0].area(), 25);
+  EXPECT_EQ(masks[1].area(), 25);
+  // A peak threshold above both peaks: the pair is one instance.
+  info.core_threshold = 0.75;
+  masks = InstancesFromCentres(maps, info, camera_t(2), frame_t(5));
+  ASSERT_EQ(masks.size(), 3u);  // (4, 4) still seeds, (9, 4) at 0.7 does not
+  EXPECT_EQ(masks[0].area(), 50);
+  EXPECT_EQ(masks[1].area(), 48);
+}
 
 // A COCO file with one polygon and one uncompressed RLE annotation on a 12x8 image.
 void WriteCoco(const fs::path& dir, const std::string& rle_counts) {
