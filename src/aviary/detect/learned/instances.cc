@@ -8,6 +8,45 @@
 
 namespace aviary {
 
+namespace {
+
+// Run-length instance masks of a label image (CV_32S, 0: no instance, 1..labels-1), each
+// scored by the mean bird probability over its pixels; those under min_area are dropped.
+std::vector<InstanceMask> MasksFromLabels(const cv::Mat& label_image, int labels,
+                                          const cv::Mat& bird, const LearnedModelInfo& info,
+                                          camera_t camera, frame_t frame) {
+  std::vector<InstanceMask> masks(labels);
+  std::vector<double> score_sum(labels, 0);
+  for (int r = 0; r < bird.rows; ++r) {
+    const int* l = label_image.ptr<int>(r);
+    const float* p = bird.ptr<float>(r);
+    int run_label = 0, run_begin = 0;
+    for (int col = 0; col <= bird.cols; ++col) {
+      const int label = col < bird.cols ? l[col] : 0;
+      if (label != 0) score_sum[label] += p[col];
+      if (label != run_label) {
+        if (run_label != 0) masks[run_label].runs.push_back({r, run_begin, col});
+        run_label = label;
+        run_begin = col;
+      }
+    }
+  }
+  std::vector<InstanceMask> out;
+  for (int k = 1; k < labels; ++k) {
+    InstanceMask& mask = masks[k];
+    const int area = mask.area();
+    if (area < std::max(1, info.min_area)) continue;
+    mask.camera = camera;
+    mask.frame = frame;
+    mask.source = InstanceMask::kCnn;
+    mask.score = static_cast<float>(std::clamp(score_sum[k] / area, 0.0, 1.0));
+    out.push_back(std::move(mask));
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<InstanceMask> InstancesFromMaps(const cv::Mat& bird, const cv::Mat& core,
                                             const LearnedModelInfo& info, camera_t camera,
                                             frame_t frame) {
@@ -51,39 +90,18 @@ std::vector<InstanceMask> InstancesFromMaps(const cv::Mat& bird, const cv::Mat& 
     if (own_label[k] == 0) own_label[k] = labels++;
   }
 
-  std::vector<InstanceMask> masks(labels);
-  std::vector<double> score_sum(labels, 0);
+  cv::Mat label_image = cv::Mat::zeros(bird.size(), CV_32S);
   for (int r = 0; r < bird.rows; ++r) {
     const int* b = bird_labels.ptr<int>(r);
-    const float* p = bird.ptr<float>(r);
     const int* n = cores > 1 ? nearest.ptr<int>(r) : nullptr;
-    int run_label = 0, run_begin = 0;
-    for (int col = 0; col <= bird.cols; ++col) {
-      int label = 0;
-      if (col < bird.cols && b[col] != 0) {
-        label = own_label[b[col]] > 0 ? own_label[b[col]] : seed_of_label[n[col]];
-        AVIARY_CHECK(label > 0);
-        score_sum[label] += p[col];
-      }
-      if (label != run_label) {
-        if (run_label != 0) masks[run_label].runs.push_back({r, run_begin, col});
-        run_label = label;
-        run_begin = col;
-      }
+    int* out = label_image.ptr<int>(r);
+    for (int col = 0; col < bird.cols; ++col) {
+      if (b[col] == 0) continue;
+      out[col] = own_label[b[col]] > 0 ? own_label[b[col]] : seed_of_label[n[col]];
+      AVIARY_CHECK(out[col] > 0);
     }
   }
-  std::vector<InstanceMask> out;
-  for (int k = 1; k < labels; ++k) {
-    InstanceMask& mask = masks[k];
-    const int area = mask.area();
-    if (area < std::max(1, info.min_area)) continue;
-    mask.camera = camera;
-    mask.frame = frame;
-    mask.source = InstanceMask::kCnn;
-    mask.score = static_cast<float>(std::clamp(score_sum[k] / area, 0.0, 1.0));
-    out.push_back(std::move(mask));
-  }
-  return out;
+  return MasksFromLabels(label_image, labels, bird, info, camera, frame);
 }
 
 std::vector<InstanceMask> InstancesFromCentres(const LearnedMaps& maps,
@@ -137,53 +155,33 @@ std::vector<InstanceMask> InstancesFromCentres(const LearnedMaps& maps,
     first_label[k] = labels;
     labels += std::max<int>(1, static_cast<int>(seeds_of[k].size()));
   }
-  std::vector<InstanceMask> masks(labels);
-  std::vector<double> score_sum(labels, 0);
+  cv::Mat label_image = cv::Mat::zeros(bird.size(), CV_32S);
   for (int row = 0; row < bird.rows; ++row) {
     const int* b = bird_labels.ptr<int>(row);
-    const float* p = bird.ptr<float>(row);
     const float* dx = offsets ? maps.offset_x.ptr<float>(row) : nullptr;
     const float* dy = offsets ? maps.offset_y.ptr<float>(row) : nullptr;
-    int run_label = 0, run_begin = 0;
-    for (int col = 0; col <= bird.cols; ++col) {
-      int label = 0;
-      if (col < bird.cols && b[col] != 0) {
-        const auto& seeds = seeds_of[b[col]];
-        label = first_label[b[col]];
-        if (seeds.size() > 1) {
-          // The seed nearest to where this pixel's offset points.
-          const double x = col + (offsets ? dx[col] : 0.0), y = row + (offsets ? dy[col] : 0.0);
-          double best = std::numeric_limits<double>::max();
-          for (std::size_t s = 0; s < seeds.size(); ++s) {
-            const double ex = peak_centroids.at<double>(seeds[s], 0) - x;
-            const double ey = peak_centroids.at<double>(seeds[s], 1) - y;
-            if (ex * ex + ey * ey < best) {
-              best = ex * ex + ey * ey;
-              label = first_label[b[col]] + static_cast<int>(s);
-            }
+    int* out = label_image.ptr<int>(row);
+    for (int col = 0; col < bird.cols; ++col) {
+      if (b[col] == 0) continue;
+      const auto& seeds = seeds_of[b[col]];
+      int label = first_label[b[col]];
+      if (seeds.size() > 1) {
+        // The seed nearest to where this pixel's offset points.
+        const double x = col + (offsets ? dx[col] : 0.0), y = row + (offsets ? dy[col] : 0.0);
+        double best = std::numeric_limits<double>::max();
+        for (std::size_t s = 0; s < seeds.size(); ++s) {
+          const double ex = peak_centroids.at<double>(seeds[s], 0) - x;
+          const double ey = peak_centroids.at<double>(seeds[s], 1) - y;
+          if (ex * ex + ey * ey < best) {
+            best = ex * ex + ey * ey;
+            label = first_label[b[col]] + static_cast<int>(s);
           }
         }
-        score_sum[label] += p[col];
       }
-      if (label != run_label) {
-        if (run_label != 0) masks[run_label].runs.push_back({row, run_begin, col});
-        run_label = label;
-        run_begin = col;
-      }
+      out[col] = label;
     }
   }
-  std::vector<InstanceMask> out;
-  for (int k = 1; k < labels; ++k) {
-    InstanceMask& mask = masks[k];
-    const int area = mask.area();
-    if (area < std::max(1, info.min_area)) continue;
-    mask.camera = camera;
-    mask.frame = frame;
-    mask.source = InstanceMask::kCnn;
-    mask.score = static_cast<float>(std::clamp(score_sum[k] / area, 0.0, 1.0));
-    out.push_back(std::move(mask));
-  }
-  return out;
+  return MasksFromLabels(label_image, labels, bird, info, camera, frame);
 }
 
 }  // namespace aviary
