@@ -19,7 +19,9 @@ class DetectTrain : public Command {
  public:
   void Register(OptionRegistry& r) override {
     TrainOptions& t = train_;
-    r.Add("dataset", &dataset_, "simulated dataset to train on (aviary simulate --out, rendered)");
+    r.Add("dataset", &dataset_,
+          "simulated dataset to train on (aviary simulate --out, rendered); several as A,B: "
+          "--frames from each");
     r.Add("coco", &coco_, "COCO instance annotations to train on instead (with --images)");
     r.Add("images", &images_, "directory of the images named by --coco");
     r.Required(r.Add("out", &out_, "model file to write (.pt, docs/formats.md)"));
@@ -86,6 +88,7 @@ class DetectTrain : public Command {
       train_.model.widths.push_back(static_cast<int>(w));
     }
     train_.model.input_scale = scale_;
+    const std::vector<fs::path> datasets = DatasetList(dataset_);
     if (head_ == "core") {
       train_.model.head = LearnedModelInfo::Head::kCore;
     } else if (head_ == "centre") {
@@ -97,16 +100,17 @@ class DetectTrain : public Command {
     } else {
       ThrowInput("--head {}: core or centre", head_);
     }
-    train_.model.trained_on = dataset_.empty()
-        ? fmt::format("COCO {} ({} epochs x {} steps, seed {})", coco_.string(), train_.epochs,
-                      train_.steps_per_epoch, seed_)
-        : fmt::format("simulated {} ({} frames, {} epochs x {} steps, seed {})", dataset_.string(),
-                      sim_.frames, train_.epochs, train_.steps_per_epoch, seed_);
+    train_.model.trained_on =
+        dataset_.empty() ? fmt::format("COCO {} ({} epochs x {} steps, seed {})", coco_.string(),
+                                       train_.epochs, train_.steps_per_epoch, seed_)
+                         : fmt::format("simulated {} ({} frames{}, {} epochs x {} steps, seed {})",
+                                       dataset_, sim_.frames, datasets.size() > 1 ? " each" : "",
+                                       train_.epochs, train_.steps_per_epoch, seed_);
     train_.Check();
     TrainingSets sets;
     if (!dataset_.empty()) {
       sim_.input_scale = scale_;
-      sets = LoadSimulatedTrainingSets(dataset_, sim_);
+      sets = LoadSimulatedTrainingSets(datasets, sim_);
       train_.model.reference_width = sets.frame_width;
     } else {
       auto images =
@@ -137,7 +141,23 @@ class DetectTrain : public Command {
   }
 
  private:
-  fs::path dataset_, coco_, images_, out_;
+  // A comma-separated list of directories; one directory whose name has a comma is one.
+  static std::vector<fs::path> DatasetList(const std::string& text) {
+    std::vector<fs::path> list;
+    if (text.empty()) return list;
+    if (text.find(',') == std::string::npos || fs::is_directory(text)) return {fs::path(text)};
+    std::size_t begin = 0;
+    while (begin <= text.size()) {
+      const std::size_t end = std::min(text.find(',', begin), text.size());
+      if (end == begin) ThrowInput("--dataset {}: an empty name in the list", text);
+      list.emplace_back(text.substr(begin, end - begin));
+      begin = end + 1;
+    }
+    return list;
+  }
+
+  std::string dataset_;
+  fs::path coco_, images_, out_;
   SimulatedSetOptions sim_;
   TrainOptions train_;
   double scale_ = 0.5;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <regex>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -84,6 +85,55 @@ TEST(DetectTrainCli, TrainsOnASimulatedSceneAndFindsPerchedBirds) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("bad.pt: not a valid learned segmenter model"));
   EXPECT_FALSE(fs::exists(dir / "x.rle"));
+}
+
+// `--dataset A,B`: frames from each, one model; datasets of two widths, or one given twice,
+// are refused before anything is written.
+TEST(DetectTrainCli, TrainsOnSeveralDatasets) {
+  testing::TempDir dir;
+  const fs::path a = dir / "a", b = dir / "b", narrow = dir / "narrow", model = dir / "m.pt";
+  for (const auto& [path, seed, width, height] :
+       {std::tuple{a, 1, 240, 150}, std::tuple{b, 2, 240, 150}, std::tuple{narrow, 3, 160, 100}}) {
+    const RunResult r = RunAviary(
+        dir, fmt::format("simulate --seed {} --duration 1 --width {} --height {} --codec ffv1 "
+                         "--out '{}'",
+                         seed, width, height, path.string()));
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  const std::string train =
+      "detect train --frames 4 --epochs 1 --steps 2 --batch 2 --crop 32 "
+      "--input-scale 1 --widths 8,16 --threads 1 ";
+  const std::regex counts("([0-9]+) training images, ([0-9]+) held out");
+  std::smatch m;
+  RunResult r =
+      RunAviary(dir, train + fmt::format("--dataset '{}' --out '{}'", a.string(), model.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(std::regex_search(r.err, m, counts)) << r.err;
+  const int one_train = std::stoi(m[1]), one_held = std::stoi(m[2]);
+  EXPECT_GT(one_train, 0);
+  EXPECT_GT(one_held, 0);
+  r = RunAviary(dir, train + fmt::format("--dataset '{},{}' --out '{}'", a.string(), b.string(),
+                                         model.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(std::regex_search(r.err, m, counts)) << r.err;
+  EXPECT_EQ(std::stoi(m[1]), 2 * one_train);  // the same cameras and --frames in both
+  EXPECT_EQ(std::stoi(m[2]), 2 * one_held);
+
+  const fs::path refused = dir / "refused.pt";
+  r = RunAviary(dir, train + fmt::format("--dataset '{},{}' --out '{}'", a.string(),
+                                         narrow.string(), refused.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("videos are 160 pixels wide"));
+  EXPECT_THAT(r.err, HasSubstr("need one frame width"));
+  r = RunAviary(dir, train + fmt::format("--dataset '{},{}' --out '{}'", a.string(), a.string(),
+                                         refused.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("is given twice"));
+  r = RunAviary(dir,
+                train + fmt::format("--dataset '{},' --out '{}'", a.string(), refused.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("an empty name in the list"));
+  EXPECT_FALSE(fs::exists(refused));
 }
 
 }  // namespace

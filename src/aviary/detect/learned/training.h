@@ -55,6 +55,12 @@ struct TrainingSets {
 // something is missing or inconsistent.
 TrainingSets LoadSimulatedTrainingSets(const std::filesystem::path& dataset,
                                        const SimulatedSetOptions& options);
+// Several datasets (`--dataset A,B`, for more textures and behaviours than one scene has):
+// each sampled and split as above with the same options (`frames` from each), the sets
+// concatenated in the given order. InputError when a dataset is given twice or the videos'
+// widths differ (a model has one reference width).
+TrainingSets LoadSimulatedTrainingSets(const std::vector<std::filesystem::path>& datasets,
+                                       const SimulatedSetOptions& options);
 
 // COCO instance annotations: "images" (id, file_name, width, height), "annotations" (image_id,
 // segmentation as polygons or uncompressed RLE {"counts": [...], "size": [h, w]}, iscrowd).

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 
 #include <fmt/format.h>
@@ -226,6 +227,34 @@ TrainingSets LoadSimulatedTrainingSets(const fs::path& dataset, const SimulatedS
     }
   }
   return sets;
+}
+
+TrainingSets LoadSimulatedTrainingSets(const std::vector<fs::path>& datasets,
+                                       const SimulatedSetOptions& options) {
+  if (datasets.empty()) ThrowInput("--dataset: no dataset given");
+  TrainingSets all;
+  for (std::size_t i = 0; i < datasets.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (datasets[j] == datasets[i]) {
+        ThrowInput("--dataset: {} is given twice", datasets[i].string());
+      }
+    }
+    TrainingSets one = LoadSimulatedTrainingSets(datasets[i], options);
+    if (i > 0 && one.frame_width != all.frame_width) {
+      // One model has one reference width (the frames it learned bird sizes at).
+      ThrowInput(
+          "--dataset: {}'s videos are {} pixels wide, {}'s {}: the datasets of one model "
+          "need one frame width",
+          datasets[i].string(), one.frame_width, datasets[0].string(), all.frame_width);
+    }
+    all.frame_width = one.frame_width;
+    for (auto* set : {&one.train, &one.held_out}) {
+      for (TrainingImage& image : *set) image.name = datasets[i].string() + ":" + image.name;
+    }
+    std::move(one.train.begin(), one.train.end(), std::back_inserter(all.train));
+    std::move(one.held_out.begin(), one.held_out.end(), std::back_inserter(all.held_out));
+  }
+  return all;
 }
 
 namespace {
