@@ -28,6 +28,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(TBB REQUIRED)
+# FFmpeg's own libraries, for the simulator's single-threaded H.264 writer (sim/h264_writer.h).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 # Debian's libtorch-dev (1.13, CPU only): the learned segmenter (src/aviary/detect/learned).

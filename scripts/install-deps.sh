@@ -8,6 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libopencv-dev            # video I/O, MOG2, calib3d, dnn
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev  # the simulator's H.264 writer
   libeigen3-dev            # linear algebra (geometry, triangulation)
   libcli11-dev             # command-line parsing
   libtomlplusplus-dev      # TOML (anipose calibration, config files, manifests)

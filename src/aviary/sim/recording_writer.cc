@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <optional>
 
 #include <fmt/format.h>
 #include <opencv2/videoio.hpp>
@@ -13,6 +14,7 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
+#include "aviary/sim/h264_writer.h"
 #include "aviary/sim/matroska_uids.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
@@ -156,13 +158,17 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
   if (write.write_instances) MakeDirectory(instance_dir);
   {
     const fs::path probe = staging.path() / (std::string("probe") + codec.extension);
-    cv::VideoWriter writer(probe.string(), cv::CAP_FFMPEG, codec.fourcc, write.fps,
-                           cv::Size(64, 48), true);
-    if (!writer.isOpened()) {
-      ThrowInput(
-          "video codec {} is not available in this OpenCV/FFmpeg build (cannot write {}); "
-          "use ffv1",
-          ToString(write.codec), probe.filename().string());
+    if (write.codec == VideoCodec::kH264) {
+      H264Writer writer(probe, 64, 48, write.fps);  // InputError "not available" without libx264
+    } else {
+      cv::VideoWriter writer(probe.string(), cv::CAP_FFMPEG, codec.fourcc, write.fps,
+                             cv::Size(64, 48), true);
+      if (!writer.isOpened()) {
+        ThrowInput(
+            "video codec {} is not available in this OpenCV/FFmpeg build (cannot write {}); "
+            "use ffv1",
+            ToString(write.codec), probe.filename().string());
+      }
     }
   }
 
@@ -178,9 +184,17 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
     tbb::parallel_for(std::size_t{0}, rig.size(), [&](std::size_t c) {
       const Camera& camera = rig.cameras()[c];
       const fs::path video = video_dir / (camera.name() + codec.extension);
-      cv::VideoWriter writer(video.string(), cv::CAP_FFMPEG, codec.fourcc, write.fps,
-                             cv::Size(camera.width(), camera.height()), true);
-      if (!writer.isOpened()) ThrowInput("cannot open {} for writing", video.string());
+      // FFV1 through OpenCV (lossless: the same bytes every time, measured); H.264
+      // through our own single-threaded libx264 writer (h264_writer.h says why).
+      std::optional<cv::VideoWriter> ffv1;
+      std::optional<H264Writer> h264;
+      if (write.codec == VideoCodec::kH264) {
+        h264.emplace(video, camera.width(), camera.height(), write.fps);
+      } else {
+        ffv1.emplace(video.string(), cv::CAP_FFMPEG, codec.fourcc, write.fps,
+                     cv::Size(camera.width(), camera.height()), true);
+        if (!ffv1->isOpened()) ThrowInput("cannot open {} for writing", video.string());
+      }
       std::unique_ptr<InstanceWriter> ids;
       if (write.write_instances) {
         ids = std::make_unique<InstanceWriter>(InstanceFilePath(instance_dir, camera.name()),
@@ -211,11 +225,16 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
                      }) &
                  tbb::make_filter<RenderedFrame, void>(tbb::filter_mode::serial_in_order,
                                                        [&](const RenderedFrame& frame) {
-                                                         writer.write(frame.image);
+                                                         if (h264) {
+                                                           h264->Write(frame.image);
+                                                         } else {
+                                                           ffv1->write(frame.image);
+                                                         }
                                                          if (ids) ids->Write(frame.ids);
                                                          progress.Add();
                                                        }));
-      writer.release();
+      if (h264) h264->Close();
+      if (ffv1) ffv1->release();
       if (ids) ids->Close();
       if (write.codec == VideoCodec::kFfv1) {
         MakeMatroskaUidsDeterministic(video, seed ^ (0x9e37ULL * (c + 1)));

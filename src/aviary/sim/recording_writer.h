@@ -35,10 +35,10 @@ struct RecordingWriteOptions {
 // Existing recording/ and truth/instances/ are replaced, only once the new ones are complete.
 // Views run in parallel (TBB) and frames are streamed, a few in flight per view, so memory
 // does not grow with the number of frames. Frame 0 uses its own poses as `previous`.
-// Deterministic: the same inputs and seed give byte-identical FFV1 videos and instance files
-// at any thread count. Throws InputError (and leaves nothing behind) on poses with a wrong
-// number of birds or non-finite values, bad options, an unwritable out_dir or a codec the
-// OpenCV/FFmpeg build lacks.
+// Deterministic: the same inputs and seed give byte-identical videos (FFV1 and H.264, see
+// h264_writer.h) and instance files at any thread count. Throws InputError (and leaves nothing
+// behind) on poses with a wrong number of birds or non-finite values, bad options, an
+// unwritable out_dir or a codec the OpenCV/FFmpeg build lacks.
 void RenderRecording(const Rig& rig, const AviaryScene& scene,
                      const std::vector<BirdIdentity>& birds, const std::vector<FramePoses>& poses,
                      const RenderOptions& render, const RecordingWriteOptions& write,
