@@ -108,14 +108,16 @@ H264Writer::H264Writer(const std::filesystem::path& path, int width, int height,
   if ((s.format->oformat->flags & AVFMT_GLOBALHEADER) != 0) {
     s.codec->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   }
-  av_opt_set(s.codec->priv_data, "crf", "23", 0);
+  status = av_opt_set(s.codec->priv_data, "crf", "23", 0);
+  if (status < 0) s.Fail("libx264 refused crf 23", status);
   // No MB-tree: libx264's MB-tree pass over its lookahead reads memory it never wrote (the
   // same frames encoded with glibc's malloc filling fresh memory with 0, 165 or 77 gave three
   // different files; with mbtree=0, one file for ten fill values). Without it, rate control is
   // plain CRF with qcomp; B-frames and their adaptive placement stay. Measured on 5 s of the
   // demo's training scene (480x300, 8 views): files 1.66x larger, PSNR against the lossless
   // render 34.7 dB instead of 34.2.
-  av_opt_set(s.codec->priv_data, "x264-params", "mbtree=0", 0);
+  status = av_opt_set(s.codec->priv_data, "x264-params", "mbtree=0", 0);
+  if (status < 0) s.Fail("libx264 refused mbtree=0", status);
   status = avcodec_open2(s.codec, x264, nullptr);
   if (status < 0) s.Fail("cannot open the libx264 encoder", status);
   status = avcodec_parameters_from_context(s.stream->codecpar, s.codec);
