@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <mutex>
 #include <string>
 
 #include <fmt/format.h>
@@ -12,6 +13,7 @@ extern "C" {
 #include <libavformat/avformat.h>
 #include <libavutil/error.h>
 #include <libavutil/frame.h>
+#include <libavutil/log.h>
 #include <libavutil/opt.h>
 #include <libswscale/swscale.h>
 }
@@ -74,6 +76,10 @@ struct H264Writer::State {
 
 H264Writer::H264Writer(const std::filesystem::path& path, int width, int height, double fps)
     : state_(std::make_unique<State>()) {
+  // libx264 reports through FFmpeg's log, at INFO a dozen lines per file: errors only (what
+  // the console showed with OpenCV's writer).
+  static std::once_flag quiet;
+  std::call_once(quiet, [] { av_log_set_level(AV_LOG_ERROR); });
   State& s = *state_;
   s.path = path;
   s.width = width;
