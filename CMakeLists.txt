@@ -28,7 +28,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(TBB REQUIRED)
-# FFmpeg's own libraries, for the simulator's single-threaded H.264 writer (sim/h264_writer.h).
+# FFmpeg's own libraries, for the simulator's reproducible H.264 writer (sim/h264_writer.h).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 find_package(GTest REQUIRED)

@@ -1,4 +1,4 @@
-// The single-threaded H.264 writer: what it writes decodes to the frames given (within H.264's
+// The reproducible H.264 writer: what it writes decodes to the frames given (within H.264's
 // loss), the same frames give the same bytes however many encoders run at once, and bad input
 // is refused with a message.
 #include "aviary/sim/h264_writer.h"
