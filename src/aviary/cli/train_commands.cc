@@ -60,6 +60,10 @@ class DetectTrain : public Command {
           "online hard-negative mining: the negatives' loss also averages the R x positives "
           "hardest background pixels of each batch (0: off)",
           "--hard-negatives");
+    r.Add("colour_jitter", &t.colour_jitter,
+          "colour jitter J: each crop's channels scaled by gains in [1 - J, 1 + J] and shifted "
+          "by up to J x 64 grey levels (0: off)",
+          "--colour-jitter");
     r.Add("seed", &seed_, "random seed (weights, crops): same seed, same model on the CPU");
     r.Add("threads", &t.threads, "libtorch threads (0: every core)");
     r.Add("device", &t.device, "auto (CUDA when libtorch sees a GPU), cpu or cuda");

@@ -292,8 +292,38 @@ TEST(LearnedSegmenter, HardNegativesLearnBirdColouredBarsAsBackground) {
   EXPECT_EQ(Bytes(dir / "hard.pt"), Bytes(dir / "hard2.pt"));
 }
 
+// Colour jitter (--colour-jitter): held-out frames under other light (brighter and bluer
+// than every training frame) are segmented better by a model trained with jittered colours,
+// and training stays deterministic.
+TEST(LearnedSegmenter, ColourJitterCarriesTheModelToOtherLight) {
+  testing::TempDir dir;
+  const auto train = SyntheticImages(12, 1);
+  auto held = SyntheticImages(3, 2);
+  for (TrainingImage& image : held) {
+    cv::multiply(image.bgr, cv::Scalar(1.35, 1.2, 1.1), image.bgr);
+    cv::add(image.bgr, cv::Scalar::all(20), image.bgr);
+  }
+  TrainOptions o = SmallOptions();
+  o.epochs = 6;
+  const TrainReport plain = TrainLearnedSegmenter(train, held, o, dir / "plain.pt");
+  o.colour_jitter = 0.3;
+  const TrainReport jitter = TrainLearnedSegmenter(train, held, o, dir / "jitter.pt");
+  auto f1 = [](const PixelCounts& c) {
+    return 2 * c.precision() * c.recall() / std::max(1e-9, c.precision() + c.recall());
+  };
+  std::cerr << "held-out pixel precision / recall under other light: plain "
+            << plain.held_out.precision() << " / " << plain.held_out.recall() << ", jitter "
+            << jitter.held_out.precision() << " / " << jitter.held_out.recall() << "\n";
+  EXPECT_GT(f1(jitter.held_out), f1(plain.held_out) + 0.05);  // measured: 0.60 -> 0.79
+  TrainLearnedSegmenter(train, held, o, dir / "jitter2.pt");
+  EXPECT_EQ(Bytes(dir / "jitter.pt"), Bytes(dir / "jitter2.pt"));
+}
+
 TEST(LearnedSegmenter, OptionsAreChecked) {
   TrainOptions o = SmallOptions();
+  o.colour_jitter = 0.7;
+  EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--colour-jitter 0.7"));
+  o = SmallOptions();
   o.dice_weight = -1;
   EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--dice -1"));
   o = SmallOptions();

@@ -114,6 +114,9 @@ void TrainOptions::Check() const {
   if (!(offset_weight >= 0 && offset_weight <= 100)) {
     ThrowInput("--offset-weight {}: in [0, 100]", offset_weight);
   }
+  if (!(colour_jitter >= 0 && colour_jitter <= 0.5)) {
+    ThrowInput("--colour-jitter {}: in [0, 0.5] (0: off)", colour_jitter);
+  }
   if (model.peak_radius < 1 || model.peak_radius > 32) {
     ThrowInput("--peak-radius {}: 1..32 pixels", model.peak_radius);
   }
@@ -234,6 +237,14 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
           bird = image.bird(rect);
           heat = centre_head ? image.centre(rect) : image.core(rect);
           if (centre_head) offset = image.offset(rect);
+        }
+        if (options.colour_jitter > 0) {  // in place: images[b] is this crop's own copy
+          std::uniform_real_distribution<double> jitter(-options.colour_jitter,
+                                                        options.colour_jitter);
+          const double g0 = 1 + jitter(rng), g1 = 1 + jitter(rng), g2 = 1 + jitter(rng);
+          const double shift = 64 * jitter(rng);
+          cv::multiply(images[b], cv::Scalar(g0, g1, g2), images[b]);
+          cv::add(images[b], cv::Scalar::all(shift), images[b]);  // saturating, both signs
         }
         // A mirrored image mirrors the offsets' x.
         const float x_sign = flip ? -1.0f : 1.0f;

@@ -93,6 +93,10 @@ struct TrainOptions {
   // Centre head (model.head): weight of the offsets' L1 loss (pixels) against the bird map's
   // balanced BCE and the centre heat map's focal loss.
   double offset_weight = 0.05;
+  // Colour jitter (`--colour-jitter J`, 0: off): each crop's three channels multiplied by their
+  // own gain in [1 - J, 1 + J] and all shifted by up to J x 64 grey levels, so that the network
+  // meets other light and colours than its training scene's.
+  double colour_jitter = 0;
   unsigned seed = 1;
   int threads = 0;            // libtorch intra-op threads; 0: every core
   std::string device = "auto";  // auto, cpu or cuda
