@@ -3,8 +3,6 @@
 // is refused with a message.
 #include "aviary/sim/h264_writer.h"
 
-#include <fstream>
-#include <iterator>
 #include <thread>
 #include <vector>
 #ifdef __GLIBC__
@@ -17,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
 #include "aviary/util/testing.h"
 
@@ -27,10 +26,7 @@ namespace fs = std::filesystem;
 using testing::ErrorOf;
 using ::testing::HasSubstr;
 
-std::string Bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string Bytes(const fs::path& path) { return ReadTextFile(path); }
 
 // A textured background with noise (like the simulator's sensor noise) and a dark disc
 // moving across it.

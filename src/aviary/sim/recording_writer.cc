@@ -24,20 +24,48 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CodecInfo {
-  int fourcc;
-  const char* extension;
-};
-
-CodecInfo Codec(VideoCodec codec) {
+const char* Extension(VideoCodec codec) {
   switch (codec) {
     case VideoCodec::kFfv1:
-      return {cv::VideoWriter::fourcc('F', 'F', 'V', '1'), ".mkv"};
+      return ".mkv";
     case VideoCodec::kH264:
-      return {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), ".mp4"};
+      return ".mp4";
   }
   throw InternalError("unknown codec");
 }
+
+// One video file: FFV1 through OpenCV's writer (lossless: the same bytes every time, measured),
+// H.264 through H264Writer (h264_writer.h says why not OpenCV's; it throws InputError itself).
+class VideoSink {
+ public:
+  VideoSink(VideoCodec codec, const fs::path& path, cv::Size size, double fps) {
+    if (codec == VideoCodec::kH264) {
+      h264_.emplace(path, size.width, size.height, fps);
+    } else {
+      ffv1_.emplace(path.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'),
+                    fps, size, true);
+    }
+  }
+  bool opened() const { return h264_.has_value() || ffv1_->isOpened(); }
+  void Write(const cv::Mat& image) {
+    if (h264_) {
+      h264_->Write(image);
+    } else {
+      ffv1_->write(image);
+    }
+  }
+  void Close() {
+    if (h264_) {
+      h264_->Close();
+    } else {
+      ffv1_->release();
+    }
+  }
+
+ private:
+  std::optional<cv::VideoWriter> ffv1_;
+  std::optional<H264Writer> h264_;
+};
 
 // A directory removed (with everything in it) unless released.
 class StagingDir {
@@ -120,7 +148,7 @@ std::string ManifestText(const Rig& rig, const RecordingWriteOptions& write) {
   for (const Camera& camera : rig.cameras()) {
     text += fmt::format(
         "\n[[camera]]\nname = \"{0}\"\nvideo = \"{0}{1}\"\ntimestamps = \"{0}_ts.txt\"\n",
-        camera.name(), Codec(write.codec).extension);
+        camera.name(), Extension(write.codec));
   }
   return text;
 }
@@ -149,7 +177,7 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
       ThrowInput("camera name '{}' cannot be used as a file name", camera.name());
     }
   }
-  const CodecInfo codec = Codec(write.codec);
+  const char* extension = Extension(write.codec);
   MakeDirectory(out_dir);
   StagingDir staging(out_dir);
   const fs::path video_dir = staging.path() / "recording";
@@ -157,18 +185,13 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
   MakeDirectory(video_dir);
   if (write.write_instances) MakeDirectory(instance_dir);
   {
-    const fs::path probe = staging.path() / (std::string("probe") + codec.extension);
-    if (write.codec == VideoCodec::kH264) {
-      H264Writer writer(probe, 64, 48, write.fps);  // InputError "not available" without libx264
-    } else {
-      cv::VideoWriter writer(probe.string(), cv::CAP_FFMPEG, codec.fourcc, write.fps,
-                             cv::Size(64, 48), true);
-      if (!writer.isOpened()) {
-        ThrowInput(
-            "video codec {} is not available in this OpenCV/FFmpeg build (cannot write {}); "
-            "use ffv1",
-            ToString(write.codec), probe.filename().string());
-      }
+    const fs::path probe = staging.path() / (std::string("probe") + extension);
+    const VideoSink sink(write.codec, probe, cv::Size(64, 48), write.fps);
+    if (!sink.opened()) {
+      ThrowInput(
+          "video codec {} is not available in this OpenCV/FFmpeg build (cannot write {}); "
+          "use ffv1",
+          ToString(write.codec), probe.filename().string());
     }
   }
 
@@ -183,18 +206,9 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
     const Renderer renderer(rig, scene, birds, options, seed);
     tbb::parallel_for(std::size_t{0}, rig.size(), [&](std::size_t c) {
       const Camera& camera = rig.cameras()[c];
-      const fs::path video = video_dir / (camera.name() + codec.extension);
-      // FFV1 through OpenCV (lossless: the same bytes every time, measured); H.264
-      // through our own single-threaded libx264 writer (h264_writer.h says why).
-      std::optional<cv::VideoWriter> ffv1;
-      std::optional<H264Writer> h264;
-      if (write.codec == VideoCodec::kH264) {
-        h264.emplace(video, camera.width(), camera.height(), write.fps);
-      } else {
-        ffv1.emplace(video.string(), cv::CAP_FFMPEG, codec.fourcc, write.fps,
-                     cv::Size(camera.width(), camera.height()), true);
-        if (!ffv1->isOpened()) ThrowInput("cannot open {} for writing", video.string());
-      }
+      const fs::path video = video_dir / (camera.name() + extension);
+      VideoSink writer(write.codec, video, cv::Size(camera.width(), camera.height()), write.fps);
+      if (!writer.opened()) ThrowInput("cannot open {} for writing", video.string());
       std::unique_ptr<InstanceWriter> ids;
       if (write.write_instances) {
         ids = std::make_unique<InstanceWriter>(InstanceFilePath(instance_dir, camera.name()),
@@ -225,16 +239,11 @@ void RenderRecording(const Rig& rig, const AviaryScene& scene,
                      }) &
                  tbb::make_filter<RenderedFrame, void>(tbb::filter_mode::serial_in_order,
                                                        [&](const RenderedFrame& frame) {
-                                                         if (h264) {
-                                                           h264->Write(frame.image);
-                                                         } else {
-                                                           ffv1->write(frame.image);
-                                                         }
+                                                         writer.Write(frame.image);
                                                          if (ids) ids->Write(frame.ids);
                                                          progress.Add();
                                                        }));
-      if (h264) h264->Close();
-      if (ffv1) ffv1->release();
+      writer.Close();
       if (ids) ids->Close();
       if (write.codec == VideoCodec::kFfv1) {
         MakeMatroskaUidsDeterministic(video, seed ^ (0x9e37ULL * (c + 1)));
