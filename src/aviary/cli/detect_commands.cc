@@ -131,6 +131,10 @@ class Detect : public Command {
                    options_.cnn_change_frames);
       }
     }
+    if (options_.hold.still_frames > 0) {
+      fmt::print("held: {} masks of landed birds held, {} let go (--hold-still-frames {})\n",
+                 result.held_taken, result.held_dropped, options_.hold.still_frames);
+    }
   }
 
  private:
@@ -152,7 +156,8 @@ class EvalDetections : public Command {
     r.Add("min_pixels", &options_.min_pixels,
           "visible pixels a bird needs in a view to count as truth there");
     r.Add("sources", &options_.sources,
-          "mask sources scored, comma-separated: motion, cnn, shadow (the others are ignored)");
+          "mask sources scored, comma-separated: motion, cnn, shadow, held (the others are "
+          "ignored)");
     r.Add("join_shadows", &options_.join_shadows,
           "merge each view's shadow masks into the motion masks they touch first, as the 3D "
           "stage does (then --sources applies)");

@@ -17,6 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 using testing::RunAviary;
 using testing::RunResult;
@@ -41,6 +42,7 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_THAT(r.err, HasSubstr("no --model given: CNN detection off, background subtraction only"));
   EXPECT_THAT(r.out, HasSubstr("after 40 frames of pre-roll"));
   EXPECT_THAT(r.err, HasSubstr("detect: 80 of 80 frames (100%)"));
+  EXPECT_THAT(r.out, Not(HasSubstr("held:")));  // off by default
   const std::string effective = ReadTextFile(fs::path(rle.string() + ".options.toml"));
   EXPECT_THAT(effective, HasSubstr("command = 'detect'"));
   EXPECT_THAT(effective, HasSubstr("no_shadow_detection = false"));
@@ -92,7 +94,7 @@ TEST(DetectCli, SimulateDetectEvaluate) {
                                  "--sources motion,shade",
                                  sim.string(), rle.string()));
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("'shade' is not a mask source (motion, cnn, shadow)"));
+  EXPECT_THAT(r.err, HasSubstr("'shade' is not a mask source (motion, cnn, shadow, held)"));
 
   // Bad inputs: one clear message, exit 2, nothing written.
   const fs::path other = dir / "other.rle";
@@ -121,6 +123,12 @@ TEST(DetectCli, SimulateDetectEvaluate) {
                                   "src/aviary/detect/testdata/colour_blobs.onnx").string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--score-threshold must be in [0, 1] (got 2)"));
+  EXPECT_FALSE(fs::exists(other));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --hold-still-frames 10 "
+                                 "--hold-change -1",
+                                 (sim / "recording").string(), other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--hold-change -1: grey levels in (0, 255]"));
   EXPECT_FALSE(fs::exists(other));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --start 500",
                                  (sim / "recording").string(), other.string()));

@@ -125,6 +125,40 @@ void RegisterFusionOptions(OptionRegistry& r, DetectorOptions* d, bool* no_motio
         "with --cnn-rerun-change or --cnn-drop-change: act only once the change has lasted "
         "this many consecutive frames (1: at once; a take-off frame or a preening bird keeps "
         "its mask)");
+  r.Add("hold.still_frames", &d->hold.still_frames,
+        "hold the mask of a bird background subtraction saw land: a motion mask that travelled "
+        "and then stayed put this many frames is given out (source held) until its pixels "
+        "change (0: off)",
+        "--hold-still-frames");
+  r.Add("hold.still_pixels", &d->hold.still_pixels,
+        "with --hold-still-frames: most pixels a mask's centroid may move in a frame and count "
+        "as put",
+        "--hold-still-pixels");
+  r.Add("hold.min_travel", &d->hold.min_travel,
+        "with --hold-still-frames: how far a mask must have come before it stayed put, in its "
+        "own sizes (square root of its area; the perch a departing bird uncovers did not move)",
+        "--hold-min-travel");
+  r.Add("hold.travel_frames", &d->hold.travel_frames,
+        "with --hold-still-frames: --hold-min-travel is measured over this many frames before "
+        "the mask stayed put (a landing bird flies in fast; a shadow's edge creeps)",
+        "--hold-travel-frames");
+  r.Add("hold.min_area", &d->hold.min_area,
+        "with --hold-still-frames: smallest mask held, pixels", "--hold-min-area");
+  r.Add("hold.max_elongation", &d->hold.max_elongation,
+        "with --hold-still-frames: most elongated mask held (length-to-width ratio; the edge of "
+        "a shadow creeping with the sun is a thin strip)",
+        "--hold-max-elongation");
+  r.Add("hold.change", &d->hold.change,
+        "with --hold-still-frames: a held mask is let go once the frame's mean absolute change "
+        "inside it exceeds this many grey levels (the bird left)",
+        "--hold-change");
+  r.Add("hold.change_frames", &d->hold.change_frames,
+        "with --hold-still-frames: the change must last this many consecutive frames before "
+        "a held mask is let go (a bird flying past in front keeps the held one)",
+        "--hold-change-frames");
+  r.Add("hold.max", &d->hold.max_held,
+        "with --hold-still-frames: most masks held per view (the oldest is let go first)",
+        "--hold-max");
   r.Add("fusion_overlap", &d->fusion_overlap,
         "a motion and a CNN mask whose overlap, over the smaller area, reaches this are the "
         "same bird");

@@ -78,6 +78,12 @@ void DetectorOptions::Check() const {
   if (cnn_change_frames < 1) {
     ThrowInput("--cnn-change-frames {}: expected >= 1 frame", cnn_change_frames);
   }
+  hold.Check();
+  if (hold.still_frames > 0 && !use_motion) {
+    ThrowInput("--hold-still-frames {} needs background subtraction: it holds the masks of "
+               "birds it saw land (drop --no-motion or set --hold-still-frames 0)",
+               hold.still_frames);
+  }
 }
 
 FrameDetector::FrameDetector(const DetectorOptions& options, int views)
@@ -100,6 +106,7 @@ FrameDetector::FrameDetector(const DetectorOptions& options, int views)
       AVIARY_CHECK(segmenters_.back() != nullptr);
     }
   }
+  if (options.hold.still_frames > 0) held_.assign(views, HeldMasks(options.hold));
 }
 
 long FrameDetector::cnn_runs() const {
@@ -117,6 +124,18 @@ long FrameDetector::cnn_reruns() const {
 long FrameDetector::cnn_stale() const {
   long total = 0;
   for (long n : cnn_stale_) total += n;
+  return total;
+}
+
+long FrameDetector::held_taken() const {
+  long total = 0;
+  for (const HeldMasks& h : held_) total += h.taken();
+  return total;
+}
+
+long FrameDetector::held_dropped() const {
+  long total = 0;
+  for (const HeldMasks& h : held_) total += h.dropped();
   return total;
 }
 
@@ -146,6 +165,21 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
   tbb::parallel_for(0, views_, [&](int v) {
     std::vector<InstanceMask> motion;
     if (options_.use_motion) motion = motion_.Detect(v, images[v], frame);
+    // Held masks of landed birds: beside the live motion masks (the larger of two overlapping
+    // is kept), and after the fusion below only where no CNN mask stands for the bird.
+    std::vector<InstanceMask> held;
+    if (!held_.empty()) {
+      std::vector<InstanceMask> now_held = held_[v].Update(motion, images[v], frame);
+      motion = MergeHeldMasks(std::move(motion), std::move(now_held), options_.fusion_overlap);
+      if (!segmenters_.empty()) {
+        // MergeHeldMasks put the held masks last.
+        const auto first_held =
+            std::find_if(motion.begin(), motion.end(),
+                         [](const InstanceMask& m) { return m.source == InstanceMask::kHeld; });
+        held.assign(std::make_move_iterator(first_held), std::make_move_iterator(motion.end()));
+        motion.erase(first_held, motion.end());
+      }
+    }
     if (segmenters_.empty()) {
       out.views[v] = std::move(motion);
       return;
@@ -217,6 +251,8 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
     FusionResult fused = FuseMasks(std::move(cnn), std::move(motion), options_.motion.max_pixels,
                                    options_.fusion_overlap, options_.fusion_prefer);
     out.views[v] = std::move(fused.masks);
+    AddHeldMasks(&out.views[v], std::move(held), options_.fusion_overlap,
+                 options_.motion.max_pixels);
     dropped[v] = fused.duplicates;
   });
   if (duplicates != nullptr) {
@@ -313,6 +349,8 @@ DetectRecordingResult DetectRecording(const Recording& recording, const std::fil
   result.cnn_runs = detector.cnn_runs();
   result.cnn_reruns = detector.cnn_reruns();
   result.cnn_stale = detector.cnn_stale();
+  result.held_taken = detector.held_taken();
+  result.held_dropped = detector.held_dropped();
   if (cnn_writer) cnn_writer->Commit();
   writer.Commit();
   return result;

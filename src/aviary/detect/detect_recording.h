@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "aviary/detect/fusion.h"
+#include "aviary/detect/held_masks.h"
 #include "aviary/detect/motion_detector.h"
 #include "aviary/detect/segmenter.h"
 #include "aviary/io/recording.h"
@@ -63,10 +64,14 @@ struct DetectorOptions {
   // changes its pixels for a frame or two and stays. A few frames later a bird that left has
   // moved off and background subtraction has it.
   int cnn_change_frames = 1;
+  // Masks of birds that landed, held while their pixels stay the same (held_masks.h): off by
+  // default (still_frames 0). Needs background subtraction.
+  HeldMaskOptions hold;
   // InputError naming the option: a motion option out of range, no detector at all
   // (use_motion false without a segmenter), fusion_overlap outside (0, 1], cnn_every < 1,
   // cnn_rerun_change or cnn_drop_change outside [0, 255], cnn_change_frames < 1,
-  // cnn_drop_max_motion outside [0, 1].
+  // cnn_drop_max_motion outside [0, 1], a hold option out of range, held masks without
+  // background subtraction.
   void Check() const;
 };
 
@@ -89,6 +94,8 @@ struct DetectRecordingResult {
   long cnn_reruns = 0;       // of which re-runs on change (cnn_rerun_change)
   long cnn_stale = 0;        // reused CNN masks dropped by cnn_drop_change (once each)
   long duplicates = 0;       // motion masks dropped as duplicates of a CNN mask
+  long held_taken = 0;       // masks of landed birds held (hold.still_frames)
+  long held_dropped = 0;     // of which let go when their pixels changed
 };
 
 // The number of frames to process from `start` (`frames` < 0: to the end) of a recording
@@ -123,12 +130,16 @@ class FrameDetector {
   long cnn_reruns() const;
   // Reused CNN masks dropped as stale so far (cnn_drop_change), each counted once.
   long cnn_stale() const;
+  // Masks of landed birds held so far, and of those let go (HeldMasks).
+  long held_taken() const;
+  long held_dropped() const;
 
  private:
   DetectorOptions options_;
   int views_;
   MotionDetector motion_;
   std::vector<std::unique_ptr<InstanceSegmenter>> segmenters_;
+  std::vector<HeldMasks> held_;  // per view; empty when hold is off
   std::vector<std::vector<InstanceMask>> cnn_cache_;  // per view, from the last CNN run
   // Per view and cached mask: consecutive frames changed beyond cnn_rerun_change, and beyond
   // cnn_drop_change.

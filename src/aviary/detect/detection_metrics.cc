@@ -22,7 +22,7 @@ std::array<bool, std::size(kMaskSources)> DetectionEvalOptions::ScoredSources() 
     const std::string name = sources.substr(begin, end - begin);
     const auto source = ParseMaskSource(name);
     if (!source) {
-      ThrowInput("--sources {}: '{}' is not a mask source (motion, cnn, shadow)", sources, name);
+      ThrowInput("--sources {}: '{}' is not a mask source (motion, cnn, shadow, held)", sources, name);
     }
     scored[*source] = true;
     begin = end + 1;

@@ -21,9 +21,9 @@ enum class BirdState { kPerched, kFlying };
 struct DetectionEvalOptions {
   double iou = 0.5;     // least mask IoU for a mask and a truth instance to match
   int min_pixels = 20;  // a bird counts as truth in a view when it has this many visible pixels
-  // The mask sources scored, comma-separated (motion, cnn, shadow); the others are ignored,
+  // The mask sources scored, comma-separated (motion, cnn, shadow, held); the others are ignored,
   // as if the detector had not made them.
-  std::string sources = "motion,cnn,shadow";
+  std::string sources = "motion,cnn,shadow,held";
   // Score the masks as the 3D stage sees them: each view's shadow masks merged into the motion
   // masks they touch first (JoinShadowMasks, kShadowJoinGap), before --sources applies.
   bool join_shadows = false;

@@ -239,6 +239,7 @@ const char* ToString(InstanceMask::Source source) {
     case InstanceMask::kMotion: return "motion";
     case InstanceMask::kCnn: return "cnn";
     case InstanceMask::kShadow: return "shadow";
+    case InstanceMask::kHeld: return "held";
   }
   return "?";
 }

@@ -32,8 +32,9 @@ struct MaskRun {
 
 struct InstanceMask {
   // kShadow: pixels background subtraction took for a shadow (MotionDetectorOptions::
-  // shadow_masks): a shadow, or a camouflaged bird.
-  enum Source { kMotion, kCnn, kShadow };
+  // shadow_masks): a shadow, or a camouflaged bird. kHeld: a motion mask of a bird that
+  // landed, held while its pixels stay the same (held_masks.h).
+  enum Source { kMotion, kCnn, kShadow, kHeld };
   camera_t camera;  // index of the view in the file's camera list
   frame_t frame;
   Source source = kMotion;
@@ -51,7 +52,7 @@ struct InstanceMask {
 const char* ToString(InstanceMask::Source source);
 // Every source, in enum order (their names: ToString).
 inline constexpr InstanceMask::Source kMaskSources[] = {InstanceMask::kMotion, InstanceMask::kCnn,
-                                                        InstanceMask::kShadow};
+                                                        InstanceMask::kShadow, InstanceMask::kHeld};
 // The source named `name` (ToString's), or nullopt.
 std::optional<InstanceMask::Source> ParseMaskSource(std::string_view name);
 

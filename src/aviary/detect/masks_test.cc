@@ -21,7 +21,7 @@ InstanceMask RandomMask(std::mt19937& rng, int view, long frame, int width, int 
   InstanceMask mask;
   mask.camera = camera_t(view);
   mask.frame = frame_t(frame);
-  mask.source = static_cast<InstanceMask::Source>(rng() % 3);  // motion, cnn, shadow
+  mask.source = static_cast<InstanceMask::Source>(rng() % 4);  // motion, cnn, shadow, held
   mask.score = std::uniform_real_distribution<float>(0, 1)(rng);
   mask.step = 1 + static_cast<int>(rng() % 3);
   const int rows = 1 + static_cast<int>(rng() % 5);
