@@ -147,6 +147,10 @@ std::vector<InstanceMask> HeldMasks::Update(const std::vector<InstanceMask>& mot
       const bool put = cv::norm(now[n].centroid - before.path.back()) <= options_.still_pixels &&
                        now[n].area >= 0.75 * before.area && now[n].area <= before.area / 0.75;
       t.still = put ? before.still + 1 : 0;
+      // A mask less than half its last area is a piece of a blob that split: where it came
+      // from is counted again from here. A departing bird's blob holds the uncovered seat for
+      // a few frames; the seat, left behind, must not inherit the blob's travel.
+      if (now[n].area < 0.5 * before.area) t.path.clear();
     }
     t.mask = *now[n].mask;
     t.path.push_back(now[n].centroid);

@@ -7,13 +7,15 @@
 // bird that landed: its mask is held, with the frame's pixels under it, and given out on every
 // later frame (source kHeld) until those pixels change: the bird took off or moved. A mask that
 // appeared where it stays (the perch a departing bird uncovers, a lighting change) has not
-// travelled and is never held. Nothing here is learnt: a hand-written tracker of connected
-// components, because no library follows a background model's blobs for this.
+// travelled and is never held; a mask less than half its track's last area is a piece of a
+// split blob and counts its travel from there. Nothing here is learnt: a hand-written tracker
+// of connected components, because no library follows a background model's blobs for this.
 #pragma once
 
 #include <deque>
-#include <opencv2/core/mat.hpp>
 #include <vector>
+
+#include <opencv2/core/mat.hpp>
 
 #include "aviary/detect/masks.h"
 
@@ -26,7 +28,8 @@ struct HeldMaskOptions {
   double still_pixels = 1.0;
   // How far the mask must have come in the travel_frames before it stayed put (or since its
   // track began, if later), in the mask's own sizes (square root of its area): a landing bird
-  // flew in, a departing bird's ghost did not move, a shadow's edge creeps.
+  // flew in, a departing bird's ghost did not move, a shadow's edge creeps. A track whose mask
+  // falls below half its last area (a blob that split) counts its travel from there.
   double min_travel = 1.0;
   int travel_frames = 20;
   // Only bird-like masks are held: at least min_area pixels (the evaluation's smallest bird)

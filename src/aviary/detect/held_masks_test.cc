@@ -115,6 +115,20 @@ TEST(HeldMasks, AMaskThatNeverTravelledIsNotHeld) {
     EXPECT_TRUE(creep.Update({Disc({20 + std::min(f, 200) / 4, 40}, 7)}, image, frame_t(f)).empty())
         << f;
   }
+  // A bird leaving a seat where it had become background: its blob (bird and uncovered seat,
+  // one mask) came from elsewhere; when the seat is left behind as a smaller mask nearest to
+  // the blob's last place it continues the blob's track, but not its travel: not held. A mask
+  // that only shrinks by a quarter (a bird folding its wings) keeps it and is held.
+  for (const int radius : {8, 12}) {
+    HeldMasks seat(Options());
+    long taken = 0;
+    for (int f = 0; f < 60; ++f) {
+      const int x = 20 + 5 * std::min(f, 20);
+      const InstanceMask m = f <= 20 ? Disc({x, 50}, 14) : Disc({x, 50}, radius);
+      taken += !seat.Update({m}, image, frame_t(f)).empty();
+    }
+    EXPECT_EQ(taken > 0, radius == 12) << radius;
+  }
   // A thin strip that crept along and stays (the edge of a pole's shadow) is not bird-like.
   HeldMasks strip(Options());
   for (int f = 0; f < 50; ++f) {
