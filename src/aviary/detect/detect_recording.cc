@@ -16,22 +16,6 @@ namespace aviary {
 
 namespace {
 
-// The mean absolute difference between `now` and `then` (BGR, same size), the three channels
-// averaged, over the pixels of `mask` (0 for a mask outside the image).
-double ChangeInside(const InstanceMask& mask, const cv::Mat& now, const cv::Mat& then) {
-  AVIARY_CHECK(now.type() == CV_8UC3 && then.type() == CV_8UC3 && now.size() == then.size());
-  long sum = 0, pixels = 0;
-  for (const MaskRun& run : mask.runs) {
-    if (run.row < 0 || run.row >= now.rows) continue;
-    const uchar* a = now.ptr<uchar>(run.row);
-    const uchar* b = then.ptr<uchar>(run.row);
-    const int begin = std::max(0, run.col_begin), end = std::min(now.cols, run.col_end);
-    for (int c = 3 * begin; c < 3 * end; ++c) sum += std::abs(int(a[c]) - int(b[c]));
-    pixels += std::max(0, end - begin);
-  }
-  return pixels > 0 ? static_cast<double>(sum) / (3.0 * pixels) : 0.0;
-}
-
 // The share of `mask`'s pixels (each kept pixel of a subsampled mask as its block) that are
 // set in the CV_8UC1 `painted` (image size); 0 for an empty mask.
 double CoveredShare(const InstanceMask& mask, const cv::Mat& painted) {
@@ -165,23 +149,16 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
   tbb::parallel_for(0, views_, [&](int v) {
     std::vector<InstanceMask> motion;
     if (options_.use_motion) motion = motion_.Detect(v, images[v], frame);
-    // Held masks of landed birds: beside the live motion masks (the larger of two overlapping
-    // is kept), and after the fusion below only where no CNN mask stands for the bird.
+    // Held masks of landed birds: beside the live motion masks (the smaller of two overlapping
+    // goes), and after the fusion below only where no CNN mask stands for the bird.
     std::vector<InstanceMask> held;
     if (!held_.empty()) {
-      std::vector<InstanceMask> now_held = held_[v].Update(motion, images[v], frame);
-      motion = MergeHeldMasks(std::move(motion), std::move(now_held), options_.fusion_overlap);
-      if (!segmenters_.empty()) {
-        // MergeHeldMasks put the held masks last.
-        const auto first_held =
-            std::find_if(motion.begin(), motion.end(),
-                         [](const InstanceMask& m) { return m.source == InstanceMask::kHeld; });
-        held.assign(std::make_move_iterator(first_held), std::make_move_iterator(motion.end()));
-        motion.erase(first_held, motion.end());
-      }
+      held = held_[v].Update(motion, images[v], frame);
+      SettleHeldOverlaps(&motion, &held, options_.fusion_overlap);
     }
     if (segmenters_.empty()) {
       out.views[v] = std::move(motion);
+      for (auto& h : held) out.views[v].push_back(std::move(h));
       return;
     }
     // Between runs, each reused mask counts the consecutive frames whose pixels differ from
@@ -192,7 +169,7 @@ DetectionFrame FrameDetector::Detect(const std::vector<cv::Mat>& images, frame_t
     if (!run_cnn && watch && !cnn_frame_[v].empty()) {
       std::vector<double> change(cnn_cache_[v].size());
       for (std::size_t i = 0; i < change.size(); ++i) {
-        change[i] = ChangeInside(cnn_cache_[v][i], images[v], cnn_frame_[v]);
+        change[i] = MeanChangeUnder(cnn_cache_[v][i], images[v], cnn_frame_[v]);
       }
       const auto count = [&](std::vector<int>& counts, double threshold) {
         for (std::size_t i = 0; i < change.size(); ++i) {

@@ -31,27 +31,6 @@ cv::Point2d Centroid(const InstanceMask& mask, double* area) {
   return n > 0 ? cv::Point2d(sx / n, sy / n) : cv::Point2d(0, 0);
 }
 
-// The mean absolute difference (the three channels averaged) between `image` and
-// `reference` (the image's pixels over `box` at an earlier frame) over the mask's kept pixels.
-double ChangeUnder(const InstanceMask& mask, const cv::Rect& box, const cv::Mat& image,
-                   const cv::Mat& reference) {
-  long sum = 0, pixels = 0;
-  for (const MaskRun& run : mask.runs) {
-    const int r = run.row - box.y;
-    if (r < 0 || r >= reference.rows) continue;
-    const uchar* now = image.ptr<uchar>(run.row);
-    const uchar* then = reference.ptr<uchar>(r);
-    const int begin = std::max(run.col_begin, box.x), end = std::min(run.col_end, box.br().x);
-    for (int c = begin; c < end; c += mask.step) {
-      for (int k = 0; k < 3; ++k) {
-        sum += std::abs(int(now[3 * c + k]) - int(then[3 * (c - box.x) + k]));
-      }
-      ++pixels;
-    }
-  }
-  return pixels > 0 ? static_cast<double>(sum) / (3.0 * pixels) : 0.0;
-}
-
 }  // namespace
 
 void HeldMaskOptions::Check() const {
@@ -85,7 +64,7 @@ std::vector<InstanceMask> HeldMasks::Update(const std::vector<InstanceMask>& mot
   std::size_t kept = 0;
   for (std::size_t i = 0; i < held_.size(); ++i) {
     Held& h = held_[i];
-    const double change = ChangeUnder(h.mask, h.box, image, h.reference);
+    const double change = MeanChangeUnder(h.mask, image, h.reference, h.box.tl());
     h.changed = change > options_.change ? h.changed + 1 : 0;
     if (h.changed >= options_.change_frames) {
       ++dropped_;
@@ -201,15 +180,16 @@ std::vector<InstanceMask> HeldMasks::Update(const std::vector<InstanceMask>& mot
   return out;
 }
 
-std::vector<InstanceMask> MergeHeldMasks(std::vector<InstanceMask> motion,
-                                         std::vector<InstanceMask> held, double min_overlap) {
-  std::vector<bool> drop_motion(motion.size(), false), drop_held(held.size(), false);
+void SettleHeldOverlaps(std::vector<InstanceMask>* motion, std::vector<InstanceMask>* held,
+                        double min_overlap) {
+  std::vector<bool> drop_motion(motion->size(), false), drop_held(held->size(), false);
   const auto area = [](const InstanceMask& m) { return long(m.area()) * m.step * m.step; };
-  for (std::size_t h = 0; h < held.size(); ++h) {
-    for (std::size_t m = 0; m < motion.size(); ++m) {
-      if (motion[m].source != InstanceMask::kMotion || drop_motion[m]) continue;
-      if (OverlapOverSmaller(held[h], motion[m]) < min_overlap) continue;
-      if (area(held[h]) > area(motion[m])) {
+  for (std::size_t h = 0; h < held->size(); ++h) {
+    for (std::size_t m = 0; m < motion->size(); ++m) {
+      const InstanceMask& live = (*motion)[m];
+      if (live.source != InstanceMask::kMotion || drop_motion[m]) continue;
+      if (OverlapOverSmaller((*held)[h], live) < min_overlap) continue;
+      if (area((*held)[h]) > area(live)) {
         drop_motion[m] = true;
       } else {
         drop_held[h] = true;
@@ -217,15 +197,17 @@ std::vector<InstanceMask> MergeHeldMasks(std::vector<InstanceMask> motion,
       }
     }
   }
-  std::vector<InstanceMask> out;
-  out.reserve(motion.size() + held.size());
-  for (std::size_t m = 0; m < motion.size(); ++m) {
-    if (!drop_motion[m]) out.push_back(std::move(motion[m]));
-  }
-  for (std::size_t h = 0; h < held.size(); ++h) {
-    if (!drop_held[h]) out.push_back(std::move(held[h]));
-  }
-  return out;
+  const auto erase = [](std::vector<InstanceMask>* masks, const std::vector<bool>& drop) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < masks->size(); ++i) {
+      if (drop[i]) continue;
+      if (kept != i) (*masks)[kept] = std::move((*masks)[i]);  // (a self-move empties it)
+      ++kept;
+    }
+    masks->resize(kept);
+  };
+  erase(motion, drop_motion);
+  erase(held, drop_held);
 }
 
 void AddHeldMasks(std::vector<InstanceMask>* masks, std::vector<InstanceMask> held,

@@ -84,12 +84,12 @@ class HeldMasks {
   long taken_ = 0, dropped_ = 0;
 };
 
-// Combines a view's live motion masks with its held ones: where a held mask and a motion mask
-// overlap by at least `min_overlap` of the smaller one the larger is kept (a landed bird's
-// motion mask fading into the background is smaller than its held mask; a bird flying in
-// front of a held one is usually larger), else both are. Motion masks first, in order.
-std::vector<InstanceMask> MergeHeldMasks(std::vector<InstanceMask> motion,
-                                         std::vector<InstanceMask> held, double min_overlap);
+// A view's live motion masks against its held ones: where a held mask and a motion mask
+// overlap by at least `min_overlap` of the smaller one, the smaller is removed from its list (a
+// landed bird's motion mask fading into the background is smaller than its held mask; a bird
+// flying in front of a held one is usually larger). Masks of other sources are not compared.
+void SettleHeldOverlaps(std::vector<InstanceMask>* motion, std::vector<InstanceMask>* held,
+                        double min_overlap);
 
 // After the fusion with a CNN's masks: appends to `masks` each held mask that overlaps none of
 // them by `min_overlap` of the smaller, capped at max_pixels (CapMaskPixels). Where the CNN

@@ -146,16 +146,22 @@ TEST(HeldMasks, AMaskThatNeverTravelledIsNotHeld) {
 
 TEST(HeldMasks, TheLargerOfAHeldAndAMotionMaskIsKept) {
   const InstanceMask held = Disc({50, 50}, 8, InstanceMask::kHeld);
+  // What is left of both lists, motion masks first.
+  const auto settle = [](std::vector<InstanceMask> motion, std::vector<InstanceMask> held) {
+    SettleHeldOverlaps(&motion, &held, 0.5);
+    motion.insert(motion.end(), held.begin(), held.end());
+    return motion;
+  };
   // The landed bird fading into the background: a smaller motion mask inside the held one.
-  auto out = MergeHeldMasks({Disc({50, 50}, 4)}, {held}, 0.5);
+  auto out = settle({Disc({50, 50}, 4)}, {held});
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].source, InstanceMask::kHeld);
   // A larger bird flying in front of it.
-  out = MergeHeldMasks({Disc({52, 50}, 12)}, {held}, 0.5);
+  out = settle({Disc({52, 50}, 12)}, {held});
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].source, InstanceMask::kMotion);
   // Apart, both; a shadow mask is not compared.
-  out = MergeHeldMasks({Disc({150, 50}, 8), Disc({50, 50}, 4, InstanceMask::kShadow)}, {held}, 0.5);
+  out = settle({Disc({150, 50}, 8), Disc({50, 50}, 4, InstanceMask::kShadow)}, {held});
   ASSERT_EQ(out.size(), 3u);
   EXPECT_EQ(out[2].source, InstanceMask::kHeld);
   // After the fusion, a held mask is added only where no CNN (or motion) mask has the bird.

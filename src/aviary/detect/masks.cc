@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <string_view>
 
@@ -232,6 +233,27 @@ int JoinShadowMasks(std::vector<InstanceMask>* masks, int gap) {
   }
   *masks = std::move(out);
   return joined;
+}
+
+double MeanChangeUnder(const InstanceMask& mask, const cv::Mat& now, const cv::Mat& then,
+                       cv::Point origin) {
+  AVIARY_CHECK(now.type() == CV_8UC3 && then.type() == CV_8UC3);
+  long sum = 0, pixels = 0;
+  for (const MaskRun& run : mask.runs) {
+    const int r = run.row - origin.y;
+    if (run.row < 0 || run.row >= now.rows || r < 0 || r >= then.rows) continue;
+    const uchar* a = now.ptr<uchar>(run.row);
+    const uchar* b = then.ptr<uchar>(r);
+    const int begin = std::max({0, origin.x, run.col_begin});
+    const int end = std::min({now.cols, origin.x + then.cols, run.col_end});
+    for (int c = begin; c < end; ++c) {
+      for (int k = 0; k < 3; ++k) {
+        sum += std::abs(int(a[3 * c + k]) - int(b[3 * (c - origin.x) + k]));
+      }
+    }
+    pixels += std::max(0, end - begin);
+  }
+  return pixels > 0 ? static_cast<double>(sum) / (3.0 * pixels) : 0.0;
 }
 
 const char* ToString(InstanceMask::Source source) {

@@ -67,6 +67,13 @@ double MaskElongation(const InstanceMask& mask);
 // canvas's top-left pixel; what falls outside the canvas is clipped.
 void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas);
 
+// The mean absolute difference (grey levels, the three channels averaged) between the BGR
+// images `now` and `then` over the mask's kept pixels; `then` may be a crop of the image whose
+// top-left pixel is at `origin` in image coordinates. Pixels outside either image are skipped;
+// 0 when none is left. The stale-mask tests of reused CNN masks and of held masks.
+double MeanChangeUnder(const InstanceMask& mask, const cv::Mat& now, const cv::Mat& then,
+                       cv::Point origin = {0, 0});
+
 // One view's masks: every shadow mask (source kShadow) that comes within `gap` pixels
 // (chessboard distance, blocks of subsampled masks included) of a motion mask is merged into
 // it, transitively (a shadow touching two motion masks joins the three), so that a bird and
