@@ -41,7 +41,10 @@ echo "-- detections (masks at IoU 0.5):"
 "$aviary" -q eval detections --dataset "$out/scene" --detections "$out/run/detections.rle" | head -5
 echo "   the same, shadow masks merged into the motion masks they touch (as the 3D stage sees them):"
 "$aviary" -q eval detections --dataset "$out/scene" --detections "$out/run/detections.rle" \
-  --join-shadows | grep -E '^(overall|perched|flying) '
+  --join-shadows > "$out/detections-joined.txt"
+sed -n '4,6p' "$out/detections-joined.txt"
+echo "   why the missed birds were missed (shares of the truths; docs/detect.md, \"Metrics\"):"
+sed -n '/^birds missed/,$p' "$out/detections-joined.txt" | sed -n '2,4p'
 echo "-- 3D candidates (within 0.05 / 0.1 m of birds seen by 2 views):"
 "$aviary" -q eval candidates --dataset "$out/scene" --candidates "$out/run/candidates.csv" | tail -5
 echo "-- tracks (CLEAR MOT, IDF1, HOTA at 0.1 m):"

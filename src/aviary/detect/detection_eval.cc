@@ -56,8 +56,19 @@ class BirdStates {
 };
 
 nlohmann::json CountsJson(const DetectionCounts& c) {
-  return {{"precision", c.precision()}, {"recall", c.recall()}, {"truths", c.truths},
-          {"found", c.found},           {"masks", c.masks},     {"matched", c.matched}};
+  const MissCounts& m = c.misses;
+  return {{"precision", c.precision()},
+          {"recall", c.recall()},
+          {"truths", c.truths},
+          {"found", c.found},
+          {"masks", c.masks},
+          {"matched", c.matched},
+          {"misses",
+           {{"unseen", m.unseen},
+            {"taken", m.taken},
+            {"merged", m.merged},
+            {"fragment", m.fragment},
+            {"oversized", m.oversized}}}};
 }
 
 }  // namespace
@@ -146,6 +157,19 @@ std::string DetectionEvalTable(const DetectionEvalReport& report) {
   row("perched", e.perched);
   row("flying", e.flying);
   for (std::size_t v = 0; v < report.cameras.size(); ++v) row(report.cameras[v], e.per_view[v]);
+  out += "birds missed, by the mask that overlaps each most (shares of the truths; "
+         "docs/detect.md, \"Metrics\"):\n";
+  out += fmt::format("{:<10} {:>7} {:>7} {:>7} {:>8} {:>9} {:>7}\n", "", "missed", "unseen",
+                     "merged", "fragment", "oversized", "taken");
+  auto misses = [&](const std::string& name, const DetectionCounts& c) {
+    const double n = c.truths > 0 ? static_cast<double>(c.truths) : 1;
+    const MissCounts& m = c.misses;
+    out += fmt::format("{:<10} {:>7.3f} {:>7.3f} {:>7.3f} {:>8.3f} {:>9.3f} {:>7.3f}\n", name,
+                       m.total() / n, m.unseen / n, m.merged / n, m.fragment / n,
+                       m.oversized / n, m.taken / n);
+  };
+  misses("perched", e.perched);
+  misses("flying", e.flying);
   if (e.ignored_masks > 0) {
     out += fmt::format("{} masks on birds below --min-pixels were not scored\n", e.ignored_masks);
   }

@@ -66,7 +66,14 @@ TEST(DetectionEval, ScoresADatasetFileByFile) {
   const auto json = nlohmann::json::parse(DetectionEvalJson(report, {}));
   EXPECT_DOUBLE_EQ(json["overall"]["recall"].get<double>(), 0.5);
   EXPECT_EQ(json["per_view"][0]["camera"], "cam0");
+  const auto& misses = json["overall"]["misses"];
+  long missed = 0;
+  for (const char* why : {"unseen", "taken", "merged", "fragment", "oversized"}) {
+    missed += misses[why].get<long>();
+  }
+  EXPECT_EQ(missed, 2);  // the two birds no mask matched
   EXPECT_THAT(DetectionEvalTable(report), HasSubstr("flying"));
+  EXPECT_THAT(DetectionEvalTable(report), HasSubstr("oversized"));
 }
 
 TEST(DetectionEval, JoinedShadowMasksAreScoredAsTheThreeDStageSeesThem) {

@@ -30,7 +30,17 @@ std::array<bool, std::size(kMaskSources)> DetectionEvalOptions::ScoredSources() 
   return scored;
 }
 
+MissCounts& MissCounts::operator+=(const MissCounts& other) {
+  unseen += other.unseen;
+  taken += other.taken;
+  merged += other.merged;
+  fragment += other.fragment;
+  oversized += other.oversized;
+  return *this;
+}
+
 DetectionCounts& DetectionCounts::operator+=(const DetectionCounts& other) {
+  misses += other.misses;
   truths += other.truths;
   found += other.found;
   masks += other.masks;
@@ -91,8 +101,9 @@ void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<Ins
   // Candidate pairs (IoU, mask, id), best first.
   std::vector<std::tuple<double, int, int>> pairs;
   std::vector<int> most_overlapped(masks.size(), 0);  // id a mask overlaps most, 0 = none
+  std::vector<MaskOverlap> overlaps(masks.size());
   for (std::size_t m = 0; m < masks.size(); ++m) {
-    const MaskOverlap overlap = OverlapWithInstances(masks[m], ids);
+    const MaskOverlap& overlap = overlaps[m] = OverlapWithInstances(masks[m], ids);
     long best = 0;
     for (const auto& [id, pixels] : overlap.by_id) {
       if (pixels > best) {
@@ -113,6 +124,41 @@ void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<Ins
     if (match[m] != 0 || id_taken[id]) continue;
     match[m] = id;
     id_taken[id] = true;
+  }
+
+  // Each missed bird, by the mask that overlaps it most (the first of equal overlaps).
+  for (int id = 1; id < 256; ++id) {
+    if (truth_area[id] < options_.min_pixels || id_taken[id]) continue;
+    int best_mask = -1;
+    long best = 0, others = 0;
+    for (std::size_t m = 0; m < masks.size(); ++m) {
+      long on_bird = 0, on_others = 0;
+      for (const auto& [other, pixels] : overlaps[m].by_id) {
+        (other == id ? on_bird : on_others) += pixels;
+      }
+      if (on_bird > best) {
+        best = on_bird;
+        others = on_others;
+        best_mask = static_cast<int>(m);
+      }
+    }
+    const double area = static_cast<double>(truth_area[id]);
+    const long mask_area = best_mask >= 0 ? overlaps[best_mask].area : 0;
+    const double iou = best_mask >= 0 ? best / (mask_area + area - best) : 0;
+    MissCounts* misses[] = {&counts_of(id).misses, &per_view.misses, &result_.overall.misses};
+    for (MissCounts* miss : misses) {
+      if (best < 0.1 * area) {
+        ++miss->unseen;
+      } else if (iou >= options_.iou) {
+        ++miss->taken;
+      } else if (others >= 0.2 * mask_area) {
+        ++miss->merged;
+      } else if (best < 0.5 * area) {
+        ++miss->fragment;
+      } else {
+        ++miss->oversized;
+      }
+    }
   }
 
   ++result_.view_frames;

@@ -34,11 +34,25 @@ struct DetectionEvalOptions {
   std::array<bool, std::size(kMaskSources)> ScoredSources() const;
 };
 
+// Why the birds that no mask matched were missed, judged by the mask that overlaps each bird
+// most (docs/detect.md, "Metrics"), in this order:
+struct MissCounts {
+  long unseen = 0;     // no mask covers a tenth of the bird
+  long taken = 0;      // that mask's IoU passes, but it matched another bird (--iou under 0.5)
+  long merged = 0;     // a fifth or more of that mask lies on other birds (neighbours in one)
+  long fragment = 0;   // it covers under half of the bird (pieces of it, or a part)
+  long oversized = 0;  // it covers half or more, but spills onto the background (a shadow
+                       // joined, motion blur, an occluder bridged by the clean-up)
+  long total() const { return unseen + taken + merged + fragment + oversized; }
+  MissCounts& operator+=(const MissCounts& other);
+};
+
 struct DetectionCounts {
   long truths = 0;   // truth instances (birds with >= min_pixels visible pixels)
   long found = 0;    // of which matched by a mask
   long masks = 0;    // masks scored (matched + false)
   long matched = 0;  // of which matched to a truth instance
+  MissCounts misses; // the truths - found birds missed, by why
   double precision() const { return masks > 0 ? double(matched) / masks : 0; }
   double recall() const { return truths > 0 ? double(found) / truths : 0; }
   DetectionCounts& operator+=(const DetectionCounts& other);

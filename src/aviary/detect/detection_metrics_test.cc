@@ -69,12 +69,65 @@ TEST(DetectionMetrics, HandMadeFrameGivesHandComputedFigures) {
   EXPECT_DOUBLE_EQ(r.flying.recall(), 0);
   EXPECT_EQ(r.per_view[0].truths, 0);
   EXPECT_EQ(r.per_view[1].masks, 4);
+  EXPECT_EQ(r.overall.misses.total(), r.overall.truths - r.overall.found);
+  EXPECT_EQ(r.perched.misses.unseen, 1);  // bird 2
+  EXPECT_EQ(r.flying.misses.oversized, 1);  // bird 1: half of it under a mask twice its size
 
   // A looser threshold matches bird 1's mask too.
   DetectionEvaluator loose({.iou = 0.3}, 2);
   loose.Add(0, ids, masks, state);
   EXPECT_DOUBLE_EQ(loose.result().flying.recall(), 1);
   EXPECT_DOUBLE_EQ(loose.result().overall.precision(), 0.5);
+}
+
+TEST(DetectionMetrics, EveryMissedBirdIsGivenOneReason) {
+  const cv::Size size(100, 40);
+  cv::Mat ids = cv::Mat::zeros(size, CV_8UC1);
+  ids(cv::Rect(0, 0, 10, 10)).setTo(1);    // bird 0: no mask
+  ids(cv::Rect(20, 0, 10, 10)).setTo(2);   // birds 1 and 2: neighbours in one mask
+  ids(cv::Rect(30, 0, 10, 10)).setTo(3);
+  ids(cv::Rect(50, 0, 10, 10)).setTo(4);   // bird 3: two pieces
+  ids(cv::Rect(70, 0, 10, 10)).setTo(5);   // bird 4: a mask with a shadow hanging off it
+  ids(cv::Rect(0, 20, 10, 10)).setTo(6);   // birds 5 and 6: one mask, IoU 0.5 with each
+  ids(cv::Rect(10, 20, 10, 10)).setTo(7);
+  auto state = [](int bird) { return bird % 2 == 0 ? BirdState::kPerched : BirdState::kFlying; };
+  const std::vector<InstanceMask> masks = {
+      RectMask({0, 0, 10, 1}, size),     // 10 of bird 0's 100 pixels would see it: 9 do not
+      RectMask({20, 0, 20, 12}, size),   // IoU 100 / 240 with birds 1 and 2
+      RectMask({50, 0, 3, 10}, size),    // 30 px of bird 3
+      RectMask({53, 0, 4, 10}, size),    // 40 px of bird 3: IoU 0.4, under half of it
+      RectMask({68, 0, 12, 20}, size),   // all of bird 4 and 140 px of background: IoU 0.417
+      RectMask({0, 20, 20, 10}, size),   // birds 5 and 6: matched to 5 (the tie's lower id)
+  };
+  auto unseen_mask = masks;
+  unseen_mask[0] = RectMask({0, 0, 9, 1}, size);
+  DetectionEvaluator evaluator({}, 1);
+  evaluator.Add(0, ids, unseen_mask, state);
+  const auto& r = evaluator.result();
+  EXPECT_EQ(r.overall.truths, 7);
+  EXPECT_EQ(r.overall.found, 1);
+  const MissCounts& all = r.overall.misses;
+  EXPECT_EQ(all.unseen, 1);
+  EXPECT_EQ(all.merged, 2);
+  EXPECT_EQ(all.fragment, 1);
+  EXPECT_EQ(all.oversized, 1);
+  EXPECT_EQ(all.taken, 1);
+  EXPECT_EQ(all.total(), r.overall.truths - r.overall.found);
+  // By state: perched birds 0, 2, 4, 6; flying 1, 3, 5 (found).
+  EXPECT_EQ(r.perched.misses.unseen, 1);
+  EXPECT_EQ(r.perched.misses.merged, 1);
+  EXPECT_EQ(r.perched.misses.oversized, 1);
+  EXPECT_EQ(r.perched.misses.taken, 1);
+  EXPECT_EQ(r.flying.misses.merged, 1);
+  EXPECT_EQ(r.flying.misses.fragment, 1);
+  EXPECT_EQ(r.flying.misses.total(), 2);
+  EXPECT_EQ(r.per_view[0].misses.total(), 6);
+
+  // A tenth of the bird covered is a fragment, not unseen.
+  DetectionEvaluator tenth({}, 1);
+  tenth.Add(0, ids, masks, state);
+  EXPECT_EQ(tenth.result().overall.misses.unseen, 0);
+  EXPECT_EQ(tenth.result().overall.misses.fragment, 2);
 }
 
 TEST(DetectionMetrics, SubsampledMaskCountsItsBlocks) {
