@@ -271,6 +271,13 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "veto_margin", &o->veto_margin,
            "pointcloud: a third view inactive at the point but this near (px) an active pixel "
            "abstains instead of vetoing (0: off)");
+  AddStage(r, p, "occluders", &o->occluders,
+           "pointcloud: occluders file (poles, perches, trays; aviary simulate writes "
+           "DATASET/occluders.toml): a third view whose line of sight to the point passes "
+           "through one abstains instead of vetoing");
+  AddStage(r, p, "occluder_margin", &o->occluder_margin,
+           "pointcloud: with --occluders, grow every occluder by this much (m), and count a "
+           "sight line as hidden only when it enters one this far before the point");
   AddStage(r, p, "weak_max_vetoes", &o->weak_max_vetoes,
            "pointcloud: keep points that fail the trifocal check but have the confirmations "
            "and at most this many vetoes, as weak points counted per candidate (0: off)");
@@ -310,6 +317,10 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "own_share", &o->own_share,
            "pointcloud: a cluster owns a mask when it holds this share of the points of the "
            "mask's largest cluster");
+  AddStage(r, p, "crossing_shared_views", &o->crossing_shared_views,
+           "pointcloud: drop a cluster when a larger one has the same most used mask in this "
+           "many of the views both use and a different one in at most one (a crossing beside "
+           "a bird, or a piece of it; 0: off)");
   AddStage(r, p, "stereo_eps_epi", &o->stereo_eps_epi,
            "stereo: largest mean distance between centroids and each other's epipolar lines (px)");
   AddStage(r, p, "stereo_max_reprojection", &o->stereo_max_reprojection,

@@ -274,4 +274,32 @@ void DropUnownedClusters(const std::vector<PointSource>& sources, int min_own_vi
   RenumberLabels(labels);
 }
 
+void DropCrossings(const std::vector<PointSource>& sources, int views, int shared_views,
+                   std::vector<int>* labels) {
+  if (shared_views <= 0) return;
+  const auto members = ClusterMembers(*labels);
+  const int n = static_cast<int>(members.size());
+  std::vector<std::vector<int>> dominant(n);
+  for (int c = 0; c < n; ++c) {
+    if (!members[c].empty()) dominant[c] = DominantMasks(sources, members[c], views);
+  }
+  std::vector<char> drop(n, 0);
+  for (int c = 0; c < n; ++c) {
+    if (members[c].empty()) continue;
+    for (int l = 0; l < n && !drop[c]; ++l) {
+      if (members[l].size() <= members[c].size()) continue;
+      int same = 0, differ = 0;
+      for (int v = 0; v < views; ++v) {
+        if (dominant[c][v] < 0 || dominant[l][v] < 0) continue;
+        ++(dominant[c][v] == dominant[l][v] ? same : differ);
+      }
+      drop[c] = same >= shared_views && differ <= 1;
+    }
+  }
+  for (int& label : *labels) {
+    if (label >= 0 && drop[label]) label = -1;
+  }
+  RenumberLabels(labels);
+}
+
 }  // namespace aviary::reconstruct_internal

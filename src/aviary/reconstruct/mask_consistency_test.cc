@@ -110,6 +110,36 @@ TEST(MergeByMasks, JoinsPiecesOfOneBirdNotNeighbours) {
   EXPECT_EQ(labels[60], 1);
 }
 
+TEST(DropCrossings, DropsWhatALargerClusterExplainsKeepsNeighbours) {
+  // Cluster 0, a bird: masks 1 of views 0, 1, 2 (pairs 0-1 and 1-2). Cluster 1: its masks of
+  // views 0 and 1 meeting mask 5 of view 2 (a crossing). Cluster 2: a neighbour that views
+  // 1 and 2 tell apart (masks 3, 6), view 0 not (mask 1 over both). Cluster 3: mask 1 of view
+  // 0 with masks of views 3 and 4 the bird has no points in (one view shared).
+  SourcedCloud cloud;
+  std::vector<int> labels;
+  AddPoints(&cloud, &labels, 0, {1.0f, 1, 1}, 60, Pair(0, 1, 1, 1));
+  AddPoints(&cloud, &labels, 0, {1.0f, 1, 1}, 60, Pair(1, 1, 2, 1));
+  AddPoints(&cloud, &labels, 1, {1.2f, 1, 1}, 20, Pair(0, 1, 1, 1));
+  AddPoints(&cloud, &labels, 1, {1.2f, 1, 1}, 30, Pair(1, 1, 2, 5));
+  AddPoints(&cloud, &labels, 2, {1.5f, 1, 1}, 40, Pair(0, 1, 1, 3));
+  AddPoints(&cloud, &labels, 2, {1.5f, 1, 1}, 40, Pair(1, 3, 2, 6));
+  AddPoints(&cloud, &labels, 3, {2.0f, 1, 1}, 30, Pair(0, 1, 3, 2));
+  AddPoints(&cloud, &labels, 3, {2.0f, 1, 1}, 30, Pair(3, 2, 4, 2));
+  const std::vector<int> before = labels;
+  DropCrossings(cloud.sources, 5, 0, &labels);  // off
+  EXPECT_EQ(labels, before);
+  DropCrossings(cloud.sources, 5, 2, &labels);
+  ASSERT_EQ(Clusters(labels), 3);
+  for (int k = 0; k < 120; ++k) EXPECT_EQ(labels[k], 0);
+  for (int k = 120; k < 170; ++k) EXPECT_EQ(labels[k], -1) << k;  // the crossing
+  for (int k = 170; k < 250; ++k) EXPECT_EQ(labels[k], 1);         // the neighbour
+  for (int k = 250; k < 310; ++k) EXPECT_EQ(labels[k], 2);
+  // Asking for three shared views keeps the crossing (it shares two).
+  labels = before;
+  DropCrossings(cloud.sources, 5, 3, &labels);
+  EXPECT_EQ(Clusters(labels), 4);
+}
+
 TEST(DropUnownedClusters, DropsCrossingsAndFragmentsKeepsSharedMasks) {
   SourcedCloud cloud;
   std::vector<int> labels;

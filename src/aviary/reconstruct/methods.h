@@ -146,4 +146,13 @@ void MergeByMasks(const std::vector<Eigen::Vector3f>& points,
 void DropUnownedClusters(const std::vector<PointSource>& sources, int min_own_views,
                          double own_share, std::vector<int>* labels);
 
+// A cluster is dropped when a larger one (more points) gives the same most used mask in at
+// least `shared_views` of the views in which both have points and a different one in at
+// most one of them: the meeting of one bird's rays in those views with another mask's in the
+// last (a neighbour's, a false mask's) beside the bird's own cloud, or a piece of the bird's
+// cloud that such a mask cut off. Two birds that as many views tell apart as SplitByMasks
+// needs (two) are never dropped for each other. Labels renumbered.
+void DropCrossings(const std::vector<PointSource>& sources, int views, int shared_views,
+                   std::vector<int>* labels);
+
 }  // namespace aviary::reconstruct_internal

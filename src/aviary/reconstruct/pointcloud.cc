@@ -69,6 +69,10 @@ class Pointcloud : public Reconstructor {
   Pointcloud(std::vector<Camera> cameras, const ReconstructOptions& options)
       : options_(options), volume_(options), cameras_(std::move(cameras)) {
     for (const Camera& c : cameras_) views_.emplace_back(c);
+    if (!options_.occluders.empty()) {
+      occluders_ = ReadOccluders(options_.occluders);
+      for (ViewGeometry& v : views_) v.SetOccluders(occluders_, options_.occluder_margin);
+    }
     const int n = static_cast<int>(views_.size());
     if (n > 255) ThrowInput("the pointcloud method takes at most 255 views; the detections have {}", n);
     for (int i = 0; i < n; ++i) {
@@ -152,6 +156,8 @@ class Pointcloud : public Reconstructor {
     if (options_.min_own_views > 0) {
       DropUnownedClusters(sources, options_.min_own_views, options_.own_share, &kept.labels);
     }
+    DropCrossings(sources, static_cast<int>(views_.size()), options_.crossing_shared_views,
+                  &kept.labels);
     CandidateFrame out;
     out.frame = current_.frame;
     out.candidates = CandidatesFromClusters(kept.points, kept.labels, &sources);
@@ -371,8 +377,11 @@ class Pointcloud : public Reconstructor {
             if (!TriangulateRays(cam_a, pa.ray, cam_b, pb.ray, &x) || !volume_.Contains(x)) continue;
             if (!(cam_a.Depth(x) > 0) || !(cam_b.Depth(x) > 0)) continue;
             // Trifocal check: views that see X vote, active (confirm) or not (veto); a view
-            // that does not see X does not vote.
+            // that does not see X does not vote, nor does one whose sight line to X passes
+            // through an occluder (unless X is at the occluder itself: a shadow on a tray,
+            // the top of a perch).
             int confirming = 0, vetoes = 0;
+            int at_occluder = -1;  // whether X is within the margin of an occluder; -1: not known
             for (int v = 0; v < static_cast<int>(views_.size()) && vetoes <= most_vetoes; ++v) {
               if (v == g.i || v == g.j) continue;
               const Camera& cv = views_[v].camera();
@@ -380,9 +389,16 @@ class Pointcloud : public Reconstructor {
               const auto pixel = cv.Project(x);
               if (pixel && pixels_[v].IsActive(views_[v], *pixel)) {
                 ++confirming;
-              } else if (!pixel || !pixels_[v].IsNear(views_[v], *pixel)) {
-                ++vetoes;
+                continue;
               }
+              if (pixel && pixels_[v].IsNear(views_[v], *pixel)) continue;
+              if (pixel && views_[v].Hidden(*pixel, x, options_.occluder_margin)) {
+                if (at_occluder < 0) {
+                  at_occluder = NearOccluder(occluders_, x, options_.occluder_margin) ? 1 : 0;
+                }
+                if (at_occluder == 0) continue;
+              }
+              ++vetoes;
             }
             const int needed =
                 options_.min_confirming_views + options_.confirmations_per_veto * vetoes;
@@ -407,6 +423,7 @@ class Pointcloud : public Reconstructor {
   GrownVolume volume_;
   std::vector<Camera> cameras_;  // views_ point into it
   std::vector<ViewGeometry> views_;
+  Occluders occluders_;  // ReconstructOptions::occluders, read once
   std::vector<PairGeometry> pairs_;
   std::vector<ViewPixels> pixels_;
   std::vector<SourcedCloud> per_pair_;

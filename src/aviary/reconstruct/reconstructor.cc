@@ -52,6 +52,9 @@ void ReconstructOptions::Check() const {
     ThrowInput("--mask-merge-distance is {}; expected a finite number >= 0", mask_merge_distance);
   }
   if (!(pair_share >= 0 && pair_share <= 1)) ThrowInput("--pair-share is {}; expected in [0, 1]", pair_share);
+  if (crossing_shared_views < 0 || crossing_shared_views > 255) {
+    ThrowInput("--crossing-shared-views is {}; expected 0 (off) .. 255", crossing_shared_views);
+  }
   if (min_own_views < 0) ThrowInput("--min-own-views is {}; expected >= 0", min_own_views);
   positive(stereo_eps_epi, "--stereo-eps-epi");
   positive(stereo_max_reprojection, "--stereo-max-reprojection");
@@ -64,6 +67,12 @@ void ReconstructOptions::Check() const {
   if (weak_max_vetoes > 0 && weak_max_vetoes < max_vetoes) {
     ThrowInput("--weak-max-vetoes is {}; expected 0 (off) or at least --max-vetoes ({})",
                weak_max_vetoes, max_vetoes);
+  }
+  if (!(occluder_margin >= 0 && occluder_margin <= 1)) {
+    ThrowInput("--occluder-margin is {}; expected 0..1 m", occluder_margin);
+  }
+  if (!occluders.empty() && !std::filesystem::is_regular_file(occluders)) {
+    ThrowInput("--occluders {}: file does not exist", occluders);
   }
   if (veto_margin < 0 || veto_margin > 1000) ThrowInput("--veto-margin is {}; expected 0..1000 pixels", veto_margin);
   if (max_vetoes < 0) ThrowInput("--max-vetoes is {}; expected >= 0", max_vetoes);

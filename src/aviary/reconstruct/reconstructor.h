@@ -61,6 +61,14 @@ struct ReconstructOptions {
   // Pointcloud: a third view whose pixel is inactive but within this many pixels of an
   // active one abstains instead of vetoing (a perch or pole cutting the bird's mask; 0: off).
   int veto_margin = 0;
+  // Pointcloud: an occluders file (docs/formats.md "Occluders": the aviary's poles, perches
+  // and trays; `aviary simulate` writes DATASET/occluders.toml). A third view whose line of
+  // sight to a point enters one of them (grown by occluder_margin) more than
+  // occluder_margin before the point abstains instead of vetoing: the pole hides the bird
+  // there, the detector's silence is no evidence. Empty: no occluders (every inactive view
+  // vetoes). docs/reconstruct.md "Occluders".
+  std::string occluders;
+  double occluder_margin = 0.02;  // metres
   // Pointcloud, weak points: a point that fails the check above but has min_confirming_views
   // confirmations and at most this many vetoes (no extra confirmation per veto) is kept as a
   // *weak* point; a candidate counts its weak points (Candidate::weak_points) and the tracker
@@ -103,6 +111,11 @@ struct ReconstructOptions {
   // largest cluster (1: only the largest; below 1 a mask over two birds that overlap in the
   // view can be owned by both).
   double own_share = 0.5;
+  // After the ownership rule, a cluster is dropped when a larger one gives the same most used
+  // mask in at least this many of the views where both have points and a different one in at
+  // most one (DropCrossings): a bird's rays meeting another mask's beside its own cloud, or a
+  // piece of its cloud. 0: off. docs/reconstruct.md "Crossings".
+  int crossing_shared_views = 2;
   // Stereo method.
   double stereo_eps_epi = 4.0;       // pixels between a centroid and the other's epipolar line
   double stereo_max_reprojection = 6.0;  // pixels: a third view's centroid confirms within this

@@ -1,9 +1,11 @@
 #include "aviary/reconstruct/reconstructor.h"
 
 #include <cmath>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
+#include "aviary/geometry/occluders.h"
 #include "aviary/geometry/synthetic_rig.h"
 #include "aviary/geometry/triangulation.h"
 #include "aviary/reconstruct/methods.h"
@@ -317,6 +319,72 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
   }
 }
 
+TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
+  const Rig rig = TestRig();
+  const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
+  // `bird` missing from two of the views that see it, as if a pole stood in front of it there.
+  const std::vector<DetectionFrame> frames = MissedInTwoViews(rig, other, bird);
+  std::vector<int> seeing;
+  for (std::size_t v = 0; v < rig.size(); ++v) {
+    if (rig.cameras()[v].Sees(bird)) seeing.push_back(static_cast<int>(v));
+  }
+  testing::TempDir dir;
+  // A short vertical post of radius 8 cm (wider than the bird seen from there) halfway along
+  // each hidden view's sight line to the bird.
+  auto posts = [&](double offset) {
+    Occluders o;
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d centre = rig.cameras()[seeing[k]].CentreInWorld();
+      Eigen::Vector3d mid = 0.5 * (centre + bird);
+      const Eigen::Vector3d side = (bird - centre).cross(Eigen::Vector3d::UnitZ()).normalized();
+      mid += offset * side;
+      o.capsules.push_back({mid - Eigen::Vector3d(0, 0, 0.3), mid + Eigen::Vector3d(0, 0, 0.3), 0.08});
+    }
+    return o;
+  };
+  WriteOccluders(dir / "posts.toml", posts(0));
+  WriteOccluders(dir / "aside.toml", posts(0.5));  // half a metre to the side: hides nothing
+  const auto near = [](const CandidateFrame& f, const Eigen::Vector3d& x) -> const Candidate* {
+    for (const auto& c : f.candidates) {
+      if ((c.position_in_world - x).norm() < 0.03) return &c;
+    }
+    return nullptr;
+  };
+  ReconstructOptions options;
+  options.threads = 1;
+  for (const char* file : {"", "aside.toml"}) {
+    options.occluders = *file ? (dir / file).string() : "";
+    auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+    const auto out = RunAll(*r, frames);
+    ASSERT_EQ(out.size(), 3u);
+    for (const auto& f : out) {
+      EXPECT_EQ(near(f, bird), nullptr) << file;  // two vetoes
+      EXPECT_NE(near(f, other), nullptr) << file;
+    }
+  }
+  options.occluders = (dir / "posts.toml").string();
+  auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+  const auto out = RunAll(*r, frames);
+  ASSERT_EQ(out.size(), 3u);
+  for (const auto& f : out) {
+    const Candidate* c = near(f, bird);
+    ASSERT_NE(c, nullptr) << "frame " << f.frame.value();
+    EXPECT_LT(NearestDistance(f, bird), 0.01);
+    EXPECT_EQ(c->weak_points, 0);  // strong points: the hidden views did not vote
+    EXPECT_LT(NearestDistance(f, other), 0.01);
+    EXPECT_EQ(f.candidates.size(), 2u);
+  }
+  // A point at an occluder is not hidden by it (a shadow on a tray, the top of a perch): with
+  // a box around the bird every sight line enters the box before the bird's points, and yet
+  // the two views veto them.
+  Occluders box;
+  box.boxes.push_back({bird - Eigen::Vector3d::Constant(0.15), bird + Eigen::Vector3d::Constant(0.15)});
+  WriteOccluders(dir / "box.toml", box);
+  options.occluders = (dir / "box.toml").string();
+  auto boxed = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+  for (const auto& f : RunAll(*boxed, frames)) EXPECT_EQ(near(f, bird), nullptr);
+}
+
 TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
   // Two birds on a perch; the detector missed the second in two of the views that see it
   // (every point of it is vetoed twice: weak).
@@ -481,6 +549,25 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad.max_vetoes = 2;
   bad.weak_max_vetoes = 1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("at least --max-vetoes (2)"),
+            std::string::npos);
+  bad = {};
+  bad.occluder_margin = -0.01;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--occluder-margin is -0.01"),
+            std::string::npos);
+  bad = {};
+  bad.occluders = "/nonexistent/occluders.toml";
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); })
+                .find("--occluders /nonexistent/occluders.toml: file does not exist"),
+            std::string::npos);
+  testing::TempDir dir;
+  {
+    std::ofstream f(dir / "bad.toml");
+    f << "[[capsule]]\na = [0, 0, 0]\nb = [0, 0, 1]\nradius = -1\n";
+  }
+  bad.occluders = (dir / "bad.toml").string();
+  EXPECT_NE(testing::ErrorOf([&] {
+              MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), bad);
+            }).find("bad.toml: [[capsule]] #0: 'radius' must be a positive number"),
             std::string::npos);
 }
 

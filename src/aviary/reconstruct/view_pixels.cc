@@ -47,6 +47,32 @@ Eigen::Vector3d ViewGeometry::RayOfIdeal(const Eigen::Vector2d& ideal) const {
   return (world_from_ideal_ * Eigen::Vector3d(ideal.x(), ideal.y(), 1)).normalized();
 }
 
+void ViewGeometry::SetOccluders(const Occluders& occluders, double margin) {
+  occluder_distance_.clear();
+  if (occluders.empty()) return;
+  const int w = width(), h = height();
+  occluder_distance_.assign(static_cast<std::size_t>(w) * h,
+                            std::numeric_limits<float>::infinity());
+  tbb::parallel_for(0, h, [&](int row) {
+    for (int col = 0; col < w; ++col) {
+      Eigen::Vector2d ideal;
+      if (!Ideal(col, row, &ideal)) continue;
+      const double t = FirstOccluderHit(occluders, centre_, RayOfIdeal(ideal), margin);
+      occluder_distance_[static_cast<std::size_t>(row) * w + col] = static_cast<float>(t);
+    }
+  });
+}
+
+bool ViewGeometry::Hidden(const Eigen::Vector2d& raw_pixel, const Eigen::Vector3d& point,
+                          double margin) const {
+  if (occluder_distance_.empty()) return false;
+  const int col = static_cast<int>(std::lround(raw_pixel.x()));
+  const int row = static_cast<int>(std::lround(raw_pixel.y()));
+  if (col < 0 || row < 0 || col >= width() || row >= height()) return false;
+  const double d = occluder_distance_[static_cast<std::size_t>(row) * width() + col];
+  return d + margin < (point - centre_).norm();
+}
+
 void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>& in, int margin) {
   const int w = view.width(), h = view.height();
   active.assign(static_cast<std::size_t>(w) * h, 0);

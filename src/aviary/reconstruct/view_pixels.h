@@ -9,6 +9,7 @@
 
 #include "aviary/detect/masks.h"
 #include "aviary/geometry/camera.h"
+#include "aviary/geometry/occluders.h"
 
 namespace aviary::reconstruct_internal {
 
@@ -28,6 +29,13 @@ class ViewGeometry {
   Eigen::Vector3d RayOfIdeal(const Eigen::Vector2d& ideal) const;
   const Eigen::Vector3d& centre() const { return centre_; }
   double min_focal() const { return min_focal_; }
+  // Casts every raw pixel's ray against `occluders` grown by `margin` once (a few ms per
+  // occluder at 960x600): the distance from the camera centre at which the ray enters the
+  // first, +infinity where it meets none.
+  void SetOccluders(const Occluders& occluders, double margin);
+  // Whether the sight line from the camera to `point`, which projects onto `raw_pixel`,
+  // enters an occluder more than `margin` before the point (false without occluders).
+  bool Hidden(const Eigen::Vector2d& raw_pixel, const Eigen::Vector3d& point, double margin) const;
 
  private:
   const Camera* camera_;
@@ -36,6 +44,7 @@ class ViewGeometry {
   double min_focal_;
   bool distorted_;
   std::vector<float> lut_;  // 2 per pixel, row-major
+  std::vector<float> occluder_distance_;  // per pixel, row-major; empty without occluders
 };
 
 struct ActivePixel {

@@ -99,4 +99,14 @@ std::vector<BirdIdentity> MakeFlock(int birds, int males, std::uint64_t seed) {
   return flock;
 }
 
+Occluders SceneOccluders(const AviaryScene& scene) {
+  Occluders o;
+  for (const Cylinder& pole : scene.poles) o.capsules.push_back({pole.a, pole.b, pole.radius});
+  for (const Perch& perch : scene.perches) {
+    o.capsules.push_back({perch.bar.a, perch.bar.b, perch.bar.radius});
+  }
+  for (const AxisBox& tray : scene.trays) o.boxes.push_back({tray.min, tray.max});
+  return o;
+}
+
 }  // namespace aviary

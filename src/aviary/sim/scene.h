@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "aviary/geometry/occluders.h"
 #include "aviary/util/ids.h"
 #include "aviary/wild/dataset_files.h"
 
@@ -58,6 +59,11 @@ struct AviaryScene {
 };
 
 AviaryScene MakeReferenceAviary(const AviaryGeometryOptions& options = {});
+
+// The scene's fixed structures that can hide a bird from a camera, as the reconstruction
+// reads them (`aviary simulate` writes them to DATASET/occluders.toml): every pole and perch
+// as a capsule of its radius, every tray as a box.
+Occluders SceneOccluders(const AviaryScene& scene);
 
 enum class BirdState { kPerched, kFlying, kHopping, kFloor };
 const char* ToString(BirdState state);  // "perched" | "flying" | "hopping" | "floor"

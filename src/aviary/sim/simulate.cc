@@ -169,6 +169,8 @@ SimulateSummary RunSimulation(const SimulateOptions& o, const std::string& effec
   }
   const fs::path root = dir.path();
   WriteCalibration(rig, root / "calibration.toml", CalibrationFormat::kAnipose);
+  // The poles, perches and trays, for `aviary reconstruct --occluders` (docs/formats.md).
+  WriteOccluders(root / "occluders.toml", SceneOccluders(scene));
   const auto& n = o.calibration_noise;
   const bool noisy = n.rotation_deg > 0 || n.translation_m > 0 || n.focal_fraction > 0;
   if (noisy) {

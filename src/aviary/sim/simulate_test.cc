@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "aviary/calib/calibration_io.h"
+#include "aviary/geometry/occluders.h"
 #include "aviary/io/recording.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/csv.h"
@@ -30,7 +31,7 @@ TEST(Simulate, WritesADatasetWithTruthAndIsReproducible) {
   const SimulateSummary s = RunSimulation(Small(dir / "a"), "# options\n");
   EXPECT_EQ(s.frames, 1200);
   EXPECT_EQ(s.birds, 15);
-  for (const char* name : {"dataset.toml", "calibration.toml", "sequences.csv", "songs.csv",
+  for (const char* name : {"dataset.toml", "calibration.toml", "occluders.toml", "sequences.csv", "songs.csv",
                            "birds.csv", "options.toml", "truth/trajectories.csv",
                            "truth/social.json", "truth/gt_mot3d.txt"}) {
     EXPECT_TRUE(fs::exists(dir / "a" / name)) << name;
@@ -46,6 +47,18 @@ TEST(Simulate, WritesADatasetWithTruthAndIsReproducible) {
   const Rig rig = ReadCalibration(dir / "a" / "calibration.toml");
   ASSERT_EQ(rig.size(), 8u);
   EXPECT_EQ(rig.cameras()[0].intrinsics().width, 960);
+  // The reference aviary's 6 poles, 12 central and 8 side perches, 2 trays.
+  const Occluders occluders = ReadOccluders(dir / "a" / "occluders.toml");
+  EXPECT_EQ(occluders.capsules.size(), 6u + 12u + 8u);
+  EXPECT_EQ(occluders.boxes.size(), 2u);
+  int poles = 0;
+  for (const auto& c : occluders.capsules) {
+    if (c.a.z() == 0 && c.b.z() == 2.4) {
+      ++poles;
+      EXPECT_DOUBLE_EQ(c.radius, 0.03);
+    }
+  }
+  EXPECT_EQ(poles, 6);
 
   // Every bird in every frame, with a known state.
   CsvReader csv(dir / "a" / "truth" / "trajectories.csv", {"frame", "bird_id", "state"});
@@ -61,7 +74,7 @@ TEST(Simulate, WritesADatasetWithTruthAndIsReproducible) {
   // Same seed, same bytes.
   RunSimulation(Small(dir / "b"), "# options\n");
   for (const char* name : {"sequences.csv", "songs.csv", "truth/trajectories.csv",
-                           "truth/social.json", "calibration.toml"}) {
+                           "truth/social.json", "calibration.toml", "occluders.toml"}) {
     EXPECT_EQ(ReadTextFile(dir / "a" / name), ReadTextFile(dir / "b" / name)) << name;
   }
 }
