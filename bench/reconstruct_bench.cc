@@ -25,6 +25,7 @@ struct Scene {
   Rig rig;
   std::vector<DetectionCamera> cameras;
   std::vector<DetectionFrame> frames;
+  fs::path occluders;  // the scene's poles, perches and trays (removed at exit)
 };
 
 // 1 s of seed 3 at 960x600 (40 frame-sets), simulated once into a temporary directory.
@@ -47,13 +48,18 @@ const Scene& BenchScene() {
     s.cameras = truth.cameras();
     DetectionFrame f;
     while (truth.Read(&f)) s.frames.push_back(f);
+    s.occluders = fs::temp_directory_path() / fmt::format("aviary-reconstruct-bench-{}-occluders.toml", ::getpid());
+    fs::copy_file(o.out / "occluders.toml", s.occluders, fs::copy_options::overwrite_existing);
+    static const fs::path remove_at_exit = s.occluders;
+    std::atexit([] { fs::remove(remove_at_exit); });
     fs::remove_all(dir);
     return s;
   }();
   return scene;
 }
 
-void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rules = true) {
+void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rules = true,
+               bool occluders = false) {
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const Scene& scene = BenchScene();
   ReconstructOptions options;
@@ -63,7 +69,9 @@ void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rule
     options.mask_split_views = 0;
     options.mask_merge_distance = 0;
     options.min_own_views = 0;
+    options.crossing_shared_views = 0;
   }
+  if (occluders) options.occluders = scene.occluders.string();
   auto r = MakeReconstructor(method, scene.rig, scene.cameras, options);
   long frame = 0, candidates = 0, masks = 0;
   for (auto _ : state) {
@@ -83,8 +91,14 @@ void BM_Stereo(benchmark::State& state) { RunMethod(state, ReconstructMethod::kS
 void BM_PointcloudNoMaskRules(benchmark::State& state) {
   RunMethod(state, ReconstructMethod::kPointcloud, false);
 }
+// With the scene's occluders (--occluders): the per-veto look-up, and the one-off ray casting
+// when the reconstructor is made (outside the timed loop).
+void BM_PointcloudOccluders(benchmark::State& state) {
+  RunMethod(state, ReconstructMethod::kPointcloud, true, true);
+}
 BENCHMARK(BM_Pointcloud)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PointcloudNoMaskRules)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointcloudOccluders)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stereo)->Unit(benchmark::kMillisecond);
 
 // 15 birds of 1,800 points (3 cm spread) and 3,000 uniform noise points: 30,000 points.
