@@ -40,12 +40,12 @@ Occluders ReadOccluders(const std::filesystem::path& path);
 // Written atomically; ReadOccluders gives back the same values.
 void WriteOccluders(const std::filesystem::path& path, const Occluders& occluders);
 
-// Distance along the ray origin + t * direction (unit direction), t > 0, to where it first
-// enters an occluder grown by `margin` (capsule radius + margin, box sides +- margin);
-// +infinity when it meets none. An origin inside a grown occluder is not occluded by it.
 // Whether `point` lies within `margin` of an occluder (inside one grown by margin).
 bool NearOccluder(const Occluders& occluders, const Eigen::Vector3d& point, double margin = 0);
 
+// Distance along the ray origin + t * direction (unit direction), t > 0, to where it first
+// enters an occluder grown by `margin` (capsule radius + margin, box sides +- margin);
+// +infinity when it meets none. An origin inside a grown occluder is not occluded by it.
 double FirstOccluderHit(const Occluders& occluders, const Eigen::Vector3d& origin,
                         const Eigen::Vector3d& direction, double margin = 0);
 

@@ -264,6 +264,14 @@ std::vector<DetectionFrame> MissedInTwoViews(const Rig& rig, const Eigen::Vector
   return frames;
 }
 
+// The candidate of `f` within 3 cm of `x`, or null.
+const Candidate* CandidateNear(const CandidateFrame& f, const Eigen::Vector3d& x) {
+  for (const auto& c : f.candidates) {
+    if ((c.position_in_world - x).norm() < 0.03) return &c;
+  }
+  return nullptr;
+}
+
 TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
   const Rig rig = TestRig();
   const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
@@ -271,19 +279,13 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
   const std::vector<DetectionFrame> frames = MissedInTwoViews(rig, other, bird);
   ReconstructOptions options;
   options.threads = 1;
-  const auto near = [](const CandidateFrame& f, const Eigen::Vector3d& x) -> const Candidate* {
-    for (const auto& c : f.candidates) {
-      if ((c.position_in_world - x).norm() < 0.03) return &c;
-    }
-    return nullptr;
-  };
   auto strict = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
   const auto lost = RunAll(*strict, frames);
   ASSERT_EQ(lost.size(), 3u);
   for (const auto& f : lost) {
-    EXPECT_EQ(near(f, bird), nullptr);  // two vetoes: every point of the bird fails
-    ASSERT_NE(near(f, other), nullptr);
-    EXPECT_EQ(near(f, other)->weak_points, 0);
+    EXPECT_EQ(CandidateNear(f, bird), nullptr);  // two vetoes: every point of the bird fails
+    ASSERT_NE(CandidateNear(f, other), nullptr);
+    EXPECT_EQ(CandidateNear(f, other)->weak_points, 0);
   }
   options.weak_max_vetoes = 2;
   options.weak_joint = true;  // as before 2026-12-18
@@ -291,14 +293,14 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
   const auto found = RunAll(*weak, frames);
   ASSERT_EQ(found.size(), 3u);
   for (const auto& f : found) {
-    const Candidate* c = near(f, bird);
+    const Candidate* c = CandidateNear(f, bird);
     ASSERT_NE(c, nullptr) << "frame " << f.frame.value();
     EXPECT_GT(c->weak_points, c->n_points / 2);  // mostly weak: the two views veto most points
-    ASSERT_NE(near(f, other), nullptr);
+    ASSERT_NE(CandidateNear(f, other), nullptr);
     // Seen by every view: its points pass, but for stray pairs at the edge of its visual hull
     // that two views veto (dropped without the weak rule).
-    EXPECT_LT(near(f, other)->weak_points, near(f, other)->n_points / 4)
-        << near(f, other)->n_points;
+    EXPECT_LT(CandidateNear(f, other)->weak_points, CandidateNear(f, other)->n_points / 4)
+        << CandidateNear(f, other)->n_points;
     EXPECT_LT(NearestDistance(f, other), 0.01);
   }
   // Weak points clustered apart (the default): the same two birds, but `other`'s candidate is
@@ -310,12 +312,12 @@ TEST(Pointcloud, ABirdMissedInTwoViewsGivesWeakPointsInsteadOfNone) {
   for (std::size_t k = 0; k < separate.size(); ++k) {
     const CandidateFrame& f = separate[k];
     EXPECT_EQ(f.candidates.size(), found[k].candidates.size());
-    const Candidate* c = near(f, bird);
+    const Candidate* c = CandidateNear(f, bird);
     ASSERT_NE(c, nullptr) << "frame " << f.frame.value();
     EXPECT_EQ(c->weak_points, c->n_points);
-    const Candidate* o = near(f, other);
+    const Candidate* o = CandidateNear(f, other);
     ASSERT_NE(o, nullptr);
-    EXPECT_EQ(*o, *near(lost[k], other));
+    EXPECT_EQ(*o, *CandidateNear(lost[k], other));
   }
 }
 
@@ -344,12 +346,6 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
   };
   WriteOccluders(dir / "posts.toml", posts(0));
   WriteOccluders(dir / "aside.toml", posts(0.5));  // half a metre to the side: hides nothing
-  const auto near = [](const CandidateFrame& f, const Eigen::Vector3d& x) -> const Candidate* {
-    for (const auto& c : f.candidates) {
-      if ((c.position_in_world - x).norm() < 0.03) return &c;
-    }
-    return nullptr;
-  };
   ReconstructOptions options;
   options.threads = 1;
   for (const char* file : {"", "aside.toml"}) {
@@ -358,8 +354,8 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
     const auto out = RunAll(*r, frames);
     ASSERT_EQ(out.size(), 3u);
     for (const auto& f : out) {
-      EXPECT_EQ(near(f, bird), nullptr) << file;  // two vetoes
-      EXPECT_NE(near(f, other), nullptr) << file;
+      EXPECT_EQ(CandidateNear(f, bird), nullptr) << file;  // two vetoes
+      EXPECT_NE(CandidateNear(f, other), nullptr) << file;
     }
   }
   options.occluders = (dir / "posts.toml").string();
@@ -367,7 +363,7 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
   const auto out = RunAll(*r, frames);
   ASSERT_EQ(out.size(), 3u);
   for (const auto& f : out) {
-    const Candidate* c = near(f, bird);
+    const Candidate* c = CandidateNear(f, bird);
     ASSERT_NE(c, nullptr) << "frame " << f.frame.value();
     EXPECT_LT(NearestDistance(f, bird), 0.01);
     EXPECT_EQ(c->weak_points, 0);  // strong points: the hidden views did not vote
@@ -382,7 +378,7 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
   WriteOccluders(dir / "box.toml", box);
   options.occluders = (dir / "box.toml").string();
   auto boxed = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
-  for (const auto& f : RunAll(*boxed, frames)) EXPECT_EQ(near(f, bird), nullptr);
+  for (const auto& f : RunAll(*boxed, frames)) EXPECT_EQ(CandidateNear(f, bird), nullptr);
 }
 
 TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
