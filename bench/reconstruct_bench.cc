@@ -48,7 +48,8 @@ const Scene& BenchScene() {
     s.cameras = truth.cameras();
     DetectionFrame f;
     while (truth.Read(&f)) s.frames.push_back(f);
-    s.occluders = fs::temp_directory_path() / fmt::format("aviary-reconstruct-bench-{}-occluders.toml", ::getpid());
+    s.occluders = fs::temp_directory_path() /
+                  fmt::format("aviary-reconstruct-bench-{}-occluders.toml", ::getpid());
     fs::copy_file(o.out / "occluders.toml", s.occluders, fs::copy_options::overwrite_existing);
     static const fs::path remove_at_exit = s.occluders;
     std::atexit([] { fs::remove(remove_at_exit); });

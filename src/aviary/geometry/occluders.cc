@@ -20,7 +20,9 @@ constexpr double kNoHit = std::numeric_limits<double>::infinity();
 
 Eigen::Vector3d ReadPoint(const toml::table& table, const char* key, const std::string& where) {
   const auto* array = table[key].as_array();
-  if (!array || array->size() != 3) ThrowInput("{}: '{}' must be an array of 3 numbers", where, key);
+  if (!array || array->size() != 3) {
+    ThrowInput("{}: '{}' must be an array of 3 numbers", where, key);
+  }
   Eigen::Vector3d p;
   for (int k = 0; k < 3; ++k) {
     const auto value = (*array)[k].value<double>();
@@ -56,8 +58,8 @@ double CapsuleEntry(const Eigen::Vector3d& origin, const Eigen::Vector3d& d,
   const Eigen::Vector3d u = axis / std::sqrt(len2);
   const Eigen::Vector3d w = origin - c.a;
   const double du = d.dot(u), wu = w.dot(u);
-  const double A = 1 - du * du;             // |d - (d.u) u|^2
-  const double B = d.dot(w) - du * wu;      // (d - (d.u)u) . (w - (w.u)u)
+  const double A = 1 - du * du;         // |d - (d.u) u|^2
+  const double B = d.dot(w) - du * wu;  // (d - (d.u)u) . (w - (w.u)u)
   const double C = w.squaredNorm() - wu * wu - r * r;
   if (C <= 0) {
     // The origin is within r of the axis line: inside the capsule when between the ends.
@@ -112,7 +114,9 @@ Occluders ReadOccluders(const fs::path& path) {
                  path.string(), name);
     }
     const auto* array = node.as_array();
-    if (!array) ThrowInput("{}: '{}' must be an array of tables ([[{}]])", path.string(), name, name);
+    if (!array) {
+      ThrowInput("{}: '{}' must be an array of tables ([[{}]])", path.string(), name, name);
+    }
     int index = 0;
     for (const auto& entry : *array) {
       const std::string where = fmt::format("{}: [[{}]] #{}", path.string(), name, index++);
@@ -150,8 +154,8 @@ void WriteOccluders(const fs::path& path, const Occluders& occluders) {
     return fmt::format("[{:.17g}, {:.17g}, {:.17g}]", p.x(), p.y(), p.z());
   };
   for (const auto& c : occluders.capsules) {
-    out << fmt::format("\n[[capsule]]\na = {}\nb = {}\nradius = {:.17g}\n", point(c.a),
-                       point(c.b), c.radius);
+    out << fmt::format("\n[[capsule]]\na = {}\nb = {}\nradius = {:.17g}\n", point(c.a), point(c.b),
+                       c.radius);
   }
   for (const auto& b : occluders.boxes) {
     out << fmt::format("\n[[box]]\nmin = {}\nmax = {}\n", point(b.min), point(b.max));

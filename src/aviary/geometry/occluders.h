@@ -6,10 +6,9 @@
 // that no library here offers on its own (OpenCV and Eigen have no ray casting).
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace aviary {
 

@@ -24,7 +24,8 @@ bool Inside(const Occluders& o, const Eigen::Vector3d& p, double margin) {
     if ((p - (c.a + s * ab)).norm() <= c.radius + margin) return true;
   }
   for (const auto& b : o.boxes) {
-    if ((p.array() >= b.min.array() - margin).all() && (p.array() <= b.max.array() + margin).all()) {
+    if ((p.array() >= b.min.array() - margin).all() &&
+        (p.array() <= b.max.array() + margin).all()) {
       return true;
     }
   }
@@ -42,9 +43,11 @@ TEST(Occluders, FirstHitAgreesWithMarchingAlongTheRay) {
   for (int k = 0; k < 3000; ++k) {
     const Eigen::Vector3d origin(0.2 + 0.3 * u(rng), 0.3 + 0.2 * u(rng), 1.2 + u(rng));
     // Aim near an occluder (and so miss it narrowly or graze it as often as hit it).
-    const Eigen::Vector3d target = k % 3 == 0   ? Eigen::Vector3d(1 + 0.06 * u(rng), 1 + 0.06 * u(rng), 1.2 + u(rng))
-                                   : k % 3 == 1 ? Eigen::Vector3d(2.35 + 0.4 * u(rng), 0.8 + 0.03 * u(rng), 2 + 0.03 * u(rng))
-                                                : Eigen::Vector3d(3.2 + 0.3 * u(rng), 1.15 + 0.2 * u(rng), 0.03 + 0.04 * u(rng));
+    const Eigen::Vector3d target =
+        k % 3 == 0 ? Eigen::Vector3d(1 + 0.06 * u(rng), 1 + 0.06 * u(rng), 1.2 + u(rng))
+        : k % 3 == 1
+            ? Eigen::Vector3d(2.35 + 0.4 * u(rng), 0.8 + 0.03 * u(rng), 2 + 0.03 * u(rng))
+            : Eigen::Vector3d(3.2 + 0.3 * u(rng), 1.15 + 0.2 * u(rng), 0.03 + 0.04 * u(rng));
     const Eigen::Vector3d d = (target - origin).normalized();
     const double margin = k % 2 == 0 ? 0.0 : 0.02;
     const double t = FirstOccluderHit(o, origin, d, margin);
@@ -63,18 +66,18 @@ TEST(Occluders, FirstHitAgreesWithMarchingAlongTheRay) {
       EXPECT_NEAR(t, marched, 3e-4) << "ray " << k;
     }
   }
-  EXPECT_GT(hits, 1000);   // both kinds of ray were tried
+  EXPECT_GT(hits, 1000);  // both kinds of ray were tried
   EXPECT_LT(hits, 2500);
 }
 
 TEST(Occluders, NothingHidesWhatIsBehindTheCameraOrFromInside) {
   Occluders o;
   o.capsules.push_back({{1, 0, -1}, {1, 0, 1}, 0.1});
-  EXPECT_TRUE(std::isinf(FirstOccluderHit(o, {0, 0, 0}, {-1, 0, 0})));   // behind
+  EXPECT_TRUE(std::isinf(FirstOccluderHit(o, {0, 0, 0}, {-1, 0, 0})));  // behind
   EXPECT_NEAR(FirstOccluderHit(o, {0, 0, 0}, {1, 0, 0}), 0.9, 1e-12);
   EXPECT_NEAR(FirstOccluderHit(o, {0, 0, 0}, {1, 0, 0}, 0.05), 0.85, 1e-12);
-  EXPECT_TRUE(std::isinf(FirstOccluderHit(o, {1, 0, 0}, {1, 0, 0})));    // inside
-  EXPECT_NEAR(FirstOccluderHit(o, {1, 0, 3}, {0, 0, -1}), 1.9, 1e-12);   // down the axis: the cap
+  EXPECT_TRUE(std::isinf(FirstOccluderHit(o, {1, 0, 0}, {1, 0, 0})));   // inside
+  EXPECT_NEAR(FirstOccluderHit(o, {1, 0, 3}, {0, 0, -1}), 1.9, 1e-12);  // down the axis: the cap
   o.boxes.push_back({{-2, -1, -1}, {-1.5, 1, 1}});
   EXPECT_NEAR(FirstOccluderHit(o, {0, 0, 0}, {-1, 0, 0}), 1.5, 1e-12);
   EXPECT_TRUE(std::isinf(FirstOccluderHit(Occluders{}, {0, 0, 0}, {1, 0, 0})));
@@ -113,14 +116,16 @@ std::string ErrorOf(const fs::path& path, const std::string& text) {
 TEST(Occluders, BadFilesAreNamed) {
   testing::TempDir dir;
   const fs::path f = dir / "o.toml";
-  EXPECT_THAT([&] {
-    try {
-      ReadOccluders(dir / "none.toml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  }(), HasSubstr("none.toml: occluders file does not exist"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          ReadOccluders(dir / "none.toml");
+        } catch (const InputError& e) {
+          return std::string(e.what());
+        }
+        return std::string("no error");
+      }(),
+      HasSubstr("none.toml: occluders file does not exist"));
   EXPECT_THAT(ErrorOf(f, "[[capsule]\n"), HasSubstr("o.toml:1"));
   EXPECT_THAT(ErrorOf(f, "[[pole]]\na = [0, 0, 0]\n"), HasSubstr("unknown entry 'pole'"));
   EXPECT_THAT(ErrorOf(f, "[[capsule]]\na = [0, 0]\nb = [0, 0, 1]\nradius = 0.1\n"),
