@@ -20,9 +20,7 @@ namespace {
 // set in the CV_8UC1 `painted` (image size); 0 for an empty mask.
 double CoveredShare(const InstanceMask& mask, const cv::Mat& painted) {
   AVIARY_CHECK(painted.type() == CV_8UC1);
-  cv::Rect box = mask.bbox();
-  box.width += mask.step - 1, box.height += mask.step - 1;  // the last blocks
-  box &= cv::Rect(0, 0, painted.cols, painted.rows);
+  const cv::Rect box = mask.expanded_bbox() & cv::Rect(0, 0, painted.cols, painted.rows);
   if (box.empty()) return 0;
   cv::Mat own = cv::Mat::zeros(box.size(), CV_8UC1);
   PaintMask(mask, box.tl(), &own);

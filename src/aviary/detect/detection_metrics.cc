@@ -101,9 +101,20 @@ void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<Ins
   // Candidate pairs (IoU, mask, id), best first.
   std::vector<std::tuple<double, int, int>> pairs;
   std::vector<int> most_overlapped(masks.size(), 0);  // id a mask overlaps most, 0 = none
-  std::vector<MaskOverlap> overlaps(masks.size());
+  // Per bird, the mask that overlaps it most (the first of equal overlaps), for the misses:
+  // its overlap with the bird, its pixels on other birds and its area.
+  std::array<long, 256> best_on_bird{}, best_on_others{}, best_area{};
   for (std::size_t m = 0; m < masks.size(); ++m) {
-    const MaskOverlap& overlap = overlaps[m] = OverlapWithInstances(masks[m], ids);
+    const MaskOverlap overlap = OverlapWithInstances(masks[m], ids);
+    long on_birds = 0;
+    for (const auto& [id, pixels] : overlap.by_id) on_birds += pixels;
+    for (const auto& [id, pixels] : overlap.by_id) {
+      if (pixels > best_on_bird[id]) {
+        best_on_bird[id] = pixels;
+        best_on_others[id] = on_birds - pixels;
+        best_area[id] = overlap.area;
+      }
+    }
     long best = 0;
     for (const auto& [id, pixels] : overlap.by_id) {
       if (pixels > best) {
@@ -126,25 +137,12 @@ void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<Ins
     id_taken[id] = true;
   }
 
-  // Each missed bird, by the mask that overlaps it most (the first of equal overlaps).
+  // Each missed bird, by the mask that overlaps it most.
   for (int id = 1; id < 256; ++id) {
     if (truth_area[id] < options_.min_pixels || id_taken[id]) continue;
-    int best_mask = -1;
-    long best = 0, others = 0;
-    for (std::size_t m = 0; m < masks.size(); ++m) {
-      long on_bird = 0, on_others = 0;
-      for (const auto& [other, pixels] : overlaps[m].by_id) {
-        (other == id ? on_bird : on_others) += pixels;
-      }
-      if (on_bird > best) {
-        best = on_bird;
-        others = on_others;
-        best_mask = static_cast<int>(m);
-      }
-    }
+    const long best = best_on_bird[id], others = best_on_others[id], mask_area = best_area[id];
     const double area = static_cast<double>(truth_area[id]);
-    const long mask_area = best_mask >= 0 ? overlaps[best_mask].area : 0;
-    const double iou = best_mask >= 0 ? best / (mask_area + area - best) : 0;
+    const double iou = best / (mask_area + area - best);  // 0 where no mask overlaps
     MissCounts* misses[] = {&counts_of(id).misses, &per_view.misses, &result_.overall.misses};
     for (MissCounts* miss : misses) {
       if (best < 0.1 * area) {

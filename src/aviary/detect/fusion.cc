@@ -8,24 +8,11 @@
 #include "aviary/util/error.h"
 
 namespace aviary {
-namespace {
-
-// The mask's pixels, blocks expanded, as a rectangle: [x0, x1) x [y0, y1).
-cv::Rect ExpandedBox(const InstanceMask& mask) {
-  const cv::Rect box = mask.bbox();
-  return {box.x, box.y, box.width + mask.step - 1, box.height + mask.step - 1};
-}
-
-long ExpandedArea(const InstanceMask& mask) {
-  return static_cast<long>(mask.area()) * mask.step * mask.step;
-}
-
-}  // namespace
 
 double OverlapOverSmaller(const InstanceMask& a, const InstanceMask& b) {
-  const long smaller = std::min(ExpandedArea(a), ExpandedArea(b));
+  const long smaller = std::min(a.expanded_area(), b.expanded_area());
   if (smaller == 0) return 0;
-  const cv::Rect common = ExpandedBox(a) & ExpandedBox(b);
+  const cv::Rect common = a.expanded_bbox() & b.expanded_bbox();
   if (common.empty()) return 0;
   // Rasterizing both over the boxes' intersection only: masks are at most a few thousand
   // pixels, and the intersection is no larger than the smaller mask's box.

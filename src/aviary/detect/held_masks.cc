@@ -151,9 +151,7 @@ std::vector<InstanceMask> HeldMasks::Update(const std::vector<InstanceMask>& mot
       h.mask = t.mask;
       h.mask.source = InstanceMask::kHeld;
       h.mask.score = 1;
-      h.box = h.mask.bbox();
-      h.box.width += h.mask.step - 1, h.box.height += h.mask.step - 1;
-      h.box &= cv::Rect(0, 0, image.cols, image.rows);
+      h.box = h.mask.expanded_bbox() & cv::Rect(0, 0, image.cols, image.rows);
       image(h.box).copyTo(h.reference);
       // A new hold replaces the older ones it covers (the same bird settling again).
       held_.erase(std::remove_if(
@@ -183,13 +181,12 @@ std::vector<InstanceMask> HeldMasks::Update(const std::vector<InstanceMask>& mot
 void SettleHeldOverlaps(std::vector<InstanceMask>* motion, std::vector<InstanceMask>* held,
                         double min_overlap) {
   std::vector<bool> drop_motion(motion->size(), false), drop_held(held->size(), false);
-  const auto area = [](const InstanceMask& m) { return long(m.area()) * m.step * m.step; };
   for (std::size_t h = 0; h < held->size(); ++h) {
     for (std::size_t m = 0; m < motion->size(); ++m) {
       const InstanceMask& live = (*motion)[m];
       if (live.source != InstanceMask::kMotion || drop_motion[m]) continue;
       if (OverlapOverSmaller((*held)[h], live) < min_overlap) continue;
-      if (area((*held)[h]) > area(live)) {
+      if ((*held)[h].expanded_area() > live.expanded_area()) {
         drop_motion[m] = true;
       } else {
         drop_held[h] = true;

@@ -62,6 +62,12 @@ cv::Rect InstanceMask::bbox() const {
   return {x0, runs.front().row, x1 - x0, runs.back().row - runs.front().row + 1};
 }
 
+cv::Rect InstanceMask::expanded_bbox() const {
+  cv::Rect box = bbox();
+  if (!box.empty()) box.width += step - 1, box.height += step - 1;
+  return box;
+}
+
 void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas) {
   AVIARY_CHECK(canvas->type() == CV_8UC1);
   const int s = mask.step;
@@ -110,18 +116,9 @@ double MaskElongation(const InstanceMask& mask) {
 
 namespace {
 
-// The block-expanded bounding box of a mask (each kept pixel of a subsampled mask stands for
-// its step x step block).
-cv::Rect CoveredBox(const InstanceMask& mask) {
-  cv::Rect box = mask.bbox();
-  box.width += mask.step - 1;
-  box.height += mask.step - 1;
-  return box;
-}
-
 // Whether a pixel of `a` lies within `gap` (chessboard) of a pixel of `b`.
 bool WithinGap(const InstanceMask& a, const InstanceMask& b, int gap) {
-  const cv::Rect box_a = CoveredBox(a), box_b = CoveredBox(b);
+  const cv::Rect box_a = a.expanded_bbox(), box_b = b.expanded_bbox();
   const cv::Rect grown(box_a.x - gap, box_a.y - gap, box_a.width + 2 * gap,
                        box_a.height + 2 * gap);
   const cv::Rect common = grown & box_b;

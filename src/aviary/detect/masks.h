@@ -46,6 +46,10 @@ struct InstanceMask {
 
   int area() const;        // pixels kept (runs' lengths summed)
   cv::Rect bbox() const;   // of the kept pixels; empty for an empty mask
+  // The same with every kept pixel of a subsampled mask as its step x step block (not
+  // clipped to any image): area() * step², and bbox() grown by step - 1 right and down.
+  long expanded_area() const { return static_cast<long>(area()) * step * step; }
+  cv::Rect expanded_bbox() const;
   bool operator==(const InstanceMask&) const = default;
 };
 

@@ -55,7 +55,8 @@ double CapsuleEntry(const Eigen::Vector3d& origin, const Eigen::Vector3d& d,
   double best = std::min(SphereEntry(origin, d, c.a, r), SphereEntry(origin, d, c.b, r));
   if (len2 <= 0) return best;
   // Distance to the axis line squared: |w - (w.u) u|^2 with u the unit axis, w = o + t d - a.
-  const Eigen::Vector3d u = axis / std::sqrt(len2);
+  const double len = std::sqrt(len2);
+  const Eigen::Vector3d u = axis / len;
   const Eigen::Vector3d w = origin - c.a;
   const double du = d.dot(u), wu = w.dot(u);
   const double A = 1 - du * du;         // |d - (d.u) u|^2
@@ -63,14 +64,14 @@ double CapsuleEntry(const Eigen::Vector3d& origin, const Eigen::Vector3d& d,
   const double C = w.squaredNorm() - wu * wu - r * r;
   if (C <= 0) {
     // The origin is within r of the axis line: inside the capsule when between the ends.
-    if (wu >= 0 && wu * wu <= len2) return kNoHit;
+    if (wu >= 0 && wu <= len) return kNoHit;
   }
   if (A > 1e-12) {
     const double h = B * B - A * C;
     if (h >= 0) {
       const double t = (-B - std::sqrt(h)) / A;
       const double along = wu + t * du;
-      if (t > 0 && along >= 0 && along <= std::sqrt(len2)) {
+      if (t > 0 && along >= 0 && along <= len) {
         best = std::min(best, t);
       }
     }

@@ -100,32 +100,20 @@ TEST(Occluders, WrittenFileReadsBackTheSameValues) {
   EXPECT_EQ(back.size(), 2u);
 }
 
+// The error of reading `path` after writing `text` to it.
 std::string ErrorOf(const fs::path& path, const std::string& text) {
   {
     std::ofstream f(path);
     f << text;
   }
-  try {
-    ReadOccluders(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing::ErrorOf([&] { ReadOccluders(path); });
 }
 
 TEST(Occluders, BadFilesAreNamed) {
   testing::TempDir dir;
   const fs::path f = dir / "o.toml";
-  EXPECT_THAT(
-      [&] {
-        try {
-          ReadOccluders(dir / "none.toml");
-        } catch (const InputError& e) {
-          return std::string(e.what());
-        }
-        return std::string("no error");
-      }(),
-      HasSubstr("none.toml: occluders file does not exist"));
+  EXPECT_THAT(testing::ErrorOf([&] { ReadOccluders(dir / "none.toml"); }),
+              HasSubstr("none.toml: occluders file does not exist"));
   EXPECT_THAT(ErrorOf(f, "[[capsule]\n"), HasSubstr("o.toml:1"));
   EXPECT_THAT(ErrorOf(f, "[[pole]]\na = [0, 0, 0]\n"), HasSubstr("unknown entry 'pole'"));
   EXPECT_THAT(ErrorOf(f, "[[capsule]]\na = [0, 0]\nb = [0, 0, 1]\nradius = 0.1\n"),
@@ -141,7 +129,7 @@ TEST(Occluders, BadFilesAreNamed) {
   EXPECT_THAT(ErrorOf(f, "[[box]]\nmin = [0, 0, 1]\nmax = [1, 1, 0]\n"),
               HasSubstr("[[box]] #0: 'min' must not exceed 'max'"));
   EXPECT_THAT(ErrorOf(f, "box = 3\n"), HasSubstr("'box' must be an array of tables"));
-  EXPECT_EQ(ErrorOf(f, "# nothing\n"), "no error");  // an aviary with no occluders
+  EXPECT_EQ(ErrorOf(f, "# nothing\n"), "(no error)");  // an aviary with no occluders
 }
 
 }  // namespace
