@@ -16,22 +16,6 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// Whether p lies inside the capsule or box grown by `margin`.
-bool Inside(const Occluders& o, const Eigen::Vector3d& p, double margin) {
-  for (const auto& c : o.capsules) {
-    const Eigen::Vector3d ab = c.b - c.a;
-    const double s = std::clamp((p - c.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    if ((p - (c.a + s * ab)).norm() <= c.radius + margin) return true;
-  }
-  for (const auto& b : o.boxes) {
-    if ((p.array() >= b.min.array() - margin).all() &&
-        (p.array() <= b.max.array() + margin).all()) {
-      return true;
-    }
-  }
-  return false;
-}
-
 TEST(Occluders, FirstHitAgreesWithMarchingAlongTheRay) {
   Occluders o;
   o.capsules.push_back({{1, 1, 0}, {1, 1, 2.4}, 0.03});       // a pole
@@ -51,10 +35,10 @@ TEST(Occluders, FirstHitAgreesWithMarchingAlongTheRay) {
     const Eigen::Vector3d d = (target - origin).normalized();
     const double margin = k % 2 == 0 ? 0.0 : 0.02;
     const double t = FirstOccluderHit(o, origin, d, margin);
-    // March in 0.2 mm steps: the first step inside must be within a step of t.
+    // March in 0.2 mm steps: the first step inside (NearOccluder) must be within a step of t.
     double marched = std::numeric_limits<double>::infinity();
     for (double s = 1e-4; s < 6; s += 2e-4) {
-      if (Inside(o, origin + s * d, margin)) {
+      if (NearOccluder(o, origin + s * d, margin)) {
         marched = s;
         break;
       }
