@@ -60,7 +60,7 @@ const Scene& BenchScene() {
 }
 
 void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rules = true,
-               bool occluders = false) {
+               bool occluders = false, int few_view_samples = 0) {
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const Scene& scene = BenchScene();
   ReconstructOptions options;
@@ -73,6 +73,7 @@ void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rule
     options.crossing_shared_views = 0;
   }
   if (occluders) options.occluders = scene.occluders.string();
+  options.few_view_samples = few_view_samples;
   auto r = MakeReconstructor(method, scene.rig, scene.cameras, options);
   long frame = 0, candidates = 0, masks = 0;
   for (auto _ : state) {
@@ -97,9 +98,15 @@ void BM_PointcloudNoMaskRules(benchmark::State& state) {
 void BM_PointcloudOccluders(benchmark::State& state) {
   RunMethod(state, ReconstructMethod::kPointcloud, true, true);
 }
+// With the occluders and --few-view-samples 48 (twice the pixels p for the mask pairs of
+// birds that at most three views see).
+void BM_PointcloudOccludersFewView(benchmark::State& state) {
+  RunMethod(state, ReconstructMethod::kPointcloud, true, true, 48);
+}
 BENCHMARK(BM_Pointcloud)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PointcloudNoMaskRules)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PointcloudOccluders)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointcloudOccludersFewView)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stereo)->Unit(benchmark::kMillisecond);
 
 // 15 birds of 1,800 points (3 cm spread) and 3,000 uniform noise points: 30,000 points.

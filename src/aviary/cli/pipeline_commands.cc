@@ -66,7 +66,7 @@ void PrintRunSummary(const RunSummary& s, const fs::path& out) {
           : std::string("from given detections (no video decoded)");
   fmt::print(
       "aviary run: {} frame-sets ({} of pre-roll) in {:.1f} s: {:.1f} frame-sets/s, {}\n"
-      "  detect {:.1f} s ({} masks, {} from the CNN{}{}), reconstruct {:.1f} s ({} candidates), "
+      "  detect {:.1f} s ({} masks, {} from the CNN{}{}), reconstruct {:.1f} s ({} candidates{}), "
       "track {:.2f} s ({} tracks, {} points{})\n"
       "  outputs in {}: detections.rle, candidates.csv, tracks.csv, tracks_mot3d.txt, "
       "summary.json\n",
@@ -79,7 +79,11 @@ void PrintRunSummary(const RunSummary& s, const fs::path& out) {
                                                      s.cnn_stale)
                                        : "")
                      : "",
-      s.reconstruct_seconds, s.candidates, s.track_seconds, s.tracks, s.track_points,
+      s.reconstruct_seconds, s.candidates,
+      s.cnn_masks_on_occluders > 0
+          ? fmt::format("; {} CNN masks on the occluders left out", s.cnn_masks_on_occluders)
+          : "",
+      s.track_seconds, s.tracks, s.track_points,
       (s.joined_tracks > 0
            ? fmt::format("; {} joined to earlier ones after a rest, landing, take-off or "
                          "stop-over", s.joined_tracks)

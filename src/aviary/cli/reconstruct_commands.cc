@@ -147,6 +147,10 @@ class Reconstruct : public Command {
     fmt::print("wrote {}: {} frames, {} candidates ({:.2f} per frame), method {}\n", out_.string(),
                summary.frames, summary.candidates,
                summary.frames ? double(summary.candidates) / summary.frames : 0.0, ToString(method));
+    if (summary.cnn_masks_on_occluders > 0) {
+      fmt::print("{} CNN masks on the occluders' silhouettes left out (--occluder-mask-share {})\n",
+                 summary.cnn_masks_on_occluders, options_.occluder_mask_share);
+    }
   }
 
  private:

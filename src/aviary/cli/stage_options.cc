@@ -278,6 +278,10 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "occluder_margin", &o->occluder_margin,
            "pointcloud: with --occluders, grow every occluder by this much (m), and count a "
            "sight line as hidden only when it enters one this far before the point");
+  AddStage(r, p, "occluder_mask_share", &o->occluder_mask_share,
+           "pointcloud: with --occluders, leave out the CNN masks with at least this share of "
+           "their pixels on the occluders' silhouette (perches the network takes for birds; "
+           "0: off)");
   AddStage(r, p, "weak_max_vetoes", &o->weak_max_vetoes,
            "pointcloud: keep points that fail the trifocal check but have the confirmations "
            "and at most this many vetoes, as weak points counted per candidate (0: off)");
@@ -288,6 +292,10 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
            "pointcloud: largest distance of q to p's epipolar line (px)");
   AddStage(r, p, "max_samples_per_mask", &o->max_samples_per_mask,
            "pointcloud: pixels p of a mask tried per mask pair");
+  AddStage(r, p, "few_view_samples", &o->few_view_samples,
+           "pointcloud: pixels p per mask pair where the masks' centre rays cross at a place "
+           "at most three views see (a bird with few mask pairs; <= --max-samples-per-mask: "
+           "off)");
   AddStage(r, p, "max_matches_per_pixel", &o->max_matches_per_pixel,
            "pointcloud: pixels q kept per p, evenly spaced along the epipolar line");
   AddStage(r, p, "ghost_radius", &o->ghost_radius,

@@ -95,6 +95,7 @@ class BackEnd {
     const auto t1 = Clock::now();
     WriteTracks(joiner_.FinishFrom(tracker_));
     summary_->joined_tracks = joiner_.joined();
+    summary_->cnn_masks_on_occluders = reconstructor_->cnn_masks_on_occluders();
     summary_->track_seconds += Seconds(t1, Clock::now());
     candidates_.Commit();
     tracks_.Commit();
@@ -297,6 +298,7 @@ std::string RunSummaryJson(const RunSummary& s) {
   j["cnn_runs"] = s.cnn_runs;
   j["cnn_stale"] = s.cnn_stale;
   j["candidates"] = s.candidates;
+  j["cnn_masks_on_occluders"] = s.cnn_masks_on_occluders;
   j["tracks"] = s.tracks;
   j["track_points"] = s.track_points;
   j["weak_tracks"] = s.weak_tracks;

@@ -50,6 +50,7 @@ struct RunSummary {
   long cnn_runs = 0;     // view-frames the CNN ran on (--cnn-every; 0 with --detections)
   long cnn_stale = 0;    // reused CNN masks dropped as stale (--cnn-drop-change)
   long candidates = 0;   // 3D candidates, all frames
+  long cnn_masks_on_occluders = 0;  // CNN masks the 3D stage left out (--occluder-mask-share)
   long tracks = 0;
   long track_points = 0;
   long weak_tracks = 0;  // tracks not written: mostly weak points (--max-weak-share)

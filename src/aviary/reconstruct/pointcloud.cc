@@ -116,6 +116,8 @@ class Pointcloud : public Reconstructor {
     return out;
   }
 
+  long cnn_masks_on_occluders() const override { return cnn_masks_on_occluders_; }
+
   std::vector<CandidateFrame> Flush() override {
     std::vector<CandidateFrame> out;
     if (have_current_) out.push_back(Finish(nullptr));
@@ -278,7 +280,10 @@ class Pointcloud : public Reconstructor {
   // The raw cloud of one frame: every kept pixel pair's point, pair by pair in (i, j) order.
   SourcedCloud Cloud(const DetectionFrame& frame) {
     const int n = static_cast<int>(views_.size());
-    const auto fill = [&](int v) { pixels_[v].Fill(views_[v], frame.views[v], options_.veto_margin); };
+    const auto fill = [&](int v) {
+      pixels_[v].Fill(views_[v], frame.views[v], options_.veto_margin,
+                       occluders_.empty() ? 0.0 : options_.occluder_mask_share);
+    };
     const auto pair = [&](int k) {
       per_pair_[k].clear();
       MatchPair(pairs_[k], &per_pair_[k]);
@@ -296,12 +301,32 @@ class Pointcloud : public Reconstructor {
         tbb::parallel_for(0, static_cast<int>(pairs_.size()), pair);
       });
     }
+    for (int v = 0; v < n; ++v) cnn_masks_on_occluders_ += pixels_[v].dropped_on_occluders;
     SourcedCloud cloud;
     for (const auto& p : per_pair_) {
       cloud.points.insert(cloud.points.end(), p.points.begin(), p.points.end());
       cloud.sources.insert(cloud.sources.end(), p.sources.begin(), p.sources.end());
     }
     return cloud;
+  }
+
+  // Pixels p tried for a mask pair: --max-samples-per-mask, or --few-view-samples where the
+  // crossing of the two masks' centre rays lies in the volume and at most three views see
+  // it. A bird's cloud is the union of its mask pairs' points: one that three views see has
+  // three pairs to make it where one that six see has fifteen, and with the same samples per
+  // pair its cloud is too thin for DBSCAN (min_samples within eps).
+  int SamplesOf(const PairGeometry& g, const MaskPixels& a, const MaskPixels& b) const {
+    const int base = options_.max_samples_per_mask;
+    if (options_.few_view_samples <= base) return base;
+    Eigen::Vector3d x;
+    if (!TriangulateRays(views_[g.i].camera(), a.centre_ray, views_[g.j].camera(), b.centre_ray,
+                         &x) ||
+        !volume_.Contains(x)) {
+      return base;
+    }
+    int seeing = 0;
+    for (const ViewGeometry& v : views_) seeing += v.camera().Sees(x);
+    return seeing <= 3 ? options_.few_view_samples : base;
   }
 
   void MatchPair(const PairGeometry& g, SourcedCloud* out) const {
@@ -344,7 +369,8 @@ class Pointcloud : public Reconstructor {
           std::sort(sorted.begin(), sorted.end());
           sorted_ready = true;
         }
-        const int stride = (count + options_.max_samples_per_mask - 1) / options_.max_samples_per_mask;
+        const int samples = SamplesOf(g, mask_a, mask_b);
+        const int stride = (count + samples - 1) / samples;
         for (int p = mask_a.begin; p < mask_a.end; p += stride) {
           const ActivePixel& pa = a.pixels[p];
           Eigen::Vector3d line = g.f * Eigen::Vector3d(pa.ideal.x(), pa.ideal.y(), 1);
@@ -429,6 +455,7 @@ class Pointcloud : public Reconstructor {
   std::vector<SourcedCloud> per_pair_;
   Held previous_, current_;
   bool have_current_ = false;
+  long cnn_masks_on_occluders_ = 0;
 };
 
 }  // namespace

@@ -71,12 +71,18 @@ void ReconstructOptions::Check() const {
   if (!(occluder_margin >= 0 && occluder_margin <= 1)) {
     ThrowInput("--occluder-margin is {}; expected 0..1 m", occluder_margin);
   }
+  if (!(occluder_mask_share >= 0 && occluder_mask_share <= 1)) {
+    ThrowInput("--occluder-mask-share is {}; expected 0 (off) .. 1", occluder_mask_share);
+  }
   if (!occluders.empty() && !std::filesystem::is_regular_file(occluders)) {
     ThrowInput("--occluders {}: file does not exist", occluders);
   }
   if (veto_margin < 0 || veto_margin > 1000) ThrowInput("--veto-margin is {}; expected 0..1000 pixels", veto_margin);
   if (max_vetoes < 0) ThrowInput("--max-vetoes is {}; expected >= 0", max_vetoes);
   if (max_matches_per_pixel < 1) ThrowInput("--max-matches-per-pixel is {}; expected >= 1", max_matches_per_pixel);
+  if (few_view_samples < 0 || few_view_samples > 100000) {
+    ThrowInput("--few-view-samples is {}; expected 0 (off) .. 100000", few_view_samples);
+  }
   if (max_samples_per_mask < 1) ThrowInput("--max-samples-per-mask is {}; expected >= 1", max_samples_per_mask);
   if (threads < 0) ThrowInput("--threads is {}; expected >= 0", threads);
   try {
@@ -104,6 +110,7 @@ class ShadowJoiner : public Reconstructor {
     return inner_->Push(joined);
   }
   std::vector<CandidateFrame> Flush() override { return inner_->Flush(); }
+  long cnn_masks_on_occluders() const override { return inner_->cnn_masks_on_occluders(); }
   void SetPointsCallback(std::function<void(const FramePoints&)> callback) override {
     inner_->SetPointsCallback(std::move(callback));
   }
@@ -196,6 +203,7 @@ ReconstructSummary ReconstructDetections(const std::filesystem::path& detections
   }
   for (const auto& c : reconstructor->Flush()) write(c);
   writer.Commit();
+  summary.cnn_masks_on_occluders = reconstructor->cnn_masks_on_occluders();
   return summary;
 }
 

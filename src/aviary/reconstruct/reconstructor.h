@@ -69,6 +69,14 @@ struct ReconstructOptions {
   // vetoes). docs/reconstruct.md "Occluders".
   std::string occluders;
   double occluder_margin = 0.02;  // metres
+  // With occluders: a CNN mask with at least this share of its pixels on the occluders'
+  // silhouette (not grown) in its view is left out of the reconstruction: the network takes
+  // perches, poles' feet and trays for birds, and their masks, seen by several views, make
+  // ghosts that the occluders' abstaining views no longer veto. A bird sitting on a perch
+  // overlaps the perch's silhouette by less (measured on two scenes' CNN masks: at 0.7, 3 of
+  // 1167 masks on birds against 1019 of 3124 on none). 0: off. docs/reconstruct.md
+  // "Occluders".
+  double occluder_mask_share = 0.7;
   // Pointcloud, weak points: a point that fails the check above but has min_confirming_views
   // confirmations and at most this many vetoes (no extra confirmation per veto) is kept as a
   // *weak* point; a candidate counts its weak points (Candidate::weak_points) and the tracker
@@ -89,6 +97,10 @@ struct ReconstructOptions {
   // Pointcloud method.
   double eps_epi = 1.0;         // pixels (undistorted) from p's epipolar line in view j
   int max_samples_per_mask = 24;  // pixels p of a mask tried per mask pair (a regular subsample)
+  // The same for a mask pair whose centre rays cross, inside the volume, where at most three
+  // views see (their bird has three pairs of masks to make its cloud); <= max_samples_per_mask:
+  // off.
+  int few_view_samples = 0;
   int max_matches_per_pixel = 2;  // pixels q kept per p, evenly spaced along its epipolar line
   double ghost_radius = 0.05;   // rho: metres to the nearest point of the previous/next frame
   DbscanOptions dbscan{0.03, 6};  // eps (m), min_samples
@@ -139,6 +151,9 @@ class Reconstructor {
   virtual std::optional<CandidateFrame> Push(const DetectionFrame& frame) = 0;
   // The frames still held (none for stereo); the reconstructor may then be reused.
   virtual std::vector<CandidateFrame> Flush() = 0;
+  // CNN masks left out so far because they lie on the occluders' silhouette
+  // (ReconstructOptions::occluder_mask_share; 0 for stereo), over every view and frame.
+  virtual long cnn_masks_on_occluders() const { return 0; }
   // Called with the filtered, labelled cloud of every frame it outputs (pointcloud only).
   virtual void SetPointsCallback(std::function<void(const FramePoints&)> callback) {
     points_callback_ = std::move(callback);
@@ -161,6 +176,7 @@ std::unique_ptr<Reconstructor> MakeReconstructor(ReconstructMethod method, const
 struct ReconstructSummary {
   long frames = 0;
   long candidates = 0;
+  long cnn_masks_on_occluders = 0;  // Reconstructor::cnn_masks_on_occluders at the end
 };
 
 // Streams `detections` through a reconstructor into `out` (candidates.csv, written

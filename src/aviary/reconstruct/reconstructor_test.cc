@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -381,6 +382,127 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
   for (const auto& f : RunAll(*boxed, frames)) EXPECT_EQ(CandidateNear(f, bird), nullptr);
 }
 
+// The network fires on a perch: in every view a CNN mask of a 3 cm sphere inside a 5 cm
+// perch (all on the perch's silhouette), beside a CNN mask of a bird away from it. With the
+// perch given as an occluder and --occluder-mask-share 0.5 the perch's masks are left out;
+// a motion mask there (something moving in front of the perch) is kept.
+TEST(Pointcloud, CnnMasksOnAnOccludersSilhouetteAreLeftOut) {
+  const Rig rig = TestRig();
+  const Eigen::Vector3d on_perch = kBirds[0], bird = kBirds[1];
+  testing::TempDir dir;
+  Occluders perch;
+  perch.capsules.push_back(
+      {on_perch - Eigen::Vector3d(0.2, 0, 0), on_perch + Eigen::Vector3d(0.2, 0, 0), 0.05});
+  WriteOccluders(dir / "perch.toml", perch);
+  const auto frames_of = [&](InstanceMask::Source perch_source) {
+    std::vector<DetectionFrame> frames;
+    for (long f = 0; f < 3; ++f) {
+      DetectionFrame frame = SphereFrame(rig, f, {on_perch}, 0.03);
+      const DetectionFrame birds = SphereFrame(rig, f, {bird}, kRadius);
+      for (std::size_t v = 0; v < rig.size(); ++v) {
+        for (auto& m : frame.views[v]) m.source = perch_source;
+        for (auto m : birds.views[v]) {
+          m.source = InstanceMask::kCnn;
+          frame.views[v].push_back(std::move(m));
+        }
+      }
+      frames.push_back(std::move(frame));
+    }
+    return frames;
+  };
+  ReconstructOptions options;
+  options.threads = 1;
+  options.occluders = (dir / "perch.toml").string();
+  long perch_masks = 0;  // the perch's CNN masks, every view and frame
+  for (const auto& f : frames_of(InstanceMask::kCnn)) {
+    for (const auto& view : f.views) perch_masks += static_cast<long>(view.size()) - 1;
+  }
+  ASSERT_GE(perch_masks, 3 * 5);  // at least five views see the perch
+  long left_out = -1;
+  const auto run = [&](double share, InstanceMask::Source source) {
+    options.occluder_mask_share = share;
+    auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+    const auto out = RunAll(*r, frames_of(source));
+    EXPECT_EQ(out.size(), 3u);
+    left_out = r->cnn_masks_on_occluders();
+    return out;
+  };
+  for (const auto& f : run(0, InstanceMask::kCnn)) {  // off: the perch is a candidate
+    EXPECT_LT(NearestDistance(f, on_perch), 0.02);
+    EXPECT_LT(NearestDistance(f, bird), 0.01);
+  }
+  EXPECT_EQ(left_out, 0);
+  for (const auto& f : run(0.5, InstanceMask::kCnn)) {
+    EXPECT_EQ(CandidateNear(f, on_perch), nullptr);
+    EXPECT_LT(NearestDistance(f, bird), 0.01);  // the bird's masks are off the silhouette
+    EXPECT_EQ(f.candidates.size(), 1u);
+  }
+  EXPECT_EQ(left_out, perch_masks);  // each of the perch's masks, none of the bird's
+  for (const auto& f : run(0.5, InstanceMask::kMotion)) {
+    EXPECT_LT(NearestDistance(f, on_perch), 0.02);
+    EXPECT_LT(NearestDistance(f, bird), 0.01);
+  }
+  EXPECT_EQ(left_out, 0);
+  // Without an occluders file the share does nothing.
+  options.occluders.clear();
+  for (const auto& f : run(0.5, InstanceMask::kCnn)) EXPECT_LT(NearestDistance(f, on_perch), 0.02);
+  EXPECT_EQ(left_out, 0);
+}
+
+// --few-view-samples: a bird that only three views see gets more pixels p per mask pair
+// (a denser cloud); a bird that five or more views see is reconstructed exactly as without it.
+TEST(Pointcloud, FewViewSamplesThickenOnlyTheCloudsOfBirdsThreeViewsSee) {
+  const Rig rig = TestRig();
+  const auto seeing = [&](const Eigen::Vector3d& x) {
+    int n = 0;
+    for (const Camera& c : rig.cameras()) n += c.Sees(x);
+    return n;
+  };
+  // The first place on a 10 cm grid inside the box (20 cm from its faces) that exactly three
+  // views see, with its 12 cm neighbourhood seen by the same three.
+  std::optional<Eigen::Vector3d> few;
+  for (double x = 0.2; x < 5.8 && !few; x += 0.1) {
+    for (double y = 0.2; y < 2.2 && !few; y += 0.1) {
+      for (double z = 0.2; z < 2.2 && !few; z += 0.1) {
+        const Eigen::Vector3d p(x, y, z);
+        bool steady = seeing(p) == 3;
+        for (int axis = 0; axis < 3 && steady; ++axis) {
+          for (const double d : {-0.12, 0.12}) {
+            steady = steady && seeing(p + d * Eigen::Vector3d::Unit(axis)) == 3;
+          }
+        }
+        if (steady) few = p;
+      }
+    }
+  }
+  ASSERT_TRUE(few.has_value());
+  const Eigen::Vector3d many = kBirds[0];
+  ASSERT_GE(seeing(many), 5);
+  std::vector<DetectionFrame> frames;
+  for (long f = 0; f < 3; ++f) frames.push_back(SphereFrame(rig, f, {*few, many}, kRadius));
+  ReconstructOptions options;
+  options.threads = 1;
+  const auto run = [&](int few_view_samples) {
+    options.few_view_samples = few_view_samples;
+    auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+    return RunAll(*r, frames);
+  };
+  const auto plain = run(0), thick = run(3 * options.max_samples_per_mask);
+  ASSERT_EQ(plain.size(), 3u);
+  ASSERT_EQ(thick.size(), 3u);
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    const Candidate* a = CandidateNear(plain[k], *few);
+    const Candidate* b = CandidateNear(thick[k], *few);
+    ASSERT_NE(b, nullptr);
+    EXPECT_LT(NearestDistance(thick[k], *few), 0.02);
+    // Three times the p: measured 1.8x the points (99 -> 178; the 480x300 rig's small masks
+    // run out of pixels p, and the strong-pair rule trims the extra points' fringe).
+    EXPECT_GT(b->n_points, 3 * (a ? a->n_points : 0) / 2);
+    ASSERT_NE(CandidateNear(plain[k], many), nullptr);
+    EXPECT_EQ(*CandidateNear(thick[k], many), *CandidateNear(plain[k], many));
+  }
+}
+
 TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
   // Two birds on a perch; the detector missed the second in two of the views that see it
   // (every point of it is vetoed twice: weak).
@@ -549,6 +671,10 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad = {};
   bad.occluder_margin = -0.01;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--occluder-margin is -0.01"),
+            std::string::npos);
+  bad = {};
+  bad.occluder_mask_share = 1.5;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--occluder-mask-share is 1.5"),
             std::string::npos);
   bad = {};
   bad.occluders = "/nonexistent/occluders.toml";

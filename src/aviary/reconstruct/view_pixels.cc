@@ -49,16 +49,24 @@ Eigen::Vector3d ViewGeometry::RayOfIdeal(const Eigen::Vector2d& ideal) const {
 
 void ViewGeometry::SetOccluders(const Occluders& occluders, double margin) {
   occluder_distance_.clear();
+  on_occluder_.clear();
   if (occluders.empty()) return;
   const int w = width(), h = height();
   occluder_distance_.assign(static_cast<std::size_t>(w) * h,
                             std::numeric_limits<float>::infinity());
+  on_occluder_.assign(static_cast<std::size_t>(w) * h, 0);
   tbb::parallel_for(0, h, [&](int row) {
     for (int col = 0; col < w; ++col) {
       Eigen::Vector2d ideal;
       if (!Ideal(col, row, &ideal)) continue;
-      const double t = FirstOccluderHit(occluders, centre_, RayOfIdeal(ideal), margin);
+      const Eigen::Vector3d ray = RayOfIdeal(ideal);
+      const double t = FirstOccluderHit(occluders, centre_, ray, margin);
       occluder_distance_[static_cast<std::size_t>(row) * w + col] = static_cast<float>(t);
+      // The silhouette is of the occluders as they are: grown by the margin, a perch's
+      // would cover the lower half of a bird sitting on it.
+      on_occluder_[static_cast<std::size_t>(row) * w + col] =
+          std::isfinite(t) &&
+          (margin == 0 || std::isfinite(FirstOccluderHit(occluders, centre_, ray, 0)));
     }
   });
 }
@@ -73,14 +81,51 @@ bool ViewGeometry::Hidden(const Eigen::Vector2d& raw_pixel, const Eigen::Vector3
   return d + margin < (point - centre_).norm();
 }
 
-void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>& in, int margin) {
+bool ViewGeometry::OnOccluder(int col, int row) const {
+  if (on_occluder_.empty() || col < 0 || row < 0 || col >= width() || row >= height()) {
+    return false;
+  }
+  return on_occluder_[static_cast<std::size_t>(row) * width() + col] != 0;
+}
+
+namespace {
+
+// The share of a mask's pixels (its blocks' corner pixels, for a subsampled one) on the
+// occluders' silhouette.
+double OccluderShare(const ViewGeometry& view, const InstanceMask& mask) {
+  const int step = std::max(1, mask.step);
+  long on = 0, all = 0;
+  for (const MaskRun& run : mask.runs) {
+    for (int col = run.col_begin; col < run.col_end; col += step) {
+      on += view.OnOccluder(col, run.row);
+      ++all;
+    }
+  }
+  return all > 0 ? double(on) / double(all) : 0.0;
+}
+
+}  // namespace
+
+void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>& in, int margin,
+                      double occluder_share) {
+  dropped_on_occluders = 0;
+  std::vector<char> left_out(in.size(), 0);
+  if (occluder_share > 0) {
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      if (in[k].source != InstanceMask::kCnn) continue;
+      left_out[k] = OccluderShare(view, in[k]) >= occluder_share;
+      dropped_on_occluders += left_out[k];
+    }
+  }
   const int w = view.width(), h = view.height();
   active.assign(static_cast<std::size_t>(w) * h, 0);
   if (margin > 0) {
     // Each run's block grown by the margin on every side: a square dilation of the active
     // pixels, run by run (a few hundred runs per view instead of a pass over the image).
     near.assign(static_cast<std::size_t>(w) * h, 0);
-    for (const InstanceMask& mask : in) {
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      if (left_out[k]) continue;
+      const InstanceMask& mask = in[k];
       const int step = std::max(1, mask.step);
       for (const MaskRun& run : mask.runs) {
         const int c0 = std::max(0, run.col_begin - margin);
@@ -96,9 +141,15 @@ void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>&
   }
   pixels.clear();
   masks.clear();
-  for (const InstanceMask& mask : in) {
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const InstanceMask& mask = in[k];
     MaskPixels m;
     m.begin = static_cast<int>(pixels.size());
+    if (left_out[k]) {
+      m.end = m.begin;
+      masks.push_back(m);
+      continue;
+    }
     const int step = std::max(1, mask.step);
     for (const MaskRun& run : mask.runs) {
       for (int col = run.col_begin; col < run.col_end; ++col) {

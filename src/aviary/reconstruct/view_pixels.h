@@ -36,6 +36,9 @@ class ViewGeometry {
   // Whether the sight line from the camera to `point`, which projects onto `raw_pixel`,
   // enters an occluder more than `margin` before the point (false without occluders).
   bool Hidden(const Eigen::Vector2d& raw_pixel, const Eigen::Vector3d& point, double margin) const;
+  // Whether the ray of the raw pixel (col, row) meets an occluder, not grown by the margin,
+  // at all (false without occluders or outside the image): the occluders' silhouette.
+  bool OnOccluder(int col, int row) const;
 
  private:
   const Camera* camera_;
@@ -45,6 +48,7 @@ class ViewGeometry {
   bool distorted_;
   std::vector<float> lut_;  // 2 per pixel, row-major
   std::vector<float> occluder_distance_;  // per pixel, row-major; empty without occluders
+  std::vector<std::uint8_t> on_occluder_;  // per pixel: meets an occluder (not grown)
 };
 
 struct ActivePixel {
@@ -67,7 +71,12 @@ struct ViewPixels {
   // With a margin m > 0: the pixels within m (Chebyshev distance) of an active pixel, for the
   // veto rule (a point that falls just beside a mask, where a perch cuts the bird, abstains).
   std::vector<std::uint8_t> near;
-  void Fill(const ViewGeometry& view, const std::vector<InstanceMask>& masks, int margin = 0);
+  // With occluder_share in (0, 1] and occluders set on the view: a CNN mask with at least
+  // that share of its pixels on the occluders' silhouette is left out (its MaskPixels is
+  // empty and its pixels inactive): the network's perches, poles' feet and trays.
+  void Fill(const ViewGeometry& view, const std::vector<InstanceMask>& masks, int margin = 0,
+            double occluder_share = 0);
+  int dropped_on_occluders = 0;  // CNN masks left out by the last Fill
   bool IsActive(const ViewGeometry& view, const Eigen::Vector2d& raw_pixel) const;
   bool IsNear(const ViewGeometry& view, const Eigen::Vector2d& raw_pixel) const;
 };
