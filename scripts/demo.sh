@@ -30,9 +30,12 @@ step "3. Train the learned bird segmenter (libtorch, CPU) on the second scene (a
 step "4. aviary run: detect (background subtraction + the segmenter every 20th frame) -> reconstruct (pointcloud) -> track"
 # 480x300: birds are a few dozen pixels, so no opening (--open-size 0), and without the opening
 # the hysteresis model's noise joins into regions of up to 40% of a frame whenever the light
-# changes (--weak-var-threshold 0; docs/detect.md, "Hysteresis at low resolution").
+# changes (--weak-var-threshold 0; docs/detect.md, "Hysteresis at low resolution"). The
+# scene's poles, perches and trays (occluders.toml, written by aviary simulate): views they hide
+# a point from abstain, and the segmenter's masks on them are left out (docs/reconstruct.md).
 "$aviary" run --recording "$out/scene/recording" --calibration "$out/scene/calibration.toml" \
   --model "$out/segnet.pt" --cnn-every 20 --open-size 0 --weak-var-threshold 0 \
+  --occluders "$out/scene/occluders.toml" \
   --out "$out/run" 2>&1 \
   | grep -v "^\[I\] run: " || true
 
