@@ -71,6 +71,7 @@ void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rule
     options.mask_merge_distance = 0;
     options.min_own_views = 0;
     options.crossing_shared_views = 0;
+    options.explained_views = 0;
   }
   if (occluders) options.occluders = scene.occluders.string();
   options.few_view_samples = few_view_samples;

@@ -325,6 +325,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "own_share", &o->own_share,
            "pointcloud: a cluster owns a mask when it holds this share of the points of the "
            "mask's largest cluster");
+  AddStage(r, p, "explained_views", &o->explained_views,
+           "pointcloud: drop a cluster with points in at least this many views whose most used "
+           "mask in each is a larger cluster's most used mask there (0: off)");
   AddStage(r, p, "crossing_shared_views", &o->crossing_shared_views,
            "pointcloud: drop a cluster when a larger one has the same most used mask in this "
            "many of the views both use and a different one in at most one (a crossing beside "

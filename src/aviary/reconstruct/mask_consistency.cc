@@ -49,6 +49,17 @@ std::vector<int> DominantMasks(const std::vector<PointSource>& sources,
   return dominant;
 }
 
+// DominantMasks of every cluster (empty for an empty one).
+std::vector<std::vector<int>> DominantMasksOf(const std::vector<PointSource>& sources,
+                                              const std::vector<std::vector<int>>& members,
+                                              int views) {
+  std::vector<std::vector<int>> dominant(members.size());
+  for (std::size_t c = 0; c < members.size(); ++c) {
+    if (!members[c].empty()) dominant[c] = DominantMasks(sources, members[c], views);
+  }
+  return dominant;
+}
+
 }  // namespace
 
 std::vector<std::vector<int>> ClusterMembers(const std::vector<int>& labels) {
@@ -68,6 +79,18 @@ void RenumberLabels(std::vector<int>* labels) {
     l = map.try_emplace(l, static_cast<int>(map.size())).first->second;
   }
 }
+
+namespace {
+
+// The clusters marked in `drop` become noise; the labels are renumbered.
+void DropLabels(const std::vector<char>& drop, std::vector<int>* labels) {
+  for (int& label : *labels) {
+    if (label >= 0 && drop[label]) label = -1;
+  }
+  RenumberLabels(labels);
+}
+
+}  // namespace
 
 void KeepStrongMaskPairs(double share, SourcedCloud* cloud) {
   const std::size_t n = cloud->points.size();
@@ -279,10 +302,7 @@ void DropCrossings(const std::vector<PointSource>& sources, int views, int share
   if (shared_views <= 0) return;
   const auto members = ClusterMembers(*labels);
   const int n = static_cast<int>(members.size());
-  std::vector<std::vector<int>> dominant(n);
-  for (int c = 0; c < n; ++c) {
-    if (!members[c].empty()) dominant[c] = DominantMasks(sources, members[c], views);
-  }
+  const auto dominant = DominantMasksOf(sources, members, views);
   std::vector<char> drop(n, 0);
   for (int c = 0; c < n; ++c) {
     if (members[c].empty()) continue;
@@ -296,10 +316,32 @@ void DropCrossings(const std::vector<PointSource>& sources, int views, int share
       drop[c] = same >= shared_views && differ <= 1;
     }
   }
-  for (int& label : *labels) {
-    if (label >= 0 && drop[label]) label = -1;
+  DropLabels(drop, labels);
+}
+
+void DropExplained(const std::vector<PointSource>& sources, int views, int min_views,
+                   std::vector<int>* labels) {
+  if (min_views <= 0) return;
+  const auto members = ClusterMembers(*labels);
+  const int n = static_cast<int>(members.size());
+  const auto dominant = DominantMasksOf(sources, members, views);
+  std::vector<char> drop(n, 0);
+  for (int c = 0; c < n; ++c) {
+    if (members[c].empty()) continue;
+    int used = 0, explained = 0;
+    for (int v = 0; v < views; ++v) {
+      if (dominant[c][v] < 0) continue;
+      ++used;
+      for (int l = 0; l < n; ++l) {
+        if (members[l].size() > members[c].size() && dominant[l][v] == dominant[c][v]) {
+          ++explained;
+          break;
+        }
+      }
+    }
+    drop[c] = used >= min_views && explained == used;
   }
-  RenumberLabels(labels);
+  DropLabels(drop, labels);
 }
 
 }  // namespace aviary::reconstruct_internal

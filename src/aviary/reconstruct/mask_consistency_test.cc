@@ -140,6 +140,38 @@ TEST(DropCrossings, DropsWhatALargerClusterExplainsKeepsNeighbours) {
   EXPECT_EQ(Clusters(labels), 4);
 }
 
+TEST(DropExplained, DropsACrossingOfSeveralBirdsMasksKeepsBirdsWithAMaskOfTheirOwn) {
+  // Birds 0, 1, 2: masks 0, 1, 2 of views 0..2 each (pairs 0-1, 1-2). Cluster 3: mask 0 of
+  // view 0, mask 1 of view 1, mask 2 of view 2, one bird's each (where their rays meet).
+  // Cluster 4: a smaller bird sharing bird 0's mask in view 0 (they overlap there) but with
+  // masks of its own (3) in views 1 and 2.
+  SourcedCloud cloud;
+  std::vector<int> labels;
+  for (int b = 0; b < 3; ++b) {
+    AddPoints(&cloud, &labels, b, {1.0f + b, 1, 1}, 50, Pair(0, b, 1, b));
+    AddPoints(&cloud, &labels, b, {1.0f + b, 1, 1}, 50, Pair(1, b, 2, b));
+  }
+  AddPoints(&cloud, &labels, 3, {5.0f, 1, 1}, 30, Pair(0, 0, 1, 1));
+  AddPoints(&cloud, &labels, 3, {5.0f, 1, 1}, 30, Pair(1, 1, 2, 2));
+  AddPoints(&cloud, &labels, 4, {1.1f, 1, 1}, 40, Pair(0, 0, 1, 3));
+  AddPoints(&cloud, &labels, 4, {1.1f, 1, 1}, 40, Pair(1, 3, 2, 3));
+  const std::vector<int> before = labels;
+  // The crossing rule keeps cluster 3: no one larger cluster shares two of its views.
+  DropCrossings(cloud.sources, 3, 2, &labels);
+  EXPECT_EQ(labels, before);
+  DropExplained(cloud.sources, 3, 0, &labels);  // off
+  EXPECT_EQ(labels, before);
+  DropExplained(cloud.sources, 3, 2, &labels);
+  ASSERT_EQ(Clusters(labels), 4);
+  for (int k = 0; k < 300; ++k) EXPECT_EQ(labels[k], k / 100);
+  for (int k = 300; k < 360; ++k) EXPECT_EQ(labels[k], -1) << k;  // the crossing
+  for (int k = 360; k < 440; ++k) EXPECT_EQ(labels[k], 3);        // the overlapped bird
+  // It uses three views: asking for four keeps it.
+  labels = before;
+  DropExplained(cloud.sources, 3, 4, &labels);
+  EXPECT_EQ(labels, before);
+}
+
 TEST(DropUnownedClusters, DropsCrossingsAndFragmentsKeepsSharedMasks) {
   SourcedCloud cloud;
   std::vector<int> labels;

@@ -155,4 +155,10 @@ void DropUnownedClusters(const std::vector<PointSource>& sources, int min_own_vi
 void DropCrossings(const std::vector<PointSource>& sources, int views, int shared_views,
                    std::vector<int>* labels);
 
+// Drops every cluster that has points in at least `min_views` views and whose most used mask
+// in each of them is the most used mask of some larger cluster (not necessarily the same one):
+// several birds' rays, one per view, meeting where no bird is. 0: off. Labels renumbered.
+void DropExplained(const std::vector<PointSource>& sources, int views, int min_views,
+                   std::vector<int>* labels);
+
 }  // namespace aviary::reconstruct_internal

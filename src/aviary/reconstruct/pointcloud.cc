@@ -160,6 +160,8 @@ class Pointcloud : public Reconstructor {
     }
     DropCrossings(sources, static_cast<int>(views_.size()), options_.crossing_shared_views,
                   &kept.labels);
+    DropExplained(sources, static_cast<int>(views_.size()), options_.explained_views,
+                  &kept.labels);
     CandidateFrame out;
     out.frame = current_.frame;
     out.candidates = CandidatesFromClusters(kept.points, kept.labels, &sources);

@@ -52,6 +52,9 @@ void ReconstructOptions::Check() const {
     ThrowInput("--mask-merge-distance is {}; expected a finite number >= 0", mask_merge_distance);
   }
   if (!(pair_share >= 0 && pair_share <= 1)) ThrowInput("--pair-share is {}; expected in [0, 1]", pair_share);
+  if (explained_views < 0 || explained_views > 255) {
+    ThrowInput("--explained-views is {}; expected 0 (off) .. 255", explained_views);
+  }
   if (crossing_shared_views < 0 || crossing_shared_views > 255) {
     ThrowInput("--crossing-shared-views is {}; expected 0 (off) .. 255", crossing_shared_views);
   }

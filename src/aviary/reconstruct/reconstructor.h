@@ -128,6 +128,11 @@ struct ReconstructOptions {
   // most one (DropCrossings): a bird's rays meeting another mask's beside its own cloud, or a
   // piece of its cloud. 0: off. docs/reconstruct.md "Crossings".
   int crossing_shared_views = 2;
+  // Pointcloud: drop a cluster with points in at least this many views whose most used mask
+  // in each is a larger cluster's most used mask there (DropExplained): one ray of each of
+  // several birds meeting where no bird is, which the crossing rule keeps (no one larger
+  // cluster shares two of its views). 0: off. docs/reconstruct.md "Explained masks".
+  int explained_views = 2;
   // Stereo method.
   double stereo_eps_epi = 4.0;       // pixels between a centroid and the other's epipolar line
   double stereo_max_reprojection = 6.0;  // pixels: a third view's centroid confirms within this
