@@ -49,17 +49,6 @@ std::vector<int> DominantMasks(const std::vector<PointSource>& sources,
   return dominant;
 }
 
-// DominantMasks of every cluster (empty for an empty one).
-std::vector<std::vector<int>> DominantMasksOf(const std::vector<PointSource>& sources,
-                                              const std::vector<std::vector<int>>& members,
-                                              int views) {
-  std::vector<std::vector<int>> dominant(members.size());
-  for (std::size_t c = 0; c < members.size(); ++c) {
-    if (!members[c].empty()) dominant[c] = DominantMasks(sources, members[c], views);
-  }
-  return dominant;
-}
-
 }  // namespace
 
 std::vector<std::vector<int>> ClusterMembers(const std::vector<int>& labels) {
@@ -82,8 +71,20 @@ void RenumberLabels(std::vector<int>* labels) {
 
 namespace {
 
-// The clusters marked in `drop` become noise; the labels are renumbered.
-void DropLabels(const std::vector<char>& drop, std::vector<int>* labels) {
+// Drops every non-empty cluster c for which drop_cluster(c, members, dominant) holds, given
+// every cluster's members and DominantMasks (empty for an empty cluster), and renumbers.
+template <typename Predicate>
+void DropClustersWhere(const std::vector<PointSource>& sources, int views,
+                       std::vector<int>* labels, Predicate drop_cluster) {
+  const auto members = ClusterMembers(*labels);
+  std::vector<std::vector<int>> dominant(members.size());
+  for (std::size_t c = 0; c < members.size(); ++c) {
+    if (!members[c].empty()) dominant[c] = DominantMasks(sources, members[c], views);
+  }
+  std::vector<char> drop(members.size(), 0);
+  for (std::size_t c = 0; c < members.size(); ++c) {
+    if (!members[c].empty()) drop[c] = drop_cluster(static_cast<int>(c), members, dominant);
+  }
   for (int& label : *labels) {
     if (label >= 0 && drop[label]) label = -1;
   }
@@ -300,48 +301,37 @@ void DropUnownedClusters(const std::vector<PointSource>& sources, int min_own_vi
 void DropCrossings(const std::vector<PointSource>& sources, int views, int shared_views,
                    std::vector<int>* labels) {
   if (shared_views <= 0) return;
-  const auto members = ClusterMembers(*labels);
-  const int n = static_cast<int>(members.size());
-  const auto dominant = DominantMasksOf(sources, members, views);
-  std::vector<char> drop(n, 0);
-  for (int c = 0; c < n; ++c) {
-    if (members[c].empty()) continue;
-    for (int l = 0; l < n && !drop[c]; ++l) {
+  DropClustersWhere(sources, views, labels, [&](int c, const auto& members, const auto& dominant) {
+    for (std::size_t l = 0; l < members.size(); ++l) {
       if (members[l].size() <= members[c].size()) continue;
       int same = 0, differ = 0;
       for (int v = 0; v < views; ++v) {
         if (dominant[c][v] < 0 || dominant[l][v] < 0) continue;
         ++(dominant[c][v] == dominant[l][v] ? same : differ);
       }
-      drop[c] = same >= shared_views && differ <= 1;
+      if (same >= shared_views && differ <= 1) return true;
     }
-  }
-  DropLabels(drop, labels);
+    return false;
+  });
 }
 
 void DropExplained(const std::vector<PointSource>& sources, int views, int min_views,
                    std::vector<int>* labels) {
   if (min_views <= 0) return;
-  const auto members = ClusterMembers(*labels);
-  const int n = static_cast<int>(members.size());
-  const auto dominant = DominantMasksOf(sources, members, views);
-  std::vector<char> drop(n, 0);
-  for (int c = 0; c < n; ++c) {
-    if (members[c].empty()) continue;
+  DropClustersWhere(sources, views, labels, [&](int c, const auto& members, const auto& dominant) {
     int used = 0, explained = 0;
     for (int v = 0; v < views; ++v) {
       if (dominant[c][v] < 0) continue;
       ++used;
-      for (int l = 0; l < n; ++l) {
+      for (std::size_t l = 0; l < members.size(); ++l) {
         if (members[l].size() > members[c].size() && dominant[l][v] == dominant[c][v]) {
           ++explained;
           break;
         }
       }
     }
-    drop[c] = used >= min_views && explained == used;
-  }
-  DropLabels(drop, labels);
+    return used >= min_views && explained == used;
+  });
 }
 
 }  // namespace aviary::reconstruct_internal
