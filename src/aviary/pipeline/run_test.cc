@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "aviary/detect/box_segmenter.h"
+#include "aviary/detect/masks.h"
+#include "aviary/geometry/occluders.h"
 #include "aviary/pipeline/wild_benchmark.h"
 #include "aviary/reconstruct/candidates.h"
 #include "aviary/reconstruct/truth_detections.h"
@@ -121,6 +123,46 @@ TEST(RunPipeline, TheSummaryCountsTheCnnRunsAndTheStaleMasksDropped) {
   const auto summary = nlohmann::json::parse(ReadTextFile(out / "r" / "summary.json"));
   EXPECT_EQ(summary["cnn_runs"], 12 * views);
   EXPECT_EQ(summary["cnn_stale"], 0);
+}
+
+// With occluders, the summary counts the CNN masks the 3D stage left out on their
+// silhouettes: here a post 30 cm in front of every camera covers the CNN's 4x4 box at the
+// image centre, so every CNN mask of the detections is left out, and none without the file.
+TEST(RunPipeline, TheSummaryCountsTheCnnMasksLeftOutOnTheOccluders) {
+  const WildDataset dataset = WildDataset::Open(Scene());
+  TempDir out;
+  const Camera& first = dataset.rig().cameras().front();
+  const cv::Rect box(first.width() / 2 - 2, first.height() / 2 - 2, 4, 4);
+  Occluders posts;
+  for (const Camera& c : dataset.rig().cameras()) {
+    const auto ray = c.Unproject(Eigen::Vector2d(box.x + 2, box.y + 2));
+    ASSERT_TRUE(ray.has_value());
+    const Eigen::Vector3d at = ray->origin + 0.3 * ray->direction;
+    posts.capsules.push_back(
+        {at - Eigen::Vector3d(0, 0, 0.02), at + Eigen::Vector3d(0, 0, 0.02), 0.05});
+  }
+  WriteOccluders(out / "posts.toml", posts);
+  RunOptions o = SmallSceneOptions();
+  o.frames = 40;
+  o.detect.segmenter = [box] { return std::make_unique<BoxSegmenter>(std::vector{box}); };
+  o.detect.cnn_every = 10;
+  const RunSummary without = RunPipeline(dataset.recording(), dataset.rig(), o, out / "a");
+  EXPECT_EQ(without.cnn_masks_on_occluders, 0);
+  o.reconstruct.occluders = (out / "posts.toml").string();
+  const RunSummary with = RunPipeline(dataset.recording(), dataset.rig(), o, out / "b");
+  // Every CNN mask the 3D stage saw: those of the detections written (after the fusion).
+  long cnn = 0;
+  DetectionsReader reader(out / "b" / "detections.rle");
+  DetectionFrame frame;
+  while (reader.Read(&frame)) {
+    for (const auto& view : frame.views) {
+      for (const auto& mask : view) cnn += mask.source == InstanceMask::kCnn;
+    }
+  }
+  EXPECT_GT(cnn, 0);
+  EXPECT_EQ(with.cnn_masks_on_occluders, cnn);
+  const auto summary = nlohmann::json::parse(ReadTextFile(out / "b" / "summary.json"));
+  EXPECT_EQ(summary["cnn_masks_on_occluders"], cnn);
 }
 
 TEST(RunPipeline, FromDetectionsGivesTheSameCandidatesAsFromTheRecording) {
