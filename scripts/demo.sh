@@ -32,10 +32,12 @@ step "4. aviary run: detect (background subtraction + the segmenter every 20th f
 # the hysteresis model's noise joins into regions of up to 40% of a frame whenever the light
 # changes (--weak-var-threshold 0; docs/detect.md, "Hysteresis at low resolution"). The
 # scene's poles, perches and trays (occluders.toml, written by aviary simulate): views they hide
-# a point from abstain, and the segmenter's masks on them are left out (docs/reconstruct.md).
+# a point from abstain, and the segmenter's masks on them are left out; with them a cluster
+# must own masks in three views (--min-own-views 3: better tracks on four scenes for a few
+# points of candidate recall; docs/reconstruct.md "Occluders").
 "$aviary" run --recording "$out/scene/recording" --calibration "$out/scene/calibration.toml" \
   --model "$out/segnet.pt" --cnn-every 20 --open-size 0 --weak-var-threshold 0 \
-  --occluders "$out/scene/occluders.toml" \
+  --occluders "$out/scene/occluders.toml" --min-own-views 3 \
   --out "$out/run" 2>&1 \
   | grep -v "^\[I\] run: " || true
 
