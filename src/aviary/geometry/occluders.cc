@@ -6,10 +6,10 @@
 #include <string>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
+#include "aviary/util/toml_file.h"
 
 namespace aviary {
 namespace {
@@ -101,12 +101,7 @@ double BoxEntry(const Eigen::Vector3d& origin, const Eigen::Vector3d& d, const E
 
 Occluders ReadOccluders(const fs::path& path) {
   if (!fs::exists(path)) ThrowInput("{}: occluders file does not exist", path.string());
-  toml::table root;
-  try {
-    root = toml::parse(ReadTextFile(path), path.string());
-  } catch (const toml::parse_error& e) {
-    ThrowInput("{}:{}: {}", path.string(), e.source().begin.line, e.description());
-  }
+  const toml::table root = ReadTomlFile(path);
   Occluders occluders;
   for (const auto& [key, node] : root) {
     const std::string name(key.str());

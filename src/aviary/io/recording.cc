@@ -12,6 +12,7 @@
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
+#include "aviary/util/toml_file.h"
 
 namespace aviary {
 namespace {
@@ -124,12 +125,7 @@ Recording Recording::Open(const fs::path& dir) {
   recording.dir_ = dir;
   const fs::path manifest = dir / kManifestName;
   if (fs::exists(manifest)) {
-    toml::table root;
-    try {
-      root = toml::parse(ReadTextFile(manifest), manifest.string());
-    } catch (const toml::parse_error& e) {
-      ThrowInput("{}:{}: {}", manifest.string(), e.source().begin.line, e.description());
-    }
+    const toml::table root = ReadTomlFile(manifest);
     const auto version = root["format_version"].value_exact<int64_t>();
     if (!version) ThrowInput("{}: missing integer key 'format_version'", manifest.string());
     if (*version != 1) {

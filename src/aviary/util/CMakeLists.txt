@@ -1,6 +1,6 @@
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/src/aviary/util/version.h @ONLY)
 aviary_library(util
-  SOURCES atomic_file.cc options.cc log.cc csv.cc linear_assignment.cc
+  SOURCES atomic_file.cc options.cc log.cc csv.cc linear_assignment.cc toml_file.cc
   PUBLIC_DEPS fmt::fmt spdlog::spdlog Eigen3::Eigen
   PRIVATE_DEPS CLI11::CLI11 tomlplusplus::tomlplusplus)
 aviary_library(testing SOURCES testing.cc PUBLIC_DEPS GTest::gtest aviary_util)

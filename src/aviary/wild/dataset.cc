@@ -9,6 +9,7 @@
 #include "aviary/calib/calibration_io.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
+#include "aviary/util/toml_file.h"
 
 namespace aviary {
 namespace {
@@ -41,12 +42,7 @@ WildManifest ReadWildManifest(const fs::path& path) {
   if (!fs::exists(path)) {
     ThrowInput("{}: no {} (is this a WILD dataset directory?)", path.string(), kManifestName);
   }
-  toml::table root;
-  try {
-    root = toml::parse(ReadTextFile(path), path.string());
-  } catch (const toml::parse_error& e) {
-    ThrowInput("{}:{}: {}", path.string(), e.source().begin.line, e.description());
-  }
+  const toml::table root = ReadTomlFile(path);
   WildManifest m;
   const long version = RequireInt(root, "format_version", path);
   if (version != 1) {

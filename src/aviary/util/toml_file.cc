@@ -1,0 +1,16 @@
+#include "aviary/util/toml_file.h"
+
+#include "aviary/util/atomic_file.h"
+#include "aviary/util/error.h"
+
+namespace aviary {
+
+toml::table ReadTomlFile(const std::filesystem::path& path) {
+  try {
+    return toml::parse(ReadTextFile(path), path.string());
+  } catch (const toml::parse_error& e) {
+    ThrowInput("{}:{}: {}", path.string(), e.source().begin.line, e.description());
+  }
+}
+
+}  // namespace aviary
