@@ -86,6 +86,7 @@ void BM_Motion(benchmark::State& state) {
   MotionDetectorOptions options;
   options.colour = state.range(0) != 0;  // the model on the BGR frame (1) or on its grey (0)
   options.weak_var_threshold = static_cast<double>(state.range(1));  // hysteresis (0: off)
+  options.shadow_join_share = static_cast<double>(state.range(2)) / 10;  // tenths (0: off)
   MotionDetector detector(options, views);
   std::vector<cv::Mat> images;
   for (int f = 0; f < 20; ++f) {  // a short warm-up: the model's start-up is not timed
@@ -112,10 +113,11 @@ void BM_Motion(benchmark::State& state) {
   state.counters["masks_per_view_frame"] = double(masks) / view_frames;
 }
 BENCHMARK(BM_Motion)
-    ->ArgNames({"colour", "weak"})
-    ->Args({0, 0})
-    ->Args({1, 0})
-    ->Args({1, 9})
+    ->ArgNames({"colour", "weak", "join_tenths"})
+    ->Args({0, 0, 5})
+    ->Args({1, 0, 5})
+    ->Args({1, 9, 0})
+    ->Args({1, 9, 5})
     ->Unit(benchmark::kMillisecond);
 
 void BM_OnnxTestModel(benchmark::State& state) {

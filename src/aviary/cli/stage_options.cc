@@ -40,6 +40,10 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
         "shadow: shadows, and the camouflaged birds MOG2 takes for shadows, which the 3D "
         "stage merges into the motion masks they touch)",
         "--no-shadow-masks");
+  r.Add("motion.shadow_join_share", &m->shadow_join_share,
+        "a shadow component whose surroundings lie at least this share on the foreground "
+        "joins the foreground (a camouflaged bird's shadow-labelled patches; 0: off)",
+        "--shadow-join-share");
   r.Add("motion.input", &flags->input,
         "what MOG2 models: colour (the BGR frame) or grey (its grey conversion; MOG2's shadow "
         "test then takes every darker pixel for a shadow)",

@@ -26,6 +26,9 @@ void MotionDetectorOptions::Check() const {
   if (min_area < 1) ThrowInput("--min-area must be >= 1 (got {})", min_area);
   if (max_pixels < 1) ThrowInput("--max-pixels must be >= 1 (got {})", max_pixels);
   if (preroll < 0) ThrowInput("--preroll must be >= 0 (got {})", preroll);
+  if (!(shadow_join_share >= 0 && shadow_join_share <= 1)) {
+    ThrowInput("--shadow-join-share must be in [0, 1] (0: off) (got {})", shadow_join_share);
+  }
 }
 
 void CapMaskPixels(InstanceMask* mask, int max_pixels) {
@@ -89,7 +92,7 @@ struct MotionDetector::View {
   // for the kept union (built then from labels and touched: Detect needs only the labels).
   bool union_pending = false;
   // Shadow masks: the cleaned-up shadow pixels and their components.
-  cv::Mat shadow, weak_shadow, shadow_labels, shadow_stats;
+  cv::Mat shadow, weak_shadow, shadow_labels, shadow_stats, shadow_cleaned;
   std::vector<std::uint8_t> shadow_touched;
   long frames_seen = 0;  // frames the model has learned
 };
@@ -144,6 +147,62 @@ void PaintTouched(const cv::Mat& labels, const std::vector<std::uint8_t>& touche
     std::uint8_t* o = out->ptr<std::uint8_t>(r);
     for (int c = 0; c < labels.cols; ++c) o[c] = touched[label[c]] ? 255 : 0;
   }
+}
+
+// Takes into *foreground the components of `shadow` (labels, stats) whose ring, the pixels
+// within 2 (chessboard) of the component and not in it, lies at least `share` on the
+// foreground and on one foreground component only (`foreground_labels`: a patch between two
+// blobs is more often the shadow between two walkers' feet than a piece of one, and joined
+// it would make them one mask), together with the pixels of `cleaned` (the shadow pixels
+// before the opening that made the components) next to them, so that the 1-pixel gaps the
+// opening leaves between a component and the foreground are closed. Their areas in stats
+// become 0 and their pixels leave *shadow. Returns whether any was taken. Per component, in
+// its bounding box grown by 2: a few dozen small boxes a frame.
+bool JoinEnclosedShadows(const cv::Mat& labels, cv::Mat* stats, const cv::Mat& cleaned,
+                         const cv::Mat& foreground_labels, double share, cv::Mat* shadow,
+                         cv::Mat* foreground) {
+  static const cv::Mat k5 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5));
+  static const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  bool any = false;
+  cv::Mat component, ring, on_foreground, grown;
+  for (int label = 1; label < stats->rows; ++label) {
+    if (stats->at<int>(label, cv::CC_STAT_AREA) == 0) continue;
+    const int x0 = std::max(0, stats->at<int>(label, cv::CC_STAT_LEFT) - 2);
+    const int y0 = std::max(0, stats->at<int>(label, cv::CC_STAT_TOP) - 2);
+    const int x1 = std::min(labels.cols, stats->at<int>(label, cv::CC_STAT_LEFT) +
+                                             stats->at<int>(label, cv::CC_STAT_WIDTH) + 2);
+    const int y1 = std::min(labels.rows, stats->at<int>(label, cv::CC_STAT_TOP) +
+                                             stats->at<int>(label, cv::CC_STAT_HEIGHT) + 2);
+    const cv::Rect box(x0, y0, x1 - x0, y1 - y0);
+    cv::compare(labels(box), label, component, cv::CMP_EQ);
+    cv::dilate(component, ring, k5);
+    ring.setTo(0, component);
+    const int ring_pixels = cv::countNonZero(ring);
+    cv::bitwise_and(ring, (*foreground)(box), on_foreground);
+    if (ring_pixels == 0 || cv::countNonZero(on_foreground) < share * ring_pixels) continue;
+    int touched = 0;  // the one foreground component the ring lies on; -1: several
+    for (int r = 0; r < box.height && touched >= 0; ++r) {
+      const std::uint8_t* on = on_foreground.ptr<std::uint8_t>(r);
+      const int* fg_label = foreground_labels(box).ptr<int>(r);
+      for (int c = 0; c < box.width; ++c) {
+        if (on[c] == 0 || fg_label[c] == touched) continue;
+        if (touched != 0) {
+          touched = -1;
+          break;
+        }
+        touched = fg_label[c];
+      }
+    }
+    if (touched < 0) continue;
+    cv::dilate(component, grown, k3);
+    cv::bitwise_and(grown, cleaned(box), grown);
+    cv::bitwise_or(grown, component, grown);
+    (*foreground)(box).setTo(255, grown);
+    (*shadow)(box).setTo(0, component);
+    stats->at<int>(label, cv::CC_STAT_AREA) = 0;
+    any = true;
+  }
+  return any;
 }
 
 }  // namespace
@@ -212,10 +271,19 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   }
   const cv::Mat& kept = foreground(view_index);
   view.shadow.setTo(0, kept);
+  if (options_.shadow_join_share > 0) view.shadow.copyTo(view.shadow_cleaned);
   cv::morphologyEx(view.shadow, view.shadow, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
   cv::connectedComponentsWithStats(view.shadow, view.shadow_labels, view.shadow_stats,
                                    view.centroids, 8, CV_32S);
+  if (options_.shadow_join_share > 0 &&
+      JoinEnclosedShadows(view.shadow_labels, &view.shadow_stats, view.shadow_cleaned,
+                          view.labels, options_.shadow_join_share, &view.shadow,
+                          &view.foreground)) {
+    // The foreground grew: its components again.
+    cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids,
+                                     8, CV_32S);
+  }
 }
 
 void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image, false); }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -230,6 +231,71 @@ TEST(MotionDetector, ShadowMasksKeepShadowsApartFromTheBlobs) {
   EXPECT_NEAR(apart_total, total, 40);
 }
 
+// A camouflaged bird: a 24x24 block that differs from the wall in colour (foreground) with a
+// 10x10 patch inside it of darker wall (what MOG2 labels shadow); beside it a bright blob with
+// its cast shadow (the wall at 0.6 of its light) touching one side; further on two foreground
+// blocks with a darker-wall patch between them (the shadow between two walkers' feet). With
+// the join (the default share, 0.5) the inner patch, whose ring lies all on its bird, joins
+// it: one foreground mask; the cast shadow (ring ~0.25 on its blob) stays a shadow mask, and
+// so does the patch between the two blocks (its ring lies on two components), which stay
+// two masks. Off (0), the bird is a foreground ring and a shadow mask.
+TEST(MotionDetector, EnclosedShadowPatchesJoinTheirBirdCastShadowsDoNot) {
+  const cv::Scalar wall(60, 160, 70), shade(36, 96, 42), brown(40, 70, 110);
+  const cv::Mat background(80, 200, CV_8UC3, wall);
+  cv::Mat frame = background.clone();
+  frame(cv::Rect(10, 20, 24, 24)).setTo(brown);
+  frame(cv::Rect(17, 27, 10, 10)).setTo(shade);
+  frame(cv::Rect(70, 20, 20, 20)).setTo(cv::Scalar(230, 230, 230));  // a blob
+  frame(cv::Rect(90, 20, 20, 20)).setTo(shade);                       // its shadow
+  frame(cv::Rect(140, 20, 10, 24)).setTo(brown);                      // two walkers
+  frame(cv::Rect(150, 20, 8, 24)).setTo(shade);
+  frame(cv::Rect(158, 20, 10, 24)).setTo(brown);
+  const auto detect = [&](double share) {
+    MotionDetectorOptions options;
+    options.shadow_join_share = share;
+    MotionDetector detector(options, 1);
+    for (int f = 0; f < 50; ++f) detector.Learn(0, background);
+    return detector.Detect(0, frame, frame_t(50));
+  };
+  struct Count {
+    int motion = 0, shadow = 0, motion_area = 0;
+  };
+  const auto count = [](const std::vector<InstanceMask>& masks, int x0, int x1) {
+    Count c;
+    for (const auto& m : masks) {
+      if (m.bbox().x < x0 || m.bbox().x >= x1) continue;
+      if (m.source == InstanceMask::kShadow) {
+        ++c.shadow;
+      } else {
+        ++c.motion;
+        c.motion_area += m.area();
+      }
+    }
+    return c;
+  };
+  EXPECT_EQ(MotionDetectorOptions{}.shadow_join_share, 0.5);
+  const auto joined = detect(MotionDetectorOptions{}.shadow_join_share);
+  const Count bird = count(joined, 0, 50), cast = count(joined, 50, 130),
+              walkers = count(joined, 130, 200);
+  EXPECT_EQ(bird.motion, 1);
+  EXPECT_EQ(bird.shadow, 0);
+  EXPECT_NEAR(bird.motion_area, 24 * 24, 24);  // the opening rounds the corners
+  EXPECT_EQ(cast.motion, 1);
+  EXPECT_EQ(cast.shadow, 1);
+  EXPECT_EQ(walkers.motion, 2);
+  EXPECT_EQ(walkers.shadow, 1);
+
+  const auto apart = detect(0);
+  const Count bird_apart = count(apart, 0, 50);
+  EXPECT_EQ(bird_apart.motion, 1);
+  EXPECT_EQ(bird_apart.shadow, 1);
+  EXPECT_NEAR(bird_apart.motion_area, 24 * 24 - 100, 40);
+  // A share of 0.2 takes the cast shadow too: the rule is the share, not the touch.
+  const Count eager = count(detect(0.2), 50, 130);
+  EXPECT_EQ(eager.motion, 1);
+  EXPECT_EQ(eager.shadow, 0);
+}
+
 // Two discs of radius 8 move over a noisy grey background: a faint one (12 grey levels above
 // it in each channel, under the strict model's threshold) with a bright core of radius 3, and
 // a faint one without a core. The strict model sees the core only; with hysteresis the cored
@@ -305,6 +371,16 @@ TEST(MotionDetector, BadOptionsNameTheFlag) {
       ADD_FAILURE() << weak;
     } catch (const InputError& e) {
       EXPECT_THAT(e.what(), ::testing::HasSubstr("--weak-var-threshold"));
+    }
+  }
+  for (const double share : {-0.1, 1.5, std::nan("")}) {
+    MotionDetectorOptions bad;
+    bad.shadow_join_share = share;
+    try {
+      MotionDetector detector(bad, 1);
+      ADD_FAILURE() << share;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("--shadow-join-share"));
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -28,19 +29,26 @@ const cv::Rect kFacade(320, 0, 260, 100);
 TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
   // The defaults, then with hysteresis (--weak-var-threshold 9): the same bounds hold, the
   // weak model's noise stays out on real video too.
-  // Shadow masks on or off: the foreground masks must be the same (shadows come apart as
-  // masks of their own, which are not people), and the shadows stay off the static background.
+  // Shadow masks on or off: without the join of enclosed shadow patches the foreground masks
+  // must be the same (shadows come apart as masks of their own, which are not people), and
+  // the shadows stay off the static background. With the join (the default) the foreground
+  // takes in the patches of people MOG2 labels shadow (dark hair, hands, bags) and the same
+  // bounds hold.
   std::map<double, std::pair<long, long>> motion_checksum;  // weak -> (masks, pixels)
-  for (const auto& [weak, shadow_masks] :
-       std::vector<std::pair<double, bool>>{{0.0, false}, {0.0, true}, {9.0, false}, {9.0, true}}) {
+  const double join = MotionDetectorOptions{}.shadow_join_share;
+  for (const auto& [weak, shadow_masks, join_share] : std::vector<std::tuple<double, bool, double>>{
+           {0.0, false, 0.0}, {0.0, true, 0.0}, {0.0, true, join},
+           {9.0, false, 0.0}, {9.0, true, 0.0}, {9.0, true, join}}) {
     SCOPED_TRACE(weak);
     SCOPED_TRACE(shadow_masks);
+    SCOPED_TRACE(join_share);
     const auto path = testing::SharedDataDir() / "opencv-vtest" / "vtest.avi";
     cv::VideoCapture video(path.string(), cv::CAP_FFMPEG);
     ASSERT_TRUE(video.isOpened()) << path << " cannot be opened";
     MotionDetectorOptions options;  // the defaults, except that whole blobs are measured
     options.weak_var_threshold = weak;
     options.shadow_masks = shadow_masks;
+    options.shadow_join_share = join_share;
     options.max_pixels = std::numeric_limits<int>::max();
     MotionDetector detector(options, 1);
     cv::Mat frame;
@@ -88,17 +96,20 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
     const double facade_fraction = double(facade) / (double(kFacade.area()) * kDetected);
     const double frame_fraction = double(foreground) / (768.0 * 576 * kDetected);
     std::printf(
-        "vtest frames %d..%d, weak threshold %g: pedestrian-size blobs per frame %.2f (fewest %d, "
-        "most %d, "
-        "%.3f taller than wide), largest blob %d px, foreground %.5f of the frame, %.6f of the "
-        "lawn, %.6f of the "
-        "facade\n",
-        kWarmup, kWarmup + kDetected - 1, weak, per_frame, fewest, most, upright_fraction, largest,
+        "vtest frames %d..%d, weak threshold %g, shadow masks %d, join %g: pedestrian-size "
+        "blobs per frame %.2f (fewest %d, most %d, %.3f taller than wide), largest blob %d px, "
+        "foreground %.5f of the frame, %.6f of the lawn, %.6f of the facade\n",
+        kWarmup, kWarmup + kDetected - 1, weak, shadow_masks ? 1 : 0, join_share, per_frame, fewest, most, upright_fraction, largest,
         frame_fraction, lawn_fraction, facade_fraction);
     if (!shadow_masks) {
       motion_checksum[weak] = {motion_masks, motion_pixels};
     } else {
-      EXPECT_EQ(motion_checksum.at(weak), std::make_pair(motion_masks, motion_pixels));
+      if (join_share == 0) {
+        EXPECT_EQ(motion_checksum.at(weak), std::make_pair(motion_masks, motion_pixels));
+      } else {  // the joined patches add to the people's masks, a few percent
+        EXPECT_GE(motion_pixels, motion_checksum.at(weak).second);
+        EXPECT_LE(motion_pixels, 1.1 * motion_checksum.at(weak).second);
+      }
       const double shadow_fraction = double(shadow_pixels) / (768.0 * 576 * kDetected);
       const double shadow_lawn_fraction = double(shadow_lawn) / (double(kLawn.area()) * kDetected);
       std::printf("  shadow masks: %.5f of the frame, %.6f of the lawn\n", shadow_fraction,
