@@ -157,16 +157,27 @@ void PaintTouched(const cv::Mat& labels, const std::vector<std::uint8_t>& touche
 // before the opening that made the components) next to them, so that the 1-pixel gaps the
 // opening leaves between a component and the foreground are closed. Their areas in stats
 // become 0 and their pixels leave *shadow. Returns whether any was taken. Per component, in
-// its bounding box grown by 2: a few dozen small boxes a frame.
+// its bounding box grown by 2, for the components that come within 2 of the foreground at all
+// (one pass over the frame finds them; most shadow components lie apart from every blob).
 bool JoinEnclosedShadows(const cv::Mat& labels, cv::Mat* stats, const cv::Mat& cleaned,
                          const cv::Mat& foreground_labels, double share, cv::Mat* shadow,
                          cv::Mat* foreground) {
   static const cv::Mat k5 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5));
   static const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::Mat near;
+  cv::dilate(*foreground, near, k5);
+  std::vector<std::uint8_t> near_foreground(stats->rows, 0);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* label = labels.ptr<int>(r);
+    const std::uint8_t* on = near.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (label[c] != 0 && on[c] != 0) near_foreground[label[c]] = 1;
+    }
+  }
   bool any = false;
   cv::Mat component, ring, on_foreground, grown;
   for (int label = 1; label < stats->rows; ++label) {
-    if (stats->at<int>(label, cv::CC_STAT_AREA) == 0) continue;
+    if (!near_foreground[label] || stats->at<int>(label, cv::CC_STAT_AREA) == 0) continue;
     const int x0 = std::max(0, stats->at<int>(label, cv::CC_STAT_LEFT) - 2);
     const int y0 = std::max(0, stats->at<int>(label, cv::CC_STAT_TOP) - 2);
     const int x1 = std::min(labels.cols, stats->at<int>(label, cv::CC_STAT_LEFT) +
