@@ -114,8 +114,8 @@ void BM_Motion(benchmark::State& state) {
 }
 BENCHMARK(BM_Motion)
     ->ArgNames({"colour", "weak", "join_tenths"})
-    ->Args({0, 0, 5})
-    ->Args({1, 0, 5})
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 0})
     ->Args({1, 9, 0})
     ->Args({1, 9, 5})
     ->Unit(benchmark::kMillisecond);

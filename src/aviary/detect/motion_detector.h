@@ -35,13 +35,15 @@ struct MotionDetectorOptions {
   // "Shadow masks"). Without detect_shadows there are none (nothing is labelled shadow).
   bool shadow_masks = true;
   // A shadow component whose surroundings (the pixels within 2 of it) lie at least this
-  // share on the foreground is taken into the foreground: a camouflaged bird that MOG2 labels
-  // shadow in patches between its foreground patches (the brown females against the tan
-  // walls) is one mask, while a cast shadow, which borders the bird that casts it along a
-  // small part of its outline (about a quarter when it touches one side), stays a shadow
-  // mask. 0.5: measured on a 60 s scene, flying recall 0.778 -> 0.789 (docs/detect.md
-  // "Enclosed shadow patches"); 0: off.
-  double shadow_join_share = 0.5;
+  // share on the foreground, all on one foreground component, is taken into it: a camouflaged
+  // bird that MOG2 labels shadow in patches among its foreground (the brown females against
+  // the tan walls) is one mask, while a cast shadow, which borders the bird that casts it
+  // along a small part of its outline (about a quarter when it touches one side), and a patch
+  // between two blobs stay shadow masks. 0 (off) by default: at 0.5 a 60 s scene's flying
+  // recall goes 0.778 -> 0.786, but the 2-minute scene's WILD table loses 3 of 31 sequences
+  // (the larger motion masks change the fusion with the CNN's; docs/detect.md "Enclosed
+  // shadow patches").
+  double shadow_join_share = 0;
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
   // MOG2's shadow test has no colour to check (its colour distortion is 0 by construction):
   // every pixel darker than the background by a ratio in [0.5, 1] is a "shadow", and dark

@@ -235,10 +235,10 @@ TEST(MotionDetector, ShadowMasksKeepShadowsApartFromTheBlobs) {
 // 10x10 patch inside it of darker wall (what MOG2 labels shadow); beside it a bright blob with
 // its cast shadow (the wall at 0.6 of its light) touching one side; further on two foreground
 // blocks with a darker-wall patch between them (the shadow between two walkers' feet). With
-// the join (the default share, 0.5) the inner patch, whose ring lies all on its bird, joins
+// the join (share 0.5) the inner patch, whose ring lies all on its bird, joins
 // it: one foreground mask; the cast shadow (ring ~0.25 on its blob) stays a shadow mask, and
 // so does the patch between the two blocks (its ring lies on two components), which stay
-// two masks. Off (0), the bird is a foreground ring and a shadow mask.
+// two masks. Off (0, the default), the bird is a foreground ring and a shadow mask.
 TEST(MotionDetector, EnclosedShadowPatchesJoinTheirBirdCastShadowsDoNot) {
   const cv::Scalar wall(60, 160, 70), shade(36, 96, 42), brown(40, 70, 110);
   const cv::Mat background(80, 200, CV_8UC3, wall);
@@ -273,8 +273,7 @@ TEST(MotionDetector, EnclosedShadowPatchesJoinTheirBirdCastShadowsDoNot) {
     }
     return c;
   };
-  EXPECT_EQ(MotionDetectorOptions{}.shadow_join_share, 0.5);
-  const auto joined = detect(MotionDetectorOptions{}.shadow_join_share);
+  const auto joined = detect(0.5);
   const Count bird = count(joined, 0, 50), cast = count(joined, 50, 130),
               walkers = count(joined, 130, 200);
   EXPECT_EQ(bird.motion, 1);
@@ -285,7 +284,7 @@ TEST(MotionDetector, EnclosedShadowPatchesJoinTheirBirdCastShadowsDoNot) {
   EXPECT_EQ(walkers.motion, 2);
   EXPECT_EQ(walkers.shadow, 1);
 
-  const auto apart = detect(0);
+  const auto apart = detect(MotionDetectorOptions{}.shadow_join_share);  // off
   const Count bird_apart = count(apart, 0, 50);
   EXPECT_EQ(bird_apart.motion, 1);
   EXPECT_EQ(bird_apart.shadow, 1);

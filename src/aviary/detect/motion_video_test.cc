@@ -31,11 +31,12 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
   // weak model's noise stays out on real video too.
   // Shadow masks on or off: without the join of enclosed shadow patches the foreground masks
   // must be the same (shadows come apart as masks of their own, which are not people), and
-  // the shadows stay off the static background. With the join (the default) the foreground
-  // takes in the patches of people MOG2 labels shadow (dark hair, hands, bags) and the same
-  // bounds hold.
+  // the shadows stay off the static background. With the join (--shadow-join-share 0.5, off
+  // by default) the foreground takes in the patches of people MOG2 labels shadow (dark hair,
+  // hands, bags) and the same bounds hold.
   std::map<double, std::pair<long, long>> motion_checksum;  // weak -> (masks, pixels)
-  const double join = MotionDetectorOptions{}.shadow_join_share;
+  ASSERT_EQ(MotionDetectorOptions{}.shadow_join_share, 0.0);  // the defaults: no join
+  const double join = 0.5;
   for (const auto& [weak, shadow_masks, join_share] : std::vector<std::tuple<double, bool, double>>{
            {0.0, false, 0.0}, {0.0, true, 0.0}, {0.0, true, join},
            {9.0, false, 0.0}, {9.0, true, 0.0}, {9.0, true, join}}) {
