@@ -41,7 +41,7 @@ struct MotionDetectorOptions {
   // along a small part of its outline (about a quarter when it touches one side), and a patch
   // between two blobs stay shadow masks. 0 (off) by default: at 0.5 a 60 s scene's flying
   // recall goes 0.778 -> 0.786, but the 2-minute scene's WILD table loses 3 of 31 sequences
-  // (the larger motion masks change the fusion with the CNN's; docs/detect.md "Enclosed
+  // (probably through the fusion with the CNN's masks; docs/detect.md "Enclosed
   // shadow patches").
   double shadow_join_share = 0;
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
