@@ -192,9 +192,10 @@ bool JoinEnclosedShadows(const cv::Mat& labels, cv::Mat* stats, const cv::Mat& c
     cv::bitwise_and(ring, (*foreground)(box), on_foreground);
     if (ring_pixels == 0 || cv::countNonZero(on_foreground) < share * ring_pixels) continue;
     int touched = 0;  // the one foreground component the ring lies on; -1: several
+    const cv::Mat box_labels = foreground_labels(box);
     for (int r = 0; r < box.height && touched >= 0; ++r) {
       const std::uint8_t* on = on_foreground.ptr<std::uint8_t>(r);
-      const int* fg_label = foreground_labels(box).ptr<int>(r);
+      const int* fg_label = box_labels.ptr<int>(r);
       for (int c = 0; c < box.width; ++c) {
         if (on[c] == 0 || fg_label[c] == touched) continue;
         if (touched != 0) {

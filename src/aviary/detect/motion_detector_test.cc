@@ -354,33 +354,23 @@ TEST(MotionDetector, HysteresisGrowsTheStrictSeedsOverTheFaintBody) {
 }
 
 TEST(MotionDetector, BadOptionsNameTheFlag) {
-  MotionDetectorOptions options;
-  options.max_pixels = 0;
-  try {
-    MotionDetector detector(options, 1);
-    ADD_FAILURE();
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("--max-pixels"));
-  }
-  for (const double weak : {-1.0, 64.0, 100.0}) {
+  // Each option set to `value` must be refused with a message naming `flag`.
+  const auto expect_refused = [](auto field, double value, const char* flag) {
     MotionDetectorOptions bad;
-    bad.weak_var_threshold = weak;
+    bad.*field = value;
     try {
       MotionDetector detector(bad, 1);
-      ADD_FAILURE() << weak;
+      ADD_FAILURE() << flag << " " << value;
     } catch (const InputError& e) {
-      EXPECT_THAT(e.what(), ::testing::HasSubstr("--weak-var-threshold"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(flag));
     }
+  };
+  expect_refused(&MotionDetectorOptions::max_pixels, 0, "--max-pixels");
+  for (const double weak : {-1.0, 64.0, 100.0}) {
+    expect_refused(&MotionDetectorOptions::weak_var_threshold, weak, "--weak-var-threshold");
   }
   for (const double share : {-0.1, 1.5, std::nan("")}) {
-    MotionDetectorOptions bad;
-    bad.shadow_join_share = share;
-    try {
-      MotionDetector detector(bad, 1);
-      ADD_FAILURE() << share;
-    } catch (const InputError& e) {
-      EXPECT_THAT(e.what(), ::testing::HasSubstr("--shadow-join-share"));
-    }
+    expect_refused(&MotionDetectorOptions::shadow_join_share, share, "--shadow-join-share");
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
+#include "aviary/util/toml_file.h"
 #include "aviary/util/version.h"
 
 namespace aviary {
@@ -175,14 +176,7 @@ void OptionRegistry::BindToCli(CLI::App& app) {
 }
 
 void OptionRegistry::ApplyConfigFile(const std::filesystem::path& path) {
-  const std::string text = ReadTextFile(path);
-  toml::table table;
-  try {
-    table = toml::parse(text, path.string());
-  } catch (const toml::parse_error& error) {
-    ThrowInput("{}:{}:{}: invalid TOML: {}", path.string(), error.source().begin.line,
-               error.source().begin.column, error.description());
-  }
+  const toml::table table = ReadTomlFile(path);
   std::vector<std::string> keys;
   CollectKeys(table, "", keys);
   for (const auto& key : keys) {

@@ -9,7 +9,8 @@ toml::table ReadTomlFile(const std::filesystem::path& path) {
   try {
     return toml::parse(ReadTextFile(path), path.string());
   } catch (const toml::parse_error& e) {
-    ThrowInput("{}:{}: {}", path.string(), e.source().begin.line, e.description());
+    ThrowInput("{}:{}:{}: invalid TOML: {}", path.string(), e.source().begin.line,
+               e.source().begin.column, e.description());
   }
 }
 

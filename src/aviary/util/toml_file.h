@@ -8,8 +8,9 @@
 
 namespace aviary {
 
-// The parsed file; InputError "PATH:LINE: what is wrong" when it is not valid TOML (a missing
-// file is the reader's ReadTextFile error: callers that name what the file is check first).
+// The parsed file; InputError "PATH:LINE:COLUMN: invalid TOML: what is wrong" when it is not
+// valid TOML (a missing file is ReadTextFile's error: callers that name what the file is
+// check first).
 toml::table ReadTomlFile(const std::filesystem::path& path);
 
 }  // namespace aviary
