@@ -9,7 +9,8 @@ target_link_libraries(render_stills PRIVATE aviary_sim opencv_core opencv_imgpro
 add_executable(social_bench social_bench.cc)
 target_link_libraries(social_bench PRIVATE aviary_social benchmark::benchmark)
 add_executable(detect_bench detect_bench.cc)
-target_link_libraries(detect_bench PRIVATE aviary_detect aviary_sim benchmark::benchmark opencv_core TBB::tbb)
+target_link_libraries(detect_bench PRIVATE aviary_detect aviary_sim benchmark::benchmark opencv_core
+                      opencv_video TBB::tbb)
 target_compile_definitions(detect_bench PRIVATE
   AVIARY_DETECT_TESTDATA="${PROJECT_SOURCE_DIR}/src/aviary/detect/testdata")
 add_executable(reconstruct_bench reconstruct_bench.cc)

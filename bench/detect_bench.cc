@@ -6,6 +6,9 @@
 //   BM_Motion        decoding + MOG2 + clean-up + components, with the two timed apart in the
 //                    same loop: counters decode_ms, motion_ms and motion_over_decode; on the
 //                    grey or the colour frame, without or with hysteresis (weak:9);
+//   BM_BackgroundModel the background model alone on decoded frames: two OpenCV MOG2 models
+//                    (kind 0), one (kind 1), or DualThresholdMog2's one model with both labels
+//                    (kind 2);
 //   BM_OnnxTestModel the test ONNX model (src/aviary/detect/testdata/colour_blobs.onnx) on
 //                    decoded frames: inference + decoding of its outputs.
 #include <chrono>
@@ -14,9 +17,11 @@
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
+#include <opencv2/video/background_segm.hpp>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include "aviary/detect/dual_mog2.h"
 #include "aviary/detect/motion_detector.h"
 #include "aviary/detect/segmenter.h"
 #include "aviary/io/frame_reader.h"
@@ -118,6 +123,58 @@ BENCHMARK(BM_Motion)
     ->Args({1, 0, 0})
     ->Args({1, 9, 0})
     ->Args({1, 9, 5})
+    ->Unit(benchmark::kMillisecond);
+
+// The background model alone on 16 decoded frames of every view (decoding not timed): two
+// OpenCV MOG2 models at the strict and the weak threshold (kind 0, the hysteresis before
+// 2026-12-21), one (kind 1, no hysteresis) or DualThresholdMog2 with both labels (kind 2).
+void BM_BackgroundModel(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  const int views = static_cast<int>(reader.camera_count());
+  std::vector<std::vector<cv::Mat>> frames;
+  std::vector<cv::Mat> images;
+  for (int f = 0; f < 16; ++f) {
+    ReadLooping(reader, images);
+    frames.emplace_back();
+    for (const auto& image : images) frames.back().push_back(image.clone());
+  }
+  const int kind = static_cast<int>(state.range(0));
+  std::vector<cv::Ptr<cv::BackgroundSubtractorMOG2>> strict, weak;
+  std::vector<std::unique_ptr<DualThresholdMog2>> dual;
+  for (int v = 0; v < views; ++v) {
+    if (kind == 2) {
+      dual.push_back(std::make_unique<DualThresholdMog2>(500, 64, 9, true));
+    } else {
+      strict.push_back(cv::createBackgroundSubtractorMOG2(500, 64, true));
+      if (kind == 0) weak.push_back(cv::createBackgroundSubtractorMOG2(500, 9, true));
+    }
+  }
+  cv::Mat a, b;
+  const auto apply = [&](int v, const cv::Mat& image) {
+    if (kind == 2) {
+      dual[v]->Apply(image, -1, &a, &b);
+    } else {
+      strict[v]->apply(image, a, -1);
+      if (kind == 0) weak[v]->apply(image, b, -1);
+    }
+  };
+  for (const auto& set : frames) {  // the models' allocation and first frames are not timed
+    for (int v = 0; v < views; ++v) apply(v, set[v]);
+  }
+  long f = 0, view_frames = 0;
+  const auto start = Clock::now();
+  for (auto _ : state) {
+    const auto& set = frames[static_cast<std::size_t>(f++ % 16)];
+    for (int v = 0; v < views; ++v) apply(v, set[v]);
+    view_frames += views;
+  }
+  state.counters["model_ms"] = Ms(Clock::now() - start) / view_frames;
+}
+BENCHMARK(BM_BackgroundModel)
+    ->ArgName("kind")
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
     ->Unit(benchmark::kMillisecond);
 
 void BM_OnnxTestModel(benchmark::State& state) {

@@ -28,8 +28,9 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
   r.Add("motion.var_threshold", &m->var_threshold,
         "MOG2 squared Mahalanobis distance to the background model", "--var-threshold");
   r.Add("motion.weak_var_threshold", &m->weak_var_threshold,
-        "hysteresis: a second MOG2 model at this lower threshold; its foreground components "
-        "that touch the first model's are kept (low-contrast birds found whole; 0: off)",
+        "hysteresis: MOG2's foreground also at this lower threshold (the same model); its "
+        "components that touch the strict foreground's are kept (low-contrast birds found "
+        "whole; 0: off)",
         "--weak-var-threshold");
   // A flag that turns the default off: boolean options are flags that can only be set.
   r.Add("motion.no_shadow_detection", &flags->no_shadow_detection,
@@ -49,7 +50,7 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
         "test then takes every darker pixel for a shadow)",
         "--background-input");
   r.Add("motion.learning_rate", &m->learning_rate,
-        "MOG2 learning rate per frame (negative: automatic, 1 / min(frames, history))",
+        "MOG2 learning rate per frame (negative: automatic, 1 / min(2 x frames, history))",
         "--learning-rate");
   r.Add("motion.open_size", &m->open_size, "opening kernel side, pixels (0 or 1: none)",
         "--open-size");

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include "aviary/detect/dual_mog2.h"
 #include "aviary/util/error.h"
 
 namespace aviary {
@@ -29,6 +30,11 @@ void MotionDetectorOptions::Check() const {
   if (!(shadow_join_share >= 0 && shadow_join_share <= 1)) {
     ThrowInput("--shadow-join-share must be in [0, 1] (0: off) (got {})", shadow_join_share);
   }
+}
+
+int LabelComponents(const cv::Mat& binary, cv::Mat* labels, cv::Mat* stats, cv::Mat* centroids) {
+  return cv::connectedComponentsWithStats(binary, *labels, *stats, *centroids, 8, CV_32S,
+                                          cv::CCL_BBDT);
 }
 
 void CapMaskPixels(InstanceMask* mask, int max_pixels) {
@@ -83,17 +89,15 @@ std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& 
 }
 
 struct MotionDetector::View {
+  // Without hysteresis OpenCV's MOG2; with it one model labelled at both thresholds
+  // (dual_mog2.h: the same labels as two MOG2s, for one update and half the memory).
   cv::Ptr<cv::BackgroundSubtractorMOG2> model;
-  cv::Ptr<cv::BackgroundSubtractorMOG2> weak_model;  // hysteresis only
+  std::unique_ptr<DualThresholdMog2> dual_model;
   cv::Mat input, raw, foreground, labels, stats, centroids;
   cv::Mat weak_raw, weak_foreground;
-  std::vector<std::uint8_t> touched;  // per label of the union: has a strong pixel
-  // With hysteresis, `foreground` holds the strict model's foreground until foreground() asks
-  // for the kept union (built then from labels and touched: Detect needs only the labels).
-  bool union_pending = false;
   // Shadow masks: the cleaned-up shadow pixels and their components.
   cv::Mat shadow, weak_shadow, shadow_labels, shadow_stats, shadow_cleaned;
-  std::vector<std::uint8_t> shadow_touched;
+  cv::Mat fill;  // hysteresis: the flood fills' mask
   long frames_seen = 0;  // frames the model has learned
 };
 
@@ -117,36 +121,26 @@ void CleanForeground(const cv::Mat& raw, const MotionDetectorOptions& options, c
   }
 }
 
-// Hysteresis, as in Canny's edge linking: labels the components of (*weak | strong) into
-// labels/stats (*weak becomes the union) and zeroes the area of those without a strong pixel,
-// so that MasksFromLabels (min_area >= 1) skips them; touched[label] says which are kept.
-// OpenCV has no hysteresis of masks, hence these few lines.
-void LabelTouching(const cv::Mat& strong, cv::Mat* weak, cv::Mat* labels, cv::Mat* stats,
-                   cv::Mat* centroids, std::vector<std::uint8_t>* touched) {
+// Hysteresis, as in Canny's edge linking: *kept (may be `strong`) becomes the components
+// (8-connected) of *weak | strong that hold a strong pixel; *weak becomes the union. One of
+// OpenCV's flood fills per kept component, from its first strong pixel in raster order, so the
+// cost follows the kept pixels, not the weak threshold's noise specks all over the frame
+// (labelling the whole union cost more: docs/detect.md "Cost"). OpenCV has no hysteresis of
+// masks, hence these few lines.
+void KeepTouching(const cv::Mat& strong, cv::Mat* weak, cv::Mat* fill, cv::Mat* kept) {
   cv::bitwise_or(*weak, strong, *weak);
-  const int count = cv::connectedComponentsWithStats(*weak, *labels, *stats, *centroids, 8, CV_32S);
-  touched->assign(count, 0);
-  for (int r = 0; r < labels->rows; ++r) {
-    const int* label = labels->ptr<int>(r);
+  fill->create(strong.rows + 2, strong.cols + 2, CV_8UC1);  // floodFill's mask: a 1-pixel rim
+  fill->setTo(0);
+  constexpr int kFlags = 8 | cv::FLOODFILL_MASK_ONLY | (255 << 8);
+  for (int r = 0; r < strong.rows; ++r) {
     const std::uint8_t* on = strong.ptr<std::uint8_t>(r);
-    for (int c = 0; c < labels->cols; ++c) {
-      if (on[c] != 0) (*touched)[label[c]] = 1;
+    const std::uint8_t* done = fill->ptr<std::uint8_t>(r + 1) + 1;
+    for (int c = 0; c < strong.cols; ++c) {
+      if (on[c] == 0 || done[c] != 0) continue;
+      cv::floodFill(*weak, *fill, cv::Point(c, r), 255, nullptr, 0, 0, kFlags);
     }
   }
-  (*touched)[0] = 0;
-  for (int label = 1; label < count; ++label) {
-    if (!(*touched)[label]) stats->at<int>(label, cv::CC_STAT_AREA) = 0;
-  }
-}
-
-// 255 where `labels` holds a label with touched[label] set, else 0.
-void PaintTouched(const cv::Mat& labels, const std::vector<std::uint8_t>& touched, cv::Mat* out) {
-  out->create(labels.size(), CV_8UC1);
-  for (int r = 0; r < labels.rows; ++r) {
-    const int* label = labels.ptr<int>(r);
-    std::uint8_t* o = out->ptr<std::uint8_t>(r);
-    for (int c = 0; c < labels.cols; ++c) o[c] = touched[label[c]] ? 255 : 0;
-  }
+  (*fill)(cv::Rect(1, 1, strong.cols, strong.rows)).copyTo(*kept);
 }
 
 // Takes into *foreground the components of `shadow` (labels, stats) whose ring, the pixels
@@ -224,11 +218,13 @@ MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
   options_.Check();
   for (int v = 0; v < views; ++v) {
     auto view = std::make_unique<View>();
-    view->model = cv::createBackgroundSubtractorMOG2(options_.history, options_.var_threshold,
-                                                     options_.detect_shadows);
     if (options_.weak_var_threshold > 0) {
-      view->weak_model = cv::createBackgroundSubtractorMOG2(
-          options_.history, options_.weak_var_threshold, options_.detect_shadows);
+      view->dual_model = std::make_unique<DualThresholdMog2>(
+          options_.history, options_.var_threshold, options_.weak_var_threshold,
+          options_.detect_shadows);
+    } else {
+      view->model = cv::createBackgroundSubtractorMOG2(
+          options_.history, options_.var_threshold, options_.detect_shadows);
     }
     views_.push_back(std::move(view));
   }
@@ -246,21 +242,19 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   } else {
     view.input = image;  // colour: the BGR frame as it is (a grey recording stays grey)
   }
-  view.model->apply(view.input, view.raw, options_.learning_rate);
+  if (view.dual_model) {
+    view.dual_model->Apply(view.input, options_.learning_rate, &view.raw, &view.weak_raw);
+  } else {
+    view.model->apply(view.input, view.raw, options_.learning_rate);
+  }
   ++view.frames_seen;
-  if (view.weak_model) view.weak_model->apply(view.input, view.weak_raw, options_.learning_rate);
   if (!masks) return;
   CleanForeground(view.raw, options_, &view.foreground);
-  view.union_pending = false;
-  if (!view.weak_model) {
-    cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids, 8,
-                                     CV_32S);
-  } else {
+  if (view.dual_model) {
     CleanForeground(view.weak_raw, options_, &view.weak_foreground);
-    LabelTouching(view.foreground, &view.weak_foreground, &view.labels, &view.stats,
-                  &view.centroids, &view.touched);
-    view.union_pending = true;
+    KeepTouching(view.foreground, &view.weak_foreground, &view.fill, &view.foreground);
   }
+  LabelComponents(view.foreground, &view.labels, &view.stats, &view.centroids);
   view.shadow_labels.release();
   if (!options_.shadow_masks || !options_.detect_shadows) return;
   // MOG2 labels every pixel of its first frame shadow (no mode yet to match): no shadow masks
@@ -275,26 +269,21 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   // pixels the two clean-ups leave around every foreground blob, so that a shadow mask is a
   // shadow (or a bird MOG2 took for one), not a bird's outline.
   CleanForeground(view.raw, options_, &view.shadow, true);
-  if (view.weak_model) {
+  if (view.dual_model) {
     CleanForeground(view.weak_raw, options_, &view.weak_shadow, true);
-    LabelTouching(view.shadow, &view.weak_shadow, &view.shadow_labels, &view.shadow_stats,
-                  &view.centroids, &view.shadow_touched);
-    PaintTouched(view.shadow_labels, view.shadow_touched, &view.shadow);
+    KeepTouching(view.shadow, &view.weak_shadow, &view.fill, &view.shadow);
   }
-  const cv::Mat& kept = foreground(view_index);
-  view.shadow.setTo(0, kept);
+  view.shadow.setTo(0, view.foreground);
   if (options_.shadow_join_share > 0) view.shadow.copyTo(view.shadow_cleaned);
   cv::morphologyEx(view.shadow, view.shadow, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
-  cv::connectedComponentsWithStats(view.shadow, view.shadow_labels, view.shadow_stats,
-                                   view.centroids, 8, CV_32S);
+  LabelComponents(view.shadow, &view.shadow_labels, &view.shadow_stats, &view.centroids);
   if (options_.shadow_join_share > 0 &&
       JoinEnclosedShadows(view.shadow_labels, &view.shadow_stats, view.shadow_cleaned,
                           view.labels, options_.shadow_join_share, &view.shadow,
                           &view.foreground)) {
     // The foreground grew: its components again.
-    cv::connectedComponentsWithStats(view.foreground, view.labels, view.stats, view.centroids,
-                                     8, CV_32S);
+    LabelComponents(view.foreground, &view.labels, &view.stats, &view.centroids);
   }
 }
 
@@ -319,12 +308,7 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
 }
 
 const cv::Mat& MotionDetector::foreground(int view_index) const {
-  View& view = *views_.at(view_index);
-  if (view.union_pending) {  // the kept components of the union (hysteresis)
-    PaintTouched(view.labels, view.touched, &view.foreground);
-    view.union_pending = false;
-  }
-  return view.foreground;
+  return views_.at(view_index)->foreground;
 }
 
 const cv::Mat& MotionDetector::shadows(int view_index) const {

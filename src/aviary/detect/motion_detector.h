@@ -18,13 +18,14 @@ namespace aviary {
 struct MotionDetectorOptions {
   int history = 500;            // frames the MOG2 model remembers
   double var_threshold = 64;    // squared Mahalanobis distance for "matches the background"
-  // Hysteresis (0: off): a second MOG2 model with this lower threshold runs beside the first;
-  // a component of its cleaned-up foreground is kept when it touches the first model's
-  // foreground. A low-contrast bird (the grey-brown females against the floor) that the
-  // strict model sees only in specks is then found whole, while the weak model's noise specks,
-  // which touch nothing, are not (docs/detect.md, "Hysteresis"). 9 (3 standard deviations):
-  // part of the best setting measured on the 5-minute scene (docs/pipeline.md); it costs a
-  // second background model (up to twice the background subtraction time, docs/detect.md).
+  // Hysteresis (0: off): the model's foreground at this lower threshold as well; a component
+  // of its cleaned-up foreground is kept when it touches the strict foreground. A
+  // low-contrast bird (the grey-brown females against the floor) that the strict threshold
+  // sees only in specks is then found whole, while the weak threshold's noise specks, which
+  // touch nothing, are not (docs/detect.md, "Hysteresis"). 9 (3 standard deviations): part of
+  // the best setting measured on the 5-minute scene (docs/pipeline.md). Both labels come from
+  // one model (DualThresholdMog2, dual_mog2.h: what two OpenCV MOG2s at the two thresholds
+  // give, for about half their cost); without hysteresis OpenCV's MOG2 runs.
   double weak_var_threshold = 9;
   bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
   // Shadow pixels, cleaned up like the foreground, become masks of their own (source
@@ -49,7 +50,7 @@ struct MotionDetectorOptions {
   // every pixel darker than the background by a ratio in [0.5, 1] is a "shadow", and dark
   // birds flying in front of lighter walls vanish with the shadows (docs/detect.md).
   bool colour = true;
-  double learning_rate = -1;    // per-frame update rate; negative: 1 / min(frames seen, history)
+  double learning_rate = -1;    // per-frame rate; negative: 1 / min(2 x frames seen, history)
   int open_size = 3;            // square kernel side (pixels) of the opening; 0 or 1: none
   int close_size = 5;           // square kernel side of the closing that follows; 0 or 1: none
   int min_area = 12;            // smallest component (pixels) kept as an instance
@@ -64,6 +65,13 @@ struct MotionDetectorOptions {
 // columns counted from 0 in image coordinates) with the smallest step that leaves at most
 // `max_pixels` pixels; sets mask->step. Masks within the cap are left untouched.
 void CapMaskPixels(InstanceMask* mask, int max_pixels);
+
+// cv::connectedComponentsWithStats (8-connected, CV_32S labels) with Grana's block-based
+// algorithm (BBDT), which gives the same labels, stats and centroids as OpenCV's default
+// (Spaghetti) but collects the stats three times faster (1.2 against 3.7 ms for a 960x600
+// frame on one thread, OpenCV 4.6): the largest share of the clean-up after MOG2. Returns the
+// label count (background included).
+int LabelComponents(const cv::Mat& binary, cv::Mat* labels, cv::Mat* stats, cv::Mat* centroids);
 
 // Run-length masks of the components of a CV_8UC1 image `labels` (CV_32S labels from
 // connectedComponents), one per label in 1..count-1 with at least `min_area` pixels.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -23,6 +24,35 @@ InstanceMask DiscMask(int width, int height, cv::Point centre, int radius) {
   auto masks = MasksFromLabels(labels, stats, 1, camera_t(0), frame_t(0));
   EXPECT_EQ(masks.size(), 1u);
   return masks.at(0);
+}
+
+// LabelComponents picks OpenCV's block-based algorithm for speed; the masks' order follows its
+// labels, so they must be OpenCV's default labels (and stats, centroids) exactly: random masks
+// of odd and even sizes, sparse to dense, specks and dilated blobs.
+TEST(LabelComponents, SameLabelsStatsAndCentroidsAsOpenCvsDefault) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> side(3, 160);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int components = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    cv::Mat image(side(rng), side(rng), CV_8UC1);
+    const double density = 0.6 * unit(rng);
+    for (int r = 0; r < image.rows; ++r) {
+      for (int c = 0; c < image.cols; ++c) {
+        image.at<std::uint8_t>(r, c) = unit(rng) < density ? 255 : 0;
+      }
+    }
+    if (trial % 3 == 0) cv::dilate(image, image, cv::Mat());
+    cv::Mat labels, stats, centroids, their_labels, their_stats, their_centroids;
+    const int n = LabelComponents(image, &labels, &stats, &centroids);
+    ASSERT_EQ(n, cv::connectedComponentsWithStats(image, their_labels, their_stats,
+                                                  their_centroids, 8, CV_32S));
+    ASSERT_EQ(cv::countNonZero(labels != their_labels), 0) << "trial " << trial;
+    ASSERT_EQ(cv::countNonZero(stats != their_stats), 0) << "trial " << trial;
+    ASSERT_EQ(cv::norm(centroids, their_centroids, cv::NORM_INF), 0) << "trial " << trial;
+    components += n - 1;
+  }
+  EXPECT_GT(components, 1000);
 }
 
 TEST(MotionDetector, PixelCapSubsamplesOnAGridSpreadOverTheBlob) {

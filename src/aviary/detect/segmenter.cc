@@ -350,7 +350,7 @@ std::vector<InstanceMask> OpenMask(const InstanceMask& mask, double fraction) {
                    cv::getStructuringElement(cv::MORPH_ELLIPSE,
                                              cv::Size(2 * radius + 1, 2 * radius + 1)));
   cv::Mat labels, stats, centroids;
-  cv::connectedComponentsWithStats(image, labels, stats, centroids, 8, CV_32S);
+  LabelComponents(image, &labels, &stats, &centroids);
   std::vector<InstanceMask> pieces = MasksFromLabels(labels, stats, 1, mask.camera, mask.frame);
   for (InstanceMask& piece : pieces) {
     piece.source = mask.source;

@@ -1,0 +1,63 @@
+// One adaptive Gaussian-mixture background model (Zivkovic 2004, 2006: OpenCV's MOG2) that
+// classifies every pixel at two foreground thresholds in the same pass.
+//
+// Why by hand: the detector's hysteresis (MotionDetectorOptions::weak_var_threshold) needs
+// MOG2's foreground at a strict and at a weak threshold. In MOG2 the threshold (varThreshold,
+// Tb) decides only the pixel's label; how the mixture learns depends on the generation
+// threshold (varThresholdGen, Tg), the background ratio and the learning rate, which the two
+// models share. Two cv::BackgroundSubtractorMOG2 therefore hold the same mixture, updated
+// twice per frame, in twice the memory (5 modes x 5 floats per pixel and model: 58 MB per
+// 960x600 colour view). OpenCV exposes neither the mixture nor the per-pixel distances, so
+// the one update with both labels is written here. It follows OpenCV 4's CPU update rule
+// step for step (mode order, pruning, renormalisation, the shadow test of Prati et al. 2003)
+// with OpenCV's default parameters, so that each label equals the one a
+// cv::BackgroundSubtractorMOG2 with that threshold gives (tested pixel for pixel on real
+// video, dual_mog2_test.cc).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+namespace aviary {
+
+class DualThresholdMog2 {
+ public:
+  // history and the two thresholds (squared Mahalanobis distances, weak < strict) as
+  // cv::createBackgroundSubtractorMOG2's history and varThreshold; shadows labelled 127 when
+  // detect_shadows, as MOG2 does.
+  DualThresholdMog2(int history, double strict_threshold, double weak_threshold,
+                    bool detect_shadows);
+
+  // Updates the model with a CV_8UC1 or CV_8UC3 frame and writes both labels (CV_8UC1: 0
+  // background, 127 shadow, 255 foreground). learning_rate < 0: MOG2's automatic rate,
+  // 1 / min(2 * frames seen, history); 1 or a change of size or type starts a new model.
+  void Apply(const cv::Mat& image, double learning_rate, cv::Mat* strict, cv::Mat* weak);
+
+ private:
+  // One mode of one pixel. The model is five planes (MOG2's nmixtures), plane m holding every
+  // pixel's m-th mode.
+  template <int channels>
+  struct Mode {
+    float weight = 0, variance = 0, mean[channels] = {};
+  };
+  void Initialize(const cv::Mat& image);
+  void UpdateRows(const cv::Mat& image, int row_begin, int row_end, float alpha, float prune,
+                  cv::Mat* strict, cv::Mat* weak);
+  template <int channels>
+  void UpdateRowsOf(const cv::Mat& image, int row_begin, int row_end, float alpha, float prune,
+                    cv::Mat* strict, cv::Mat* weak);
+
+  int history_;
+  float strict_, weak_;
+  bool detect_shadows_;
+  long frames_ = 0;
+  cv::Size size_;
+  int type_ = -1;
+  std::vector<Mode<1>> grey_;       // the planes (strongest mode first) of a grey model
+  std::vector<Mode<3>> colour_;     // or of a colour model
+  std::vector<std::uint8_t> used_;  // modes in use per pixel
+};
+
+}  // namespace aviary

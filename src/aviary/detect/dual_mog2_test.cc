@@ -1,0 +1,113 @@
+// DualThresholdMog2 against OpenCV's MOG2: on real video (OpenCV's sample vtest.avi, shared
+// data) each of its two labels must be, pixel for pixel, what a cv::BackgroundSubtractorMOG2
+// with that threshold gives, frame after frame (the models would drift apart at the first
+// difference in the update rule, and the labels with them).
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/background_segm.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "aviary/detect/dual_mog2.h"
+#include "aviary/util/testing.h"
+
+namespace aviary {
+namespace {
+
+std::vector<cv::Mat> VtestFrames(int count, bool grey) {
+  const auto path = testing::SharedDataDir() / "opencv-vtest" / "vtest.avi";
+  cv::VideoCapture video(path.string(), cv::CAP_FFMPEG);
+  EXPECT_TRUE(video.isOpened()) << path << " cannot be opened";
+  std::vector<cv::Mat> frames;
+  cv::Mat frame;
+  while (static_cast<int>(frames.size()) < count && video.read(frame)) {
+    if (grey) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
+    frames.push_back(frame.clone());
+  }
+  EXPECT_EQ(static_cast<int>(frames.size()), count);
+  return frames;
+}
+
+struct Agreement {
+  long differing = 0, foreground = 0, shadow = 0;
+};
+
+// Labels counted from the second frame (on the first, MOG2 takes every pixel for a shadow).
+void Count(const cv::Mat& ours, const cv::Mat& theirs, bool count_labels, Agreement* a) {
+  ASSERT_EQ(ours.size(), theirs.size());
+  ASSERT_EQ(ours.type(), CV_8UC1);
+  a->differing += cv::countNonZero(ours != theirs);
+  if (!count_labels) return;
+  a->foreground += cv::countNonZero(theirs == 255);
+  a->shadow += cv::countNonZero(theirs == 127);
+}
+
+// Runs both on the frames; `rate` as MOG2's learningRate argument.
+void ExpectSameLabels(const std::vector<cv::Mat>& frames, double rate, bool shadows,
+                      int history) {
+  constexpr double kStrict = 64, kWeak = 9;
+  DualThresholdMog2 dual(history, kStrict, kWeak, shadows);
+  auto strict = cv::createBackgroundSubtractorMOG2(history, kStrict, shadows);
+  auto weak = cv::createBackgroundSubtractorMOG2(history, kWeak, shadows);
+  Agreement s, w;
+  cv::Mat ours_strict, ours_weak, cv_strict, cv_weak;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    dual.Apply(frames[f], rate, &ours_strict, &ours_weak);
+    strict->apply(frames[f], cv_strict, rate);
+    weak->apply(frames[f], cv_weak, rate);
+    const long before = s.differing + w.differing;
+    Count(ours_strict, cv_strict, f > 0, &s);
+    Count(ours_weak, cv_weak, f > 0, &w);
+    ASSERT_EQ(s.differing + w.differing, before) << "first difference in frame " << f;
+  }
+  // The comparison means something only where both labels occur, and differ from each other.
+  EXPECT_GT(s.foreground, 1000);
+  EXPECT_GT(w.foreground, s.foreground);
+  if (shadows) {
+    EXPECT_GT(s.shadow, 1000);
+  } else {
+    EXPECT_EQ(s.shadow + w.shadow, 0);
+  }
+  std::printf("%zu frames: strict %ld foreground / %ld shadow pixels, weak %ld / %ld, "
+              "differing from OpenCV: %ld, %ld\n",
+              frames.size(), s.foreground, s.shadow, w.foreground, w.shadow, s.differing,
+              w.differing);
+}
+
+TEST(DualThresholdMog2, ColourLabelsAreOpenCvsMog2AtEachThreshold) {
+  ExpectSameLabels(VtestFrames(60, false), -1, true, 500);
+}
+
+TEST(DualThresholdMog2, GreyFixedRateNoShadowsAndShortHistoryToo) {
+  const auto grey = VtestFrames(40, true);
+  ExpectSameLabels(grey, -1, true, 500);
+  ExpectSameLabels(grey, 0.01, false, 500);
+  // history 10: the automatic rate settles within the frames and modes get pruned.
+  ExpectSameLabels(grey, -1, true, 10);
+}
+
+TEST(DualThresholdMog2, ANewSizeStartsANewModel) {
+  const auto frames = VtestFrames(3, false);
+  DualThresholdMog2 dual(500, 64, 9, true);
+  cv::Mat strict, weak;
+  dual.Apply(frames[0], -1, &strict, &weak);
+  dual.Apply(frames[1], -1, &strict, &weak);
+  cv::Mat half;
+  cv::resize(frames[2], half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  dual.Apply(half, -1, &strict, &weak);
+  ASSERT_EQ(strict.size(), half.size());
+  // The labels of a fresh model's first frame (every pixel its own new mode, which the shadow
+  // test takes for a shadow of itself), not those of the old model's third frame.
+  auto fresh = cv::createBackgroundSubtractorMOG2(500, 64, true);
+  cv::Mat first;
+  fresh->apply(half, first, -1);
+  EXPECT_EQ(cv::countNonZero(strict != first), 0);
+  EXPECT_GT(cv::countNonZero(first == 127), static_cast<int>(half.total() * 9 / 10));
+  EXPECT_EQ(cv::countNonZero(weak != first), 0);
+}
+
+}  // namespace
+}  // namespace aviary
