@@ -52,6 +52,11 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
   r.Add("motion.learning_rate", &m->learning_rate,
         "MOG2 learning rate per frame (negative: automatic, 1 / min(2 x frames, history))",
         "--learning-rate");
+  r.Add("motion.downscale", &m->downscale,
+        "background subtraction on the frame shrunk this many times (masks scaled back up; "
+        "downscale^2 times fewer pixels to model; --open-size and --close-size apply at the "
+        "reduced size; 1: off)",
+        "--motion-downscale");
   r.Add("motion.open_size", &m->open_size, "opening kernel side, pixels (0 or 1: none)",
         "--open-size");
   r.Add("motion.close_size", &m->close_size, "closing kernel side, pixels (0 or 1: none)",

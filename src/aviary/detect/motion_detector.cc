@@ -27,6 +27,9 @@ void MotionDetectorOptions::Check() const {
   if (min_area < 1) ThrowInput("--min-area must be >= 1 (got {})", min_area);
   if (max_pixels < 1) ThrowInput("--max-pixels must be >= 1 (got {})", max_pixels);
   if (preroll < 0) ThrowInput("--preroll must be >= 0 (got {})", preroll);
+  if (downscale < 1 || downscale > 8) {
+    ThrowInput("--motion-downscale must be in 1..8 (1: off) (got {})", downscale);
+  }
   if (!(shadow_join_share >= 0 && shadow_join_share <= 1)) {
     ThrowInput("--shadow-join-share must be in [0, 1] (0: off) (got {})", shadow_join_share);
   }
@@ -57,6 +60,30 @@ void CapMaskPixels(InstanceMask* mask, int max_pixels) {
       return;
     }
   }
+}
+
+void UpscaleMask(InstanceMask* mask, int factor, cv::Size image) {
+  AVIARY_CHECK(factor >= 1 && mask->step == 1);
+  if (factor == 1) return;
+  std::vector<MaskRun> runs;
+  runs.reserve(mask->runs.size() * factor);
+  // Row by small row (its runs are consecutive): each of its `factor` rows takes all its runs,
+  // so that the runs stay sorted.
+  for (std::size_t first = 0; first < mask->runs.size();) {
+    std::size_t last = first;
+    while (last < mask->runs.size() && mask->runs[last].row == mask->runs[first].row) ++last;
+    for (int k = 0; k < factor; ++k) {
+      const int row = mask->runs[first].row * factor + k;
+      if (row >= image.height) break;
+      for (std::size_t i = first; i < last; ++i) {
+        const int begin = mask->runs[i].col_begin * factor;
+        const int end = std::min(mask->runs[i].col_end * factor, image.width);
+        if (begin < end) runs.push_back({row, begin, end});
+      }
+    }
+    first = last;
+  }
+  mask->runs = std::move(runs);
 }
 
 std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& stats,
@@ -93,7 +120,7 @@ struct MotionDetector::View {
   // (dual_mog2.h: the same labels as two MOG2s, for one update and half the memory).
   cv::Ptr<cv::BackgroundSubtractorMOG2> model;
   std::unique_ptr<DualThresholdMog2> dual_model;
-  cv::Mat input, raw, foreground, labels, stats, centroids;
+  cv::Mat small, input, raw, foreground, labels, stats, centroids;
   cv::Mat weak_raw, weak_foreground;
   // Shadow masks: the cleaned-up shadow pixels and their components.
   cv::Mat shadow, weak_shadow, shadow_labels, shadow_stats, shadow_cleaned;
@@ -237,10 +264,24 @@ MotionDetector& MotionDetector::operator=(MotionDetector&&) noexcept = default;
 void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   AVIARY_CHECK(view_index >= 0 && view_index < static_cast<int>(views_.size()));
   View& view = *views_[view_index];
-  if (image.channels() == 3 && !options_.colour) {
-    cv::cvtColor(image, view.input, cv::COLOR_BGR2GRAY);
+  const cv::Mat* frame = &image;
+  if (options_.downscale > 1) {
+    const cv::Size size(image.cols / options_.downscale, image.rows / options_.downscale);
+    if (size.area() == 0) {
+      ThrowInput("--motion-downscale {}: a {}x{} frame would have no pixels left",
+                 options_.downscale, image.cols, image.rows);
+    }
+    // The frame's whole blocks only (the last cols % downscale columns and rows are left
+    // out), so that each small pixel is exactly one block and the masks map back exactly.
+    cv::resize(image(cv::Rect(0, 0, size.width * options_.downscale,
+                              size.height * options_.downscale)),
+               view.small, size, 0, 0, cv::INTER_AREA);
+    frame = &view.small;
+  }
+  if (frame->channels() == 3 && !options_.colour) {
+    cv::cvtColor(*frame, view.input, cv::COLOR_BGR2GRAY);
   } else {
-    view.input = image;  // colour: the BGR frame as it is (a grey recording stays grey)
+    view.input = *frame;  // colour: the BGR frame as it is (a grey recording stays grey)
   }
   if (view.dual_model) {
     view.dual_model->Apply(view.input, options_.learning_rate, &view.raw, &view.weak_raw);
@@ -293,17 +334,22 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
                                                  frame_t frame) {
   Update(view_index, image, true);  // also labels the foreground's components
   View& view = *views_[view_index];
+  const int f = options_.downscale;
+  const int min_area = (options_.min_area + f * f - 1) / (f * f);  // at the reduced size
   std::vector<InstanceMask> masks =
-      MasksFromLabels(view.labels, view.stats, options_.min_area, camera_t(view_index), frame);
+      MasksFromLabels(view.labels, view.stats, min_area, camera_t(view_index), frame);
   if (!view.shadow_labels.empty()) {
     std::vector<InstanceMask> shadows = MasksFromLabels(
-        view.shadow_labels, view.shadow_stats, options_.min_area, camera_t(view_index), frame);
+        view.shadow_labels, view.shadow_stats, min_area, camera_t(view_index), frame);
     for (auto& mask : shadows) {
       mask.source = InstanceMask::kShadow;
       masks.push_back(std::move(mask));
     }
   }
-  for (auto& mask : masks) CapMaskPixels(&mask, options_.max_pixels);
+  for (auto& mask : masks) {
+    if (f > 1) UpscaleMask(&mask, f, image.size());
+    CapMaskPixels(&mask, options_.max_pixels);
+  }
   return masks;
 }
 

@@ -51,6 +51,11 @@ struct MotionDetectorOptions {
   // birds flying in front of lighter walls vanish with the shadows (docs/detect.md).
   bool colour = true;
   double learning_rate = -1;    // per-frame rate; negative: 1 / min(2 x frames seen, history)
+  // Background subtraction on the frame shrunk this many times in each direction (cv::resize,
+  // INTER_AREA), its masks scaled back up to the frame's pixels: downscale² times fewer pixels
+  // to model and clean up. The kernel sides below apply at the reduced size, min_area in the
+  // frame's pixels. 1 (off) by default: the masks' outlines coarsen (docs/detect.md "Cost").
+  int downscale = 1;
   int open_size = 3;            // square kernel side (pixels) of the opening; 0 or 1: none
   int close_size = 5;           // square kernel side of the closing that follows; 0 or 1: none
   int min_area = 12;            // smallest component (pixels) kept as an instance
@@ -73,6 +78,10 @@ void CapMaskPixels(InstanceMask* mask, int max_pixels);
 // label count (background included).
 int LabelComponents(const cv::Mat& binary, cv::Mat* labels, cv::Mat* stats, cv::Mat* centroids);
 
+// A dense mask found on an image shrunk `factor` times, in the pixels of the `image`-sized
+// frame: each pixel becomes its factor x factor block (clipped to the image).
+void UpscaleMask(InstanceMask* mask, int factor, cv::Size image);
+
 // Run-length masks of the components of a CV_8UC1 image `labels` (CV_32S labels from
 // connectedComponents), one per label in 1..count-1 with at least `min_area` pixels.
 std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& stats,
@@ -93,7 +102,7 @@ class MotionDetector {
   // label order (deterministic for a given image), each capped at max_pixels.
   std::vector<InstanceMask> Detect(int view, const cv::Mat& image, frame_t frame);
   // The cleaned-up (and hysteresis) foreground (255) of the last Detect of `view` (tests,
-  // inspection).
+  // inspection), at the reduced size with downscale > 1.
   const cv::Mat& foreground(int view) const;
   // The shadow masks' pixels (255) of the last Detect of `view` (shadow_masks and
   // detect_shadows only).

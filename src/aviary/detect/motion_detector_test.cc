@@ -383,6 +383,40 @@ TEST(MotionDetector, HysteresisGrowsTheStrictSeedsOverTheFaintBody) {
   EXPECT_NEAR(weak_alone.coreless_area, disc, 0.2 * disc);
 }
 
+TEST(UpscaleMask, EachPixelBecomesItsBlockClippedToTheImage) {
+  InstanceMask mask;
+  mask.runs = {{0, 0, 1}, {0, 2, 3}, {2, 4, 5}};  // two runs in a row, then one on the edge
+  UpscaleMask(&mask, 2, cv::Size(9, 5));  // blocks beyond a 9x5 frame clipped: row 5, col 9
+  const std::vector<MaskRun> want = {{0, 0, 2}, {0, 4, 6}, {1, 0, 2}, {1, 4, 6}, {4, 8, 9}};
+  EXPECT_EQ(mask.runs, want);
+  InstanceMask same = mask;
+  UpscaleMask(&same, 1, cv::Size(9, 5));
+  EXPECT_EQ(same, mask);
+}
+
+// --motion-downscale 2: the disc is found where it is, in the frame's pixels, as one mask
+// whose area is the disc's (its outline to the nearest 2x2 block), and not the static disc.
+TEST(MotionDetector, DownscaledFindsTheMovingDiscInFramePixels) {
+  cv::theRNG().state = 12345;
+  SyntheticVideo video(1);
+  MotionDetectorOptions options;
+  options.downscale = 2;
+  MotionDetector detector(options, 1);
+  for (int f = 0; f < 60; ++f) detector.Learn(0, video.Frame(f));
+  for (int f = 60; f < 80; ++f) {
+    const cv::Mat image = video.Frame(f);
+    const auto masks = detector.Detect(0, image, frame_t(f));
+    ASSERT_EQ(masks.size(), 1u) << "frame " << f;
+    const cv::Rect box = masks[0].bbox();
+    EXPECT_TRUE(box.contains(video.moving_centre(f))) << "frame " << f << " box " << box;
+    EXPECT_FALSE(box.contains(video.static_centre()));
+    EXPECT_NEAR(masks[0].area(), CV_PI * 49, 0.35 * CV_PI * 49) << "frame " << f;
+    EXPECT_EQ(box.x % 2 + box.y % 2 + box.width % 2 + box.height % 2, 0) << box;  // 2x2 blocks
+    EXPECT_TRUE((box & cv::Rect(0, 0, image.cols, image.rows)) == box);
+    EXPECT_EQ(detector.foreground(0).size(), cv::Size(image.cols / 2, image.rows / 2));
+  }
+}
+
 TEST(MotionDetector, BadOptionsNameTheFlag) {
   // Each option set to `value` must be refused with a message naming `flag`.
   const auto expect_refused = [](auto field, double value, const char* flag) {
@@ -401,6 +435,19 @@ TEST(MotionDetector, BadOptionsNameTheFlag) {
   }
   for (const double share : {-0.1, 1.5, std::nan("")}) {
     expect_refused(&MotionDetectorOptions::shadow_join_share, share, "--shadow-join-share");
+  }
+  for (const int downscale : {0, 9}) {
+    expect_refused(&MotionDetectorOptions::downscale, downscale, "--motion-downscale");
+  }
+  // A frame too small for the factor is refused when it comes, naming the flag.
+  MotionDetectorOptions eight;
+  eight.downscale = 8;
+  MotionDetector detector(eight, 1);
+  try {
+    detector.Learn(0, cv::Mat(6, 40, CV_8UC3, cv::Scalar::all(0)));
+    ADD_FAILURE() << "a 40x6 frame at --motion-downscale 8";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("--motion-downscale 8"));
   }
 }
 
