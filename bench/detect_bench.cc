@@ -5,7 +5,8 @@
 //   BM_Decode        decoding alone (MultiViewReader, every view of a frame);
 //   BM_Motion        decoding + MOG2 + clean-up + components, with the two timed apart in the
 //                    same loop: counters decode_ms, motion_ms and motion_over_decode; on the
-//                    grey or the colour frame, without or with hysteresis (weak:9);
+//                    grey or the colour frame, without or with hysteresis (weak:9), the
+//                    enclosed-shadow join (join_tenths:5), at half resolution (downscale:2);
 //   BM_BackgroundModel the background model alone on decoded frames: two OpenCV MOG2 models
 //                    (kind 0), one (kind 1), or DualThresholdMog2's one model with both labels
 //                    (kind 2);
@@ -92,6 +93,7 @@ void BM_Motion(benchmark::State& state) {
   options.colour = state.range(0) != 0;  // the model on the BGR frame (1) or on its grey (0)
   options.weak_var_threshold = static_cast<double>(state.range(1));  // hysteresis (0: off)
   options.shadow_join_share = static_cast<double>(state.range(2)) / 10;  // tenths (0: off)
+  options.downscale = static_cast<int>(state.range(3));  // --motion-downscale
   MotionDetector detector(options, views);
   std::vector<cv::Mat> images;
   for (int f = 0; f < 20; ++f) {  // a short warm-up: the model's start-up is not timed
@@ -118,11 +120,12 @@ void BM_Motion(benchmark::State& state) {
   state.counters["masks_per_view_frame"] = double(masks) / view_frames;
 }
 BENCHMARK(BM_Motion)
-    ->ArgNames({"colour", "weak", "join_tenths"})
-    ->Args({0, 0, 0})
-    ->Args({1, 0, 0})
-    ->Args({1, 9, 0})
-    ->Args({1, 9, 5})
+    ->ArgNames({"colour", "weak", "join_tenths", "downscale"})
+    ->Args({0, 0, 0, 1})
+    ->Args({1, 0, 0, 1})
+    ->Args({1, 9, 0, 1})
+    ->Args({1, 9, 5, 1})
+    ->Args({1, 9, 0, 2})
     ->Unit(benchmark::kMillisecond);
 
 // The background model alone on 16 decoded frames of every view (decoding not timed): two
