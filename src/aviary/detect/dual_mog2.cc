@@ -95,26 +95,21 @@ void DualThresholdMog2::Apply(const cv::Mat& image, double learning_rate, cv::Ma
                           : 1. / static_cast<double>(std::min<long>(2 * frames_, history_));
   const float alpha = static_cast<float>(rate);
   const float prune = static_cast<float>(-rate * static_cast<double>(kComplexityPrior));
+  const bool colour = image.channels() == 3;
   tbb::parallel_for(tbb::blocked_range<int>(0, image.rows, 16),
                     [&](const tbb::blocked_range<int>& rows) {
-                      UpdateRows(image, rows.begin(), rows.end(), alpha, prune, strict, weak);
+                      if (colour) {
+                        UpdateRows<3>(image, rows.begin(), rows.end(), alpha, prune, strict, weak);
+                      } else {
+                        UpdateRows<1>(image, rows.begin(), rows.end(), alpha, prune, strict, weak);
+                      }
                     });
-}
-
-void DualThresholdMog2::UpdateRows(const cv::Mat& image, int row_begin, int row_end,
-                                   float alpha, float prune, cv::Mat* strict, cv::Mat* weak) {
-  if (image.channels() == 3) {
-    UpdateRowsOf<3>(image, row_begin, row_end, alpha, prune, strict, weak);
-  } else {
-    UpdateRowsOf<1>(image, row_begin, row_end, alpha, prune, strict, weak);
-  }
 }
 
 // The channel count a compile-time constant: its loops unrolled (a quarter faster in colour).
 template <int channels>
-void DualThresholdMog2::UpdateRowsOf(const cv::Mat& image, int row_begin, int row_end,
-                                     float alpha, float prune, cv::Mat* strict,
-                                     cv::Mat* weak) {
+void DualThresholdMog2::UpdateRows(const cv::Mat& image, int row_begin, int row_end,
+                                   float alpha, float prune, cv::Mat* strict, cv::Mat* weak) {
   const int cols = image.cols;
   const float keep = 1.f - alpha;
   const float strict_threshold = strict_, weak_threshold = weak_;  // (not reloaded per store)

@@ -43,11 +43,9 @@ class DualThresholdMog2 {
     float weight = 0, variance = 0, mean[channels] = {};
   };
   void Initialize(const cv::Mat& image);
+  template <int channels>
   void UpdateRows(const cv::Mat& image, int row_begin, int row_end, float alpha, float prune,
                   cv::Mat* strict, cv::Mat* weak);
-  template <int channels>
-  void UpdateRowsOf(const cv::Mat& image, int row_begin, int row_end, float alpha, float prune,
-                    cv::Mat* strict, cv::Mat* weak);
 
   int history_;
   float strict_, weak_;

@@ -198,7 +198,7 @@ bool JoinEnclosedShadows(const cv::Mat& labels, cv::Mat* stats, const cv::Mat& c
   bool any = false;
   cv::Mat component, ring, on_foreground, grown;
   for (int label = 1; label < stats->rows; ++label) {
-    if (!near_foreground[label] || stats->at<int>(label, cv::CC_STAT_AREA) == 0) continue;
+    if (!near_foreground[label]) continue;
     const int x0 = std::max(0, stats->at<int>(label, cv::CC_STAT_LEFT) - 2);
     const int y0 = std::max(0, stats->at<int>(label, cv::CC_STAT_TOP) - 2);
     const int x1 = std::min(labels.cols, stats->at<int>(label, cv::CC_STAT_LEFT) +
