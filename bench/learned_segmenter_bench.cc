@@ -1,4 +1,5 @@
-// The learned segmenter's cost per view-frame (network + instances) at 480x300 and 960x600.
+// The learned segmenter's cost per view-frame (network + instances) at 480x300 and 960x600,
+// plain and with --segnet-flip (flip:1, the network on the frame and its mirror image).
 // The model is $AVIARY_SEGNET_MODEL when set (e.g. one made by `aviary detect train`), else
 // one trained for a single step here (same architecture cost; its masks are meaningless).
 // Frames are a blurred noise texture with dark ellipses. The network input size follows the
@@ -44,7 +45,9 @@ std::filesystem::path Model() {
 
 void BM_Segment(benchmark::State& state) {
   static const auto model = Model();
-  auto segmenter = LoadLearnedSegmenter(model);
+  LearnedSegmenterOptions options;
+  options.flip = state.range(2) != 0;
+  auto segmenter = LoadLearnedSegmenter(model, options);
   const cv::Mat frame = Frame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   for (auto _ : state) {
     benchmark::DoNotOptimize(segmenter->Segment(frame, camera_t(0), frame_t(0)));
@@ -52,7 +55,11 @@ void BM_Segment(benchmark::State& state) {
   state.counters["ms_per_view_frame"] = benchmark::Counter(
       state.iterations() * 1e-3, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_Segment)->Args({480, 300})->Args({960, 600})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Segment)
+    ->ArgNames({"width", "height", "flip"})
+    ->ArgsProduct({{480}, {300}, {0, 1}})
+    ->ArgsProduct({{960}, {600}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace aviary

@@ -124,6 +124,14 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--score-threshold must be in [0, 1] (got 2)"));
   EXPECT_FALSE(fs::exists(other));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' --segnet-flip",
+                                 (sim / "recording").string(), other.string(),
+                                 (fs::path(AVIARY_SOURCE_DIR) /
+                                  "src/aviary/detect/testdata/colour_blobs.onnx").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--segnet-flip: "));
+  EXPECT_THAT(r.err, HasSubstr("is not a learned segmenter (.pt)"));
+  EXPECT_FALSE(fs::exists(other));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --hold-still-frames 10 "
                                  "--hold-change -1",
                                  (sim / "recording").string(), other.string()));

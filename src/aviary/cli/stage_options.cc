@@ -100,6 +100,10 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
   r.Add("cnn.segnet_min_area", &c->segnet_min_area,
         "learned segmenter (.pt): smallest instance kept, pixels (0: the model's own)",
         "--segnet-min-area");
+  r.Add("cnn.segnet_flip", &c->segnet_flip,
+        "learned segmenter (.pt): average the network's maps on the frame and on its mirror "
+        "image (twice the network's time)",
+        "--segnet-flip");
   r.Add("cnn.max_elongation", &c->max_elongation,
         "CNN instances more elongated than this (sqrt of their pixel covariance's eigenvalue "
         "ratio: perches and poles are bars, birds are compact) are dropped (0: none)",
@@ -182,12 +186,18 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                                       double* score_threshold) {
   options.Check();
   const bool learned = model.extension() == ".pt";
+  if (options.segnet_flip && !learned) {
+    ThrowInput("--segnet-flip: {} is not a learned segmenter (.pt); the OpenCV DNN backends "
+               "run the model as it is",
+               model.string());
+  }
   LearnedSegmenterOptions learned_options;
   learned_options.threads = options.threads;
   learned_options.min_score = options.score_threshold;
   learned_options.threshold = options.segnet_threshold;
   learned_options.core_threshold = options.segnet_core_threshold;
   learned_options.min_area = options.segnet_min_area;
+  learned_options.flip = options.segnet_flip;
   const SegmenterFactory load = [model, options, learned, learned_options] {
     return WithShapeFilter(
         learned ? LoadLearnedSegmenter(model, learned_options) : LoadSegmenter(model, options),

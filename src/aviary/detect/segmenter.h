@@ -45,6 +45,9 @@ struct SegmenterOptions {
   double segnet_threshold = 0;
   double segnet_core_threshold = 0;
   int segnet_min_area = 0;
+  // The learned segmenter: the network also runs on the mirrored frame and the two maps are
+  // averaged (test-time augmentation; twice the network's time).
+  bool segnet_flip = false;
   // Every backend: instances more elongated than this (MaskElongation: sqrt of the ratio of
   // their pixel covariance's eigenvalues) are dropped; 0: none. A bird, perched or flying, is
   // compact (measured under 3 for nearly all of them); perches, poles and their shadows, which

@@ -274,8 +274,11 @@ SegNet ReadPayload(const fs::path& path, const ParsedFile& parsed, std::ifstream
 
 class LearnedSegmenter : public InstanceSegmenter {
  public:
-  LearnedSegmenter(LearnedModelInfo info, SegNet net, std::string description)
-      : info_(std::move(info)), net_(std::move(net)), description_(std::move(description)) {
+  LearnedSegmenter(LearnedModelInfo info, SegNet net, std::string description, bool flip)
+      : info_(std::move(info)),
+        net_(std::move(net)),
+        description_(std::move(description)),
+        flip_(flip) {
     net_->eval();
   }
   std::string Describe() const override { return description_; }
@@ -290,7 +293,7 @@ class LearnedSegmenter : public InstanceSegmenter {
                           std::max(1, static_cast<int>(std::lround(bgr.rows * scale))));
       cv::resize(bgr, input, size, 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     }
-    LearnedMaps maps = RunNetwork(net_, input, torch::kCPU);
+    LearnedMaps maps = RunNetwork(net_, input, torch::kCPU, flip_);
     // Back at full resolution the offsets are in full-resolution pixels, and so is the
     // seeds' window.
     const double to_full = double(bgr.cols) / input.cols;
@@ -327,6 +330,7 @@ class LearnedSegmenter : public InstanceSegmenter {
   LearnedModelInfo info_;
   SegNet net_;
   std::string description_;
+  bool flip_;
 };
 
 }  // namespace
@@ -393,7 +397,7 @@ torch::Tensor ImagesToTensor(const std::vector<cv::Mat>& images) {
   return out;
 }
 
-LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device) {
+LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device, bool flip) {
   const int m = net->Multiple();
   const int h = (bgr.rows + m - 1) / m * m, w = (bgr.cols + m - 1) / m * m;
   cv::Mat padded = bgr;
@@ -401,10 +405,16 @@ LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device) {
     cv::copyMakeBorder(bgr, padded, 0, h - bgr.rows, 0, w - bgr.cols, cv::BORDER_REPLICATE);
   }
   torch::NoGradGuard no_grad;
-  const torch::Tensor out = net->forward(ImagesToTensor({padded}).to(device));
+  const torch::Tensor input = ImagesToTensor({padded}).to(device);
   // Channels 0 and 1 are logits of probabilities; 2 and 3 (centre head) offsets, as they are.
-  torch::Tensor maps_tensor = out.clone();
+  torch::Tensor maps_tensor = net->forward(input).clone();
   maps_tensor.narrow(1, 0, 2).sigmoid_();
+  if (flip) {
+    torch::Tensor mirrored = net->forward(input.flip({3})).flip({3});
+    mirrored.narrow(1, 0, 2).sigmoid_();
+    if (mirrored.size(1) == 4) mirrored.narrow(1, 2, 1).neg_();
+    maps_tensor = (maps_tensor + mirrored) * 0.5;
+  }
   maps_tensor = maps_tensor.to(torch::kCPU).contiguous();
   const float* p = maps_tensor.data_ptr<float>();
   const cv::Rect inside(0, 0, bgr.cols, bgr.rows);
@@ -428,8 +438,8 @@ void WriteLearnedModel(const fs::path& path, const LearnedModelInfo& info, SegNe
 }
 
 std::unique_ptr<InstanceSegmenter> MakeLearnedSegmenter(const LearnedModelInfo& info, SegNet net,
-                                                        std::string description) {
-  return std::make_unique<LearnedSegmenter>(info, std::move(net), std::move(description));
+                                                        std::string description, bool flip) {
+  return std::make_unique<LearnedSegmenter>(info, std::move(net), std::move(description), flip);
 }
 
 PixelCounts CountPixels(SegNet& net, const LearnedModelInfo& info,
@@ -486,7 +496,9 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
                 info.min_area)
           : fmt::format("learned {} (threshold {}, core threshold {}, min area {})", model.string(),
                         info.threshold, info.core_threshold, info.min_area);
-  return learned::MakeLearnedSegmenter(info, std::move(net), std::move(description));
+  if (options.flip) description += ", with its mirror image";
+  return learned::MakeLearnedSegmenter(info, std::move(net), std::move(description),
+                                       options.flip);
 }
 
 LearnedMaps LearnedSegmenterMaps(InstanceSegmenter& segmenter, const cv::Mat& bgr) {

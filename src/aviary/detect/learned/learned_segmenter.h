@@ -72,6 +72,9 @@ struct LearnedSegmenterOptions {
   double threshold = 0;
   double core_threshold = 0;
   int min_area = 0;
+  // The maps are the mean of the network's on the frame and (mirrored back) on its mirror
+  // image, the offsets' x negated: test-time augmentation at twice the network's time.
+  bool flip = false;
 };
 
 // Reads a model file's header only (InputError as for loading).

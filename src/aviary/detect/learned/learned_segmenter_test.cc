@@ -241,6 +241,31 @@ TEST(LearnedSegmenter, CentreHeadTrainsSavesLoadsAndFindsBirds) {
   std::cerr << "centre head: " << found << " instances for 12 ellipses\n";
   EXPECT_GE(found, 8u);  // measured 11 (held-out pixels: precision 0.63, recall 0.96)
   EXPECT_LE(found, 16u);
+  {
+    // --segnet-flip: the maps averaged with the mirror image's are mirror-symmetric as a
+    // function (the maps of the mirrored frame are the mirrored maps, offsets' x negated),
+    // which the network alone is not.
+    LearnedSegmenterOptions flip;
+    flip.flip = true;
+    auto flipped = LoadLearnedSegmenter(model, flip);
+    EXPECT_THAT(flipped->Describe(), HasSubstr("mirror"));
+    cv::Mat mirror;
+    cv::flip(held[0].bgr, mirror, 1);
+    const auto asymmetry = [&](InstanceSegmenter& s) {
+      const LearnedMaps a = LearnedSegmenterMaps(s, held[0].bgr);
+      LearnedMaps b = LearnedSegmenterMaps(s, mirror);
+      for (cv::Mat* m : {&b.bird, &b.core, &b.offset_x, &b.offset_y}) cv::flip(*m, *m, 1);
+      b.offset_x = -b.offset_x;
+      double worst = 0;
+      for (auto [x, y] : {std::pair{&a.bird, &b.bird}, {&a.core, &b.core},
+                          {&a.offset_x, &b.offset_x}, {&a.offset_y, &b.offset_y}}) {
+        worst = std::max(worst, cv::norm(*x, *y, cv::NORM_INF));
+      }
+      return worst;
+    };
+    EXPECT_LT(asymmetry(*flipped), 1e-4);
+    EXPECT_GT(asymmetry(*segmenter), 1e-2);
+  }
   // Options: a centre-head model needs the images' centre targets.
   EXPECT_THAT(ErrorOf([&] { TrainLearnedSegmenter(SyntheticImages(2, 3), {}, o, dir / "x.pt"); }),
               HasSubstr("has no centre targets"));

@@ -47,7 +47,10 @@ torch::Tensor ImagesToTensor(const std::vector<cv::Mat>& images);
 // Bird and core (or centre heat-map) probabilities (CV_32F) of one image at the network's
 // input scale, any size (padded by edge replication to a multiple and cropped back), and for a
 // centre-head network the offsets in input pixels.
-LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device);
+// flip: the mean of the outputs on the image and, mirrored back, on its mirror image (the
+// offsets' x negated).
+LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device,
+                       bool flip = false);
 
 // Writes the model file (header + weights, docs/formats.md) atomically.
 void WriteLearnedModel(const std::filesystem::path& path, const LearnedModelInfo& info,
@@ -55,7 +58,8 @@ void WriteLearnedModel(const std::filesystem::path& path, const LearnedModelInfo
 
 // A segmenter around a trained network (on the CPU).
 std::unique_ptr<InstanceSegmenter> MakeLearnedSegmenter(const LearnedModelInfo& info, SegNet net,
-                                                        std::string description);
+                                                        std::string description,
+                                                        bool flip = false);
 
 PixelCounts CountPixels(SegNet& net, const LearnedModelInfo& info,
                         const std::vector<TrainingImage>& images, torch::Device device);
