@@ -407,13 +407,14 @@ LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device, bo
   torch::NoGradGuard no_grad;
   const torch::Tensor input = ImagesToTensor({padded}).to(device);
   // Channels 0 and 1 are logits of probabilities; 2 and 3 (centre head) offsets, as they are.
-  torch::Tensor maps_tensor = net->forward(input).clone();
+  // (The forward passes' outputs are fresh tensors: changed in place.)
+  torch::Tensor maps_tensor = net->forward(input);
   maps_tensor.narrow(1, 0, 2).sigmoid_();
   if (flip) {
     torch::Tensor mirrored = net->forward(input.flip({3})).flip({3});
     mirrored.narrow(1, 0, 2).sigmoid_();
     if (mirrored.size(1) == 4) mirrored.narrow(1, 2, 1).neg_();
-    maps_tensor = (maps_tensor + mirrored) * 0.5;
+    maps_tensor.add_(mirrored).mul_(0.5);
   }
   maps_tensor = maps_tensor.to(torch::kCPU).contiguous();
   const float* p = maps_tensor.data_ptr<float>();
