@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -59,22 +60,14 @@ const Scene& BenchScene() {
   return scene;
 }
 
-void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rules = true,
-               bool occluders = false, int few_view_samples = 0) {
+// `set` changes the default options (threads 1) before the reconstructor is made.
+void RunMethod(benchmark::State& state, ReconstructMethod method,
+               const std::function<void(const Scene&, ReconstructOptions*)>& set = {}) {
   tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
   const Scene& scene = BenchScene();
   ReconstructOptions options;
   options.threads = 1;
-  if (!mask_rules) {
-    options.pair_share = 0;
-    options.mask_split_views = 0;
-    options.mask_merge_distance = 0;
-    options.min_own_views = 0;
-    options.crossing_shared_views = 0;
-    options.explained_views = 0;
-  }
-  if (occluders) options.occluders = scene.occluders.string();
-  options.few_view_samples = few_view_samples;
+  if (set) set(scene, &options);
   auto r = MakeReconstructor(method, scene.rig, scene.cameras, options);
   long frame = 0, candidates = 0, masks = 0;
   for (auto _ : state) {
@@ -88,26 +81,54 @@ void RunMethod(benchmark::State& state, ReconstructMethod method, bool mask_rule
   state.counters["candidates/frame_set"] = static_cast<double>(candidates) / std::max<long>(frame, 1);
 }
 
+void WithOccluders(const Scene& scene, ReconstructOptions* o) {
+  o->occluders = scene.occluders.string();
+}
+
 void BM_Pointcloud(benchmark::State& state) { RunMethod(state, ReconstructMethod::kPointcloud); }
 void BM_Stereo(benchmark::State& state) { RunMethod(state, ReconstructMethod::kStereo); }
 // The same without the mask rules (docs/reconstruct.md step 6): what they cost, as a ratio.
 void BM_PointcloudNoMaskRules(benchmark::State& state) {
-  RunMethod(state, ReconstructMethod::kPointcloud, false);
+  RunMethod(state, ReconstructMethod::kPointcloud, [](const Scene&, ReconstructOptions* o) {
+    o->pair_share = 0;
+    o->mask_split_views = 0;
+    o->mask_merge_distance = 0;
+    o->min_own_views = 0;
+    o->crossing_shared_views = 0;
+    o->explained_views = 0;
+  });
+}
+// The split of wide clusters as before 2026-12-21 (--split-shave): what the partition costs.
+void BM_PointcloudShaved(benchmark::State& state) {
+  RunMethod(state, ReconstructMethod::kPointcloud,
+            [](const Scene&, ReconstructOptions* o) { o->split_shave = true; });
 }
 // With the scene's occluders (--occluders): the per-veto look-up, and the one-off ray casting
 // when the reconstructor is made (outside the timed loop).
 void BM_PointcloudOccluders(benchmark::State& state) {
-  RunMethod(state, ReconstructMethod::kPointcloud, true, true);
+  RunMethod(state, ReconstructMethod::kPointcloud, WithOccluders);
 }
 // With the occluders and --few-view-samples 48 (twice the pixels p for the mask pairs of
 // birds that at most three views see).
 void BM_PointcloudOccludersFewView(benchmark::State& state) {
-  RunMethod(state, ReconstructMethod::kPointcloud, true, true, 48);
+  RunMethod(state, ReconstructMethod::kPointcloud, [](const Scene& scene, ReconstructOptions* o) {
+    WithOccluders(scene, o);
+    o->few_view_samples = 48;
+  });
+}
+// With the occluders and --max-samples-per-mask 36 (1.5x the pixels p of every mask pair).
+void BM_PointcloudOccluders36(benchmark::State& state) {
+  RunMethod(state, ReconstructMethod::kPointcloud, [](const Scene& scene, ReconstructOptions* o) {
+    WithOccluders(scene, o);
+    o->max_samples_per_mask = 36;
+  });
 }
 BENCHMARK(BM_Pointcloud)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PointcloudNoMaskRules)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointcloudShaved)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PointcloudOccluders)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PointcloudOccludersFewView)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointcloudOccluders36)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stereo)->Unit(benchmark::kMillisecond);
 
 // 15 birds of 1,800 points (3 cm spread) and 3,000 uniform noise points: 30,000 points.

@@ -331,6 +331,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
            "pointcloud: a cluster wider than this (m) is clustered again with half the eps");
   AddStage(r, p, "split_depth", &o->split_depth,
            "pointcloud: how many times a cluster may be split");
+  AddStage(r, p, "split_shave", &o->split_shave,
+           "pointcloud: a split drops the points the finer clustering leaves out (before "
+           "2026-12-21; by default they join the part with their nearest point)");
   AddStage(r, p, "pair_share", &o->pair_share,
            "pointcloud: a mask pair's points must be this share of the most either mask shares "
            "with a mask of the other view (0: off)");

@@ -76,6 +76,16 @@ class PointGrid {
   float radius_, radius2_;
 };
 
+// The split of a wide cluster as a partition: `parts` labels `points` (a finer clustering's
+// labels, -1 for noise); every point that is noise or in a part of fewer than `min_points`
+// points takes the label of the nearest point (ties: the lower index) in a part of at least
+// `min_points`. Unchanged when no part is that large. Halving DBSCAN's eps asks for eight
+// times the density, which the sparse clouds of birds seen by few views do not have: as
+// noise, most points of a row of perched birds were dropped with the fragments, and a bird
+// with a thin core lost its candidate (docs/reconstruct.md "The split as a partition").
+void AssignToNearestPart(const std::vector<Eigen::Vector3f>& points, int min_points,
+                         std::vector<int>* parts);
+
 // The temporal ghost filter: keep[i] is whether points[i] has a point of `previous` or of
 // `next` (either may be null: no such frame) within the grids' radius.
 std::vector<char> GhostFilter(const std::vector<Eigen::Vector3f>& points, const PointGrid* previous,

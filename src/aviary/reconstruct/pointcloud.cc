@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/LU>
@@ -269,8 +270,11 @@ class Pointcloud : public Reconstructor {
         }
         for (int s : sizes) n_parts += s >= options_.min_cluster_points;
         if (n_parts < 2) continue;
-        // Parts keep their points; the points the finer clustering calls noise stay noise.
-        for (std::size_t k = 0; k < m.size(); ++k) (*labels)[m[k]] = parts[k] < 0 ? -1 : next + parts[k];
+        std::vector<int> assigned = parts;
+        if (!options_.split_shave) AssignToNearestPart(sub, options_.min_cluster_points, &assigned);
+        for (std::size_t k = 0; k < m.size(); ++k) {
+          (*labels)[m[k]] = assigned[k] < 0 ? -1 : next + assigned[k];
+        }
         next += static_cast<int>(sizes.size());
         changed = true;
       }
@@ -461,6 +465,36 @@ class Pointcloud : public Reconstructor {
 };
 
 }  // namespace
+
+// Brute force: only clusters wider than split_extent come here, a few hundred points each.
+void AssignToNearestPart(const std::vector<Eigen::Vector3f>& points, int min_points,
+                         std::vector<int>* parts) {
+  std::vector<int> sizes;
+  for (int l : *parts) {
+    if (l < 0) continue;
+    if (l >= static_cast<int>(sizes.size())) sizes.resize(l + 1, 0);
+    ++sizes[l];
+  }
+  const auto big = [&](int l) { return l >= 0 && sizes[l] >= min_points; };
+  std::vector<int> seeds;
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    if (big((*parts)[j])) seeds.push_back(static_cast<int>(j));
+  }
+  if (seeds.empty()) return;
+  std::vector<int> out = *parts;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (big((*parts)[k])) continue;
+    float best = std::numeric_limits<float>::infinity();
+    for (int j : seeds) {
+      const float d = (points[k] - points[j]).squaredNorm();
+      if (d < best) {
+        best = d;
+        out[k] = (*parts)[j];
+      }
+    }
+  }
+  *parts = std::move(out);
+}
 
 bool TriangulateRays(const Camera& a, const Eigen::Vector3d& ray_a, const Camera& b,
                      const Eigen::Vector3d& ray_b, Eigen::Vector3d* point) {

@@ -107,6 +107,11 @@ struct ReconstructOptions {
   int min_cluster_points = 20;  // smaller clusters are dropped (fragments at a cloud's edge)
   double split_extent = 0.22;   // metres: a wider cluster is clustered again, finer
   int split_depth = 2;          // how many times (0: never)
+  // The split as before 2026-12-21: the points the finer clustering leaves as noise or in
+  // parts below min_cluster_points are dropped. By default (false) the split partitions the
+  // cluster: each such point joins the part holding its nearest point (docs/reconstruct.md
+  // "The split as a partition").
+  bool split_shave = false;
   // Every point knows the two masks it came from. A cluster is split by one view's masks
   // when this many views see its parts as different masks (0: never).
   // Per camera pair, a mask pair's points must be at least this share of the most either

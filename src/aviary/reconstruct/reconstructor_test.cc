@@ -1,6 +1,7 @@
 #include "aviary/reconstruct/reconstructor.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <optional>
 
@@ -501,6 +502,79 @@ TEST(Pointcloud, FewViewSamplesThickenOnlyTheCloudsOfBirdsThreeViewsSee) {
     ASSERT_NE(CandidateNear(plain[k], many), nullptr);
     EXPECT_EQ(*CandidateNear(thick[k], many), *CandidateNear(plain[k], many));
   }
+}
+
+TEST(AssignToNearestPart, NoiseAndSmallPartsJoinTheNearestLargePart) {
+  // Two parts of 25 points on a line, 10 cm apart, a part of 3 points and noise between them.
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> parts;
+  for (int k = 0; k < 25; ++k) {
+    points.emplace_back(0.001f * k, 0, 0);
+    parts.push_back(0);
+    points.emplace_back(0.1f + 0.001f * k, 0, 0);
+    parts.push_back(1);
+  }
+  const std::vector<std::pair<float, int>> others = {
+      {0.03f, -1}, {0.06f, -1}, {0.09f, 2}, {0.095f, 2}, {0.097f, 2}, {-0.2f, -1}, {0.5f, -1}};
+  for (const auto& [x, label] : others) {
+    points.emplace_back(x, 0.01f, 0);
+    parts.push_back(label);
+  }
+  std::vector<int> out = parts;
+  reconstruct_internal::AssignToNearestPart(points, 20, &out);
+  ASSERT_EQ(out.size(), parts.size());
+  for (std::size_t k = 0; k < 50; ++k) EXPECT_EQ(out[k], parts[k]) << k;  // large parts stay
+  // 0.03 is 6 mm from part 0's last point (0.024), 0.06 is 36 mm from it and 40 mm from part
+  // 1's first (0.1): both part 0; the small part's points and 0.5 join part 1; -0.2, part 0.
+  const std::vector<int> expected = {0, 0, 1, 1, 1, 0, 1};
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(out[50 + k], expected[k]) << "x " << others[k].first;
+  }
+  // Without a part of min_points, nothing changes.
+  std::vector<int> unchanged = parts;
+  reconstruct_internal::AssignToNearestPart(points, 26, &unchanged);
+  EXPECT_EQ(unchanged, parts);
+}
+
+TEST(Pointcloud, ASplitKeepsTheSparsePointsOfTheCluster) {
+  // Two birds 10 cm apart (1 cm between the spheres), sampled thinly (8 pixels p per mask
+  // pair, not 24): their clouds join at DBSCAN's eps into one wider than split_extent, and
+  // the split's half eps leaves much of each thin cloud as noise (measured: 480 noise points
+  // over the three frames shaved, 138 with the partition, those the mask rules leave out;
+  // the middle frame's candidates 0.051 and 0.050 m from the birds shaved, 0.037 and 0.021 m
+  // with the partition).
+  const std::vector<Eigen::Vector3d> pair = {{3.0, 1.2, 1.5}, {3.10, 1.2, 1.5}};
+  std::vector<DetectionFrame> frames;
+  for (long f = 0; f < 3; ++f) frames.push_back(SphereFrame(rig_for_pairs(), f, pair, kRadius));
+  ReconstructOptions options;
+  options.threads = 1;
+  options.max_samples_per_mask = 8;
+  const auto run = [&](bool shave, long* noise) {
+    options.split_shave = shave;
+    auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig_for_pairs(),
+                               CamerasOf(rig_for_pairs()), options);
+    *noise = 0;
+    r->SetPointsCallback([&](const FramePoints& p) {
+      for (int l : p.labels) *noise += l < 0;
+    });
+    return RunAll(*r, frames);
+  };
+  long noise_partition = 0, noise_shaved = 0;
+  const auto partition = run(false, &noise_partition);
+  const auto shaved = run(true, &noise_shaved);
+  ASSERT_EQ(partition.size(), 3u);
+  ASSERT_EQ(shaved.size(), 3u);
+  EXPECT_LT(noise_partition, noise_shaved / 2);
+  for (std::size_t k = 0; k < partition.size(); ++k) {
+    ASSERT_EQ(partition[k].candidates.size(), 2u) << "frame " << k;
+    int n_partition = 0, n_shaved = 0;
+    for (const auto& c : partition[k].candidates) n_partition += c.n_points;
+    for (const auto& c : shaved[k].candidates) n_shaved += c.n_points;
+    EXPECT_GT(n_partition, n_shaved);
+    for (const auto& b : pair) EXPECT_LT(NearestDistance(partition[k], b), 0.045) << b.transpose();
+  }
+  std::printf("split of thin clouds: %ld noise points partitioned, %ld shaved\n",
+              noise_partition, noise_shaved);
 }
 
 TEST(Pointcloud, WeakPointsApartAddOnlyBirdsWithoutAStrongCloud) {
