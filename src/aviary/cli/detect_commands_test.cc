@@ -132,6 +132,15 @@ TEST(DetectCli, SimulateDetectEvaluate) {
   EXPECT_THAT(r.err, HasSubstr("--segnet-flip: "));
   EXPECT_THAT(r.err, HasSubstr("is not a learned segmenter (.pt)"));
   EXPECT_FALSE(fs::exists(other));
+  r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
+                                 "--segnet-ensemble other.pt",
+                                 (sim / "recording").string(), other.string(),
+                                 (fs::path(AVIARY_SOURCE_DIR) /
+                                  "src/aviary/detect/testdata/colour_blobs.onnx").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--segnet-ensemble: "));
+  EXPECT_THAT(r.err, HasSubstr("is not a learned segmenter (.pt)"));
+  EXPECT_FALSE(fs::exists(other));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --hold-still-frames 10 "
                                  "--hold-change -1",
                                  (sim / "recording").string(), other.string()));

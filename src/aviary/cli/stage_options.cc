@@ -104,6 +104,10 @@ void RegisterSegmenterOptions(OptionRegistry& r, std::filesystem::path* model,
         "learned segmenter (.pt): average the network's maps on the frame and on its mirror "
         "image (twice the network's time)",
         "--segnet-flip");
+  r.Add("cnn.segnet_ensemble", &c->segnet_ensemble,
+        "learned segmenter (.pt): more model files, comma-separated, whose maps are averaged "
+        "with --model's (an ensemble of training seeds; each adds the network's time)",
+        "--segnet-ensemble");
   r.Add("cnn.max_elongation", &c->max_elongation,
         "CNN instances more elongated than this (sqrt of their pixel covariance's eigenvalue "
         "ratio: perches and poles are bars, birds are compact) are dropped (0: none)",
@@ -191,7 +195,22 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                "run the model as it is",
                model.string());
   }
+  if (!options.segnet_ensemble.empty() && !learned) {
+    ThrowInput("--segnet-ensemble: {} is not a learned segmenter (.pt); only learned "
+               "segmenters' maps are averaged",
+               model.string());
+  }
   LearnedSegmenterOptions learned_options;
+  for (std::size_t begin = 0; !options.segnet_ensemble.empty() &&
+                               begin <= options.segnet_ensemble.size();) {
+    const std::size_t end =
+        std::min(options.segnet_ensemble.find(',', begin), options.segnet_ensemble.size());
+    if (end == begin) {
+      ThrowInput("--segnet-ensemble {}: an empty name in the list", options.segnet_ensemble);
+    }
+    learned_options.ensemble.emplace_back(options.segnet_ensemble.substr(begin, end - begin));
+    begin = end + 1;
+  }
   learned_options.threads = options.threads;
   learned_options.min_score = options.score_threshold;
   learned_options.threshold = options.segnet_threshold;

@@ -48,6 +48,9 @@ struct SegmenterOptions {
   // The learned segmenter: the network also runs on the mirrored frame and the two maps are
   // averaged (test-time augmentation; twice the network's time).
   bool segnet_flip = false;
+  // The learned segmenter: more model files, comma-separated, whose maps are averaged with the
+  // model's (an ensemble, e.g. of training seeds; each adds the network's time once more).
+  std::string segnet_ensemble;
   // Every backend: instances more elongated than this (MaskElongation: sqrt of the ratio of
   // their pixel covariance's eigenvalues) are dropped; 0: none. A bird, perched or flying, is
   // compact (measured under 3 for nearly all of them); perches, poles and their shadows, which

@@ -274,12 +274,14 @@ SegNet ReadPayload(const fs::path& path, const ParsedFile& parsed, std::ifstream
 
 class LearnedSegmenter : public InstanceSegmenter {
  public:
-  LearnedSegmenter(LearnedModelInfo info, SegNet net, std::string description, bool flip)
+  LearnedSegmenter(LearnedModelInfo info, std::vector<SegNet> nets, std::string description,
+                   bool flip)
       : info_(std::move(info)),
-        net_(std::move(net)),
+        nets_(std::move(nets)),
         description_(std::move(description)),
         flip_(flip) {
-    net_->eval();
+    AVIARY_CHECK(!nets_.empty());
+    for (SegNet& net : nets_) net->eval();
   }
   std::string Describe() const override { return description_; }
 
@@ -293,7 +295,23 @@ class LearnedSegmenter : public InstanceSegmenter {
                           std::max(1, static_cast<int>(std::lround(bgr.rows * scale))));
       cv::resize(bgr, input, size, 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     }
-    LearnedMaps maps = RunNetwork(net_, input, torch::kCPU, flip_);
+    LearnedMaps maps = RunNetwork(nets_[0], input, torch::kCPU, flip_);
+    if (nets_.size() > 1) {
+      // An ensemble: the mean of the networks' maps (probabilities and offsets alike).
+      for (std::size_t k = 1; k < nets_.size(); ++k) {
+        const LearnedMaps more = RunNetwork(nets_[k], input, torch::kCPU, flip_);
+        maps.bird += more.bird;
+        maps.core += more.core;
+        if (!maps.offset_x.empty()) {
+          maps.offset_x += more.offset_x;
+          maps.offset_y += more.offset_y;
+        }
+      }
+      const double mean = 1.0 / static_cast<double>(nets_.size());
+      for (cv::Mat* m : {&maps.bird, &maps.core, &maps.offset_x, &maps.offset_y}) {
+        if (!m->empty()) *m *= mean;
+      }
+    }
     // Back at full resolution the offsets are in full-resolution pixels, and so is the
     // seeds' window.
     const double to_full = double(bgr.cols) / input.cols;
@@ -324,11 +342,11 @@ class LearnedSegmenter : public InstanceSegmenter {
   }
 
   const LearnedModelInfo& info() const { return info_; }
-  SegNet& net() { return net_; }
+  SegNet& net() { return nets_[0]; }
 
  private:
   LearnedModelInfo info_;
-  SegNet net_;
+  std::vector<SegNet> nets_;  // the model, then the ensemble's others (their maps averaged)
   std::string description_;
   bool flip_;
 };
@@ -440,7 +458,9 @@ void WriteLearnedModel(const fs::path& path, const LearnedModelInfo& info, SegNe
 
 std::unique_ptr<InstanceSegmenter> MakeLearnedSegmenter(const LearnedModelInfo& info, SegNet net,
                                                         std::string description, bool flip) {
-  return std::make_unique<LearnedSegmenter>(info, std::move(net), std::move(description), flip);
+  std::vector<SegNet> nets;
+  nets.push_back(std::move(net));
+  return std::make_unique<LearnedSegmenter>(info, std::move(nets), std::move(description), flip);
 }
 
 PixelCounts CountPixels(SegNet& net, const LearnedModelInfo& info,
@@ -469,11 +489,37 @@ LearnedModelInfo ReadLearnedModelInfo(const std::filesystem::path& model) {
 
 std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::path& model,
                                                         const LearnedSegmenterOptions& options) {
-  if (std::filesystem::is_directory(model)) ThrowInput("{}: is a directory, not a model file", model.string());
-  std::ifstream in(model, std::ios::binary);
-  if (!in) ThrowInput("{}: cannot open the model file", model.string());
-  const learned::ParsedFile parsed = learned::ParseHeader(model, in);
-  learned::SegNet net = learned::ReadPayload(model, parsed, in);
+  const auto read = [](const std::filesystem::path& file, learned::ParsedFile* parsed) {
+    if (std::filesystem::is_directory(file)) ThrowInput("{}: is a directory, not a model file", file.string());
+    std::ifstream in(file, std::ios::binary);
+    if (!in) ThrowInput("{}: cannot open the model file", file.string());
+    *parsed = learned::ParseHeader(file, in);
+    return learned::ReadPayload(file, *parsed, in);
+  };
+  learned::ParsedFile parsed;
+  std::vector<learned::SegNet> nets;
+  nets.push_back(read(model, &parsed));
+  for (const std::filesystem::path& other : options.ensemble) {
+    learned::ParsedFile more;
+    nets.push_back(read(other, &more));
+    // The maps are averaged pixel by pixel: the same outputs at the same input size.
+    const LearnedModelInfo& a = parsed.info;
+    const LearnedModelInfo& b = more.info;
+    std::vector<std::string> differ;
+    if (b.head != a.head) differ.push_back("head");
+    if (b.reference_width != a.reference_width) {
+      differ.push_back(fmt::format("reference width {} against {}", b.reference_width,
+                                   a.reference_width));
+    }
+    if (b.input_scale != a.input_scale) {
+      differ.push_back(fmt::format("input scale {} against {}", b.input_scale, a.input_scale));
+    }
+    if (!differ.empty()) {
+      ThrowInput("--segnet-ensemble: {} does not match {} ({}): an ensemble's maps are averaged "
+                 "pixel by pixel",
+                 other.string(), model.string(), fmt::join(differ, ", "));
+    }
+  }
   if (options.threads > 0) at::set_num_threads(options.threads);
   if (!(options.threshold >= 0 && options.threshold < 1) ||
       !(options.core_threshold >= 0 && options.core_threshold < 1) || options.min_area < 0) {
@@ -497,9 +543,12 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
                 info.min_area)
           : fmt::format("learned {} (threshold {}, core threshold {}, min area {})", model.string(),
                         info.threshold, info.core_threshold, info.min_area);
+  for (const std::filesystem::path& other : options.ensemble) {
+    description += fmt::format(", averaged with {}", other.string());
+  }
   if (options.flip) description += ", with its mirror image";
-  return learned::MakeLearnedSegmenter(info, std::move(net), std::move(description),
-                                       options.flip);
+  return std::make_unique<learned::LearnedSegmenter>(info, std::move(nets), std::move(description),
+                                                     options.flip);
 }
 
 LearnedMaps LearnedSegmenterMaps(InstanceSegmenter& segmenter, const cv::Mat& bgr) {

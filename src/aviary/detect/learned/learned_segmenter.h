@@ -75,6 +75,11 @@ struct LearnedSegmenterOptions {
   // The maps are the mean of the network's on the frame and (mirrored back) on its mirror
   // image, the offsets' x negated: test-time augmentation at twice the network's time.
   bool flip = false;
+  // More models (`aviary detect train` files with the model's head, reference width and input
+  // scale) whose maps are averaged with the model's, pixel by pixel before the instances are
+  // cut: an ensemble (docs/detect.md "An ensemble of training seeds"; each adds the network's
+  // time once more). The model's own thresholds and peak radius apply.
+  std::vector<std::filesystem::path> ensemble;
 };
 
 // Reads a model file's header only (InputError as for loading).

@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <iostream>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
@@ -17,6 +18,7 @@ namespace aviary {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using testing::ErrorOf;
 
@@ -265,6 +267,43 @@ TEST(LearnedSegmenter, CentreHeadTrainsSavesLoadsAndFindsBirds) {
     };
     EXPECT_LT(asymmetry(*flipped), 1e-4);
     EXPECT_GT(asymmetry(*segmenter), 1e-2);
+  }
+  {
+    // --segnet-ensemble: a second training seed's model; the ensemble's maps are the mean of
+    // the two models' maps, pixel by pixel, offsets included.
+    TrainOptions o2 = o;
+    o2.seed = 2;
+    const fs::path second = dir / "c2.pt";
+    TrainLearnedSegmenter(train, held, o2, second);
+    LearnedSegmenterOptions both;
+    both.ensemble = {second};
+    auto ensemble = LoadLearnedSegmenter(model, both);
+    EXPECT_THAT(ensemble->Describe(), HasSubstr("averaged with " + second.string()));
+    auto other = LoadLearnedSegmenter(second);
+    const LearnedMaps a = LearnedSegmenterMaps(*segmenter, held[0].bgr);
+    const LearnedMaps b = LearnedSegmenterMaps(*other, held[0].bgr);
+    const LearnedMaps mean = LearnedSegmenterMaps(*ensemble, held[0].bgr);
+    double worst = 0, apart = 0;
+    for (auto [x, y, m] : {std::tuple{&a.bird, &b.bird, &mean.bird}, {&a.core, &b.core, &mean.core},
+                           {&a.offset_x, &b.offset_x, &mean.offset_x},
+                           {&a.offset_y, &b.offset_y, &mean.offset_y}}) {
+      cv::Mat expected = 0.5 * (*x + *y);
+      worst = std::max(worst, cv::norm(expected, *m, cv::NORM_INF));
+      apart = std::max(apart, cv::norm(*x, *y, cv::NORM_INF));
+    }
+    EXPECT_LT(worst, 1e-5);
+    EXPECT_GT(apart, 1e-2);  // the seeds' models differ: the mean is not either one
+    // A model with another head cannot be averaged with it.
+    TrainOptions core = SmallOptions();
+    core.epochs = 1;
+    TrainLearnedSegmenter(train, {}, core, dir / "core.pt");
+    LearnedSegmenterOptions mixed;
+    mixed.ensemble = {dir / "core.pt"};
+    EXPECT_THAT(ErrorOf([&] { LoadLearnedSegmenter(model, mixed); }),
+                AllOf(HasSubstr("core.pt does not match"), HasSubstr("head")));
+    mixed.ensemble = {dir / "missing.pt"};
+    EXPECT_THAT(ErrorOf([&] { LoadLearnedSegmenter(model, mixed); }),
+                HasSubstr("missing.pt: cannot open"));
   }
   // Options: a centre-head model needs the images' centre targets.
   EXPECT_THAT(ErrorOf([&] { TrainLearnedSegmenter(SyntheticImages(2, 3), {}, o, dir / "x.pt"); }),
