@@ -490,7 +490,9 @@ LearnedModelInfo ReadLearnedModelInfo(const std::filesystem::path& model) {
 std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::path& model,
                                                         const LearnedSegmenterOptions& options) {
   const auto read = [](const std::filesystem::path& file, learned::ParsedFile* parsed) {
-    if (std::filesystem::is_directory(file)) ThrowInput("{}: is a directory, not a model file", file.string());
+    if (std::filesystem::is_directory(file)) {
+      ThrowInput("{}: is a directory, not a model file", file.string());
+    }
     std::ifstream in(file, std::ios::binary);
     if (!in) ThrowInput("{}: cannot open the model file", file.string());
     *parsed = learned::ParseHeader(file, in);
