@@ -39,6 +39,10 @@ CommandSpec Spec(std::string path, std::string summary) {
 // Whether two paths name the same file (an output that would overwrite an input).
 bool SameFile(const std::filesystem::path& a, const std::filesystem::path& b);
 
+// The names of a comma-separated list given to `flag` (none for an empty text); InputError
+// "FLAG TEXT: an empty name in the list" for two commas in a row or one at either end.
+std::vector<std::string> CommaList(const std::string& flag, const std::string& text);
+
 // Every command, in the order `aviary --help` lists them: the groups below, concatenated.
 const std::vector<CommandSpec>& Commands();
 

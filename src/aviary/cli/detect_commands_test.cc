@@ -116,27 +116,23 @@ TEST(DetectCli, SimulateDetectEvaluate) {
                                  (sim / "recording").string(), other.string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--no-motion needs --model"));
+  const std::string onnx_model =
+      (fs::path(AVIARY_SOURCE_DIR) / "src/aviary/detect/testdata/colour_blobs.onnx").string();
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
                                  "--score-threshold 2",
-                                 (sim / "recording").string(), other.string(),
-                                 (fs::path(AVIARY_SOURCE_DIR) /
-                                  "src/aviary/detect/testdata/colour_blobs.onnx").string()));
+                                 (sim / "recording").string(), other.string(), onnx_model));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--score-threshold must be in [0, 1] (got 2)"));
   EXPECT_FALSE(fs::exists(other));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' --segnet-flip",
-                                 (sim / "recording").string(), other.string(),
-                                 (fs::path(AVIARY_SOURCE_DIR) /
-                                  "src/aviary/detect/testdata/colour_blobs.onnx").string()));
+                                 (sim / "recording").string(), other.string(), onnx_model));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--segnet-flip: "));
   EXPECT_THAT(r.err, HasSubstr("is not a learned segmenter (.pt)"));
   EXPECT_FALSE(fs::exists(other));
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --model '{}' "
                                  "--segnet-ensemble other.pt",
-                                 (sim / "recording").string(), other.string(),
-                                 (fs::path(AVIARY_SOURCE_DIR) /
-                                  "src/aviary/detect/testdata/colour_blobs.onnx").string()));
+                                 (sim / "recording").string(), other.string(), onnx_model));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--segnet-ensemble: "));
   EXPECT_THAT(r.err, HasSubstr("is not a learned segmenter (.pt)"));

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "aviary/cli/command.h"
 #include "aviary/detect/learned/learned_segmenter.h"
 
 #include "aviary/util/error.h"
@@ -201,15 +202,8 @@ SegmenterFactory MakeSegmenterFactory(const std::filesystem::path& model,
                model.string());
   }
   LearnedSegmenterOptions learned_options;
-  for (std::size_t begin = 0; !options.segnet_ensemble.empty() &&
-                               begin <= options.segnet_ensemble.size();) {
-    const std::size_t end =
-        std::min(options.segnet_ensemble.find(',', begin), options.segnet_ensemble.size());
-    if (end == begin) {
-      ThrowInput("--segnet-ensemble {}: an empty name in the list", options.segnet_ensemble);
-    }
-    learned_options.ensemble.emplace_back(options.segnet_ensemble.substr(begin, end - begin));
-    begin = end + 1;
+  for (const std::string& file : CommaList("--segnet-ensemble", options.segnet_ensemble)) {
+    learned_options.ensemble.emplace_back(file);
   }
   learned_options.threads = options.threads;
   learned_options.min_score = options.score_threshold;

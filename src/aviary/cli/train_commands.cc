@@ -147,16 +147,10 @@ class DetectTrain : public Command {
  private:
   // A comma-separated list of directories; one directory whose name has a comma is one.
   static std::vector<fs::path> DatasetList(const std::string& text) {
-    std::vector<fs::path> list;
-    if (text.empty()) return list;
+    if (text.empty()) return {};
     if (text.find(',') == std::string::npos || fs::is_directory(text)) return {fs::path(text)};
-    std::size_t begin = 0;
-    while (begin <= text.size()) {
-      const std::size_t end = std::min(text.find(',', begin), text.size());
-      if (end == begin) ThrowInput("--dataset {}: an empty name in the list", text);
-      list.emplace_back(text.substr(begin, end - begin));
-      begin = end + 1;
-    }
+    std::vector<fs::path> list;
+    for (const std::string& name : CommaList("--dataset", text)) list.emplace_back(name);
     return list;
   }
 

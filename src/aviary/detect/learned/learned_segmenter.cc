@@ -1,6 +1,7 @@
 // The network, its model file and the segmenter (libtorch translation unit 1 of 2).
 #include "aviary/detect/learned/learned_segmenter.h"
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -295,21 +296,21 @@ class LearnedSegmenter : public InstanceSegmenter {
                           std::max(1, static_cast<int>(std::lround(bgr.rows * scale))));
       cv::resize(bgr, input, size, 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     }
+    // An ensemble's maps are the mean of its networks' (probabilities and offsets alike).
     LearnedMaps maps = RunNetwork(nets_[0], input, torch::kCPU, flip_);
-    if (nets_.size() > 1) {
-      // An ensemble: the mean of the networks' maps (probabilities and offsets alike).
-      for (std::size_t k = 1; k < nets_.size(); ++k) {
-        const LearnedMaps more = RunNetwork(nets_[k], input, torch::kCPU, flip_);
-        maps.bird += more.bird;
-        maps.core += more.core;
-        if (!maps.offset_x.empty()) {
-          maps.offset_x += more.offset_x;
-          maps.offset_y += more.offset_y;
-        }
+    const auto planes = [](LearnedMaps& m) {
+      return std::array{&m.bird, &m.core, &m.offset_x, &m.offset_y};
+    };
+    for (std::size_t k = 1; k < nets_.size(); ++k) {
+      LearnedMaps more = RunNetwork(nets_[k], input, torch::kCPU, flip_);
+      const auto sum = planes(maps), add = planes(more);
+      for (std::size_t i = 0; i < sum.size(); ++i) {
+        if (!sum[i]->empty()) *sum[i] += *add[i];
       }
-      const double mean = 1.0 / static_cast<double>(nets_.size());
-      for (cv::Mat* m : {&maps.bird, &maps.core, &maps.offset_x, &maps.offset_y}) {
-        if (!m->empty()) *m *= mean;
+    }
+    if (nets_.size() > 1) {
+      for (cv::Mat* m : planes(maps)) {
+        if (!m->empty()) *m *= 1.0 / static_cast<double>(nets_.size());
       }
     }
     // Back at full resolution the offsets are in full-resolution pixels, and so is the
@@ -454,13 +455,6 @@ void WriteLearnedModel(const fs::path& path, const LearnedModelInfo& info, SegNe
   CheckInfo(info, path.string());
   const std::string payload = Payload(net);
   WriteFileAtomically(path, HeaderText(info, payload) + payload);
-}
-
-std::unique_ptr<InstanceSegmenter> MakeLearnedSegmenter(const LearnedModelInfo& info, SegNet net,
-                                                        std::string description, bool flip) {
-  std::vector<SegNet> nets;
-  nets.push_back(std::move(net));
-  return std::make_unique<LearnedSegmenter>(info, std::move(nets), std::move(description), flip);
 }
 
 PixelCounts CountPixels(SegNet& net, const LearnedModelInfo& info,

@@ -56,11 +56,6 @@ LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device,
 void WriteLearnedModel(const std::filesystem::path& path, const LearnedModelInfo& info,
                        SegNet& net);
 
-// A segmenter around a trained network (on the CPU).
-std::unique_ptr<InstanceSegmenter> MakeLearnedSegmenter(const LearnedModelInfo& info, SegNet net,
-                                                        std::string description,
-                                                        bool flip = false);
-
 PixelCounts CountPixels(SegNet& net, const LearnedModelInfo& info,
                         const std::vector<TrainingImage>& images, torch::Device device);
 
