@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The learned segmenter behind docs/detect.md's figures on the held-out scene s8 since
+# 2026-12-21 (model M3L, "Three scenes, three times the batches"): three simulated training
+# scenes at the evaluation's 960x600 (seeds 2, 3 and 6, 60 s at 10 Hz), then one `aviary
+# detect train` over all three with three times the one-scene recipe's batches (18,000).
+# About 3 min of rendering per scene and 25 min of training on 2 cores (CPU; a GPU is used
+# when libtorch sees one). Scenes already rendered in OUT_DIR are reused.
+#
+# Usage: scripts/train-reference-segmenter.sh BUILD_DIR OUT_DIR [TRAINING_SEED]
+#   writes OUT_DIR/train-s{2,3,6}-960/ and OUT_DIR/M3L.pt (OUT_DIR/M3Ls<seed>.pt for a seed
+#   other than 1). Inference settings of the figures: --segnet-threshold 0.8
+#   --segnet-core-threshold 0.3 --score-threshold 0.90.
+# AVIARY_REF_DURATION and AVIARY_REF_EPOCHS (default 60 and 180) shorten the run, to check
+# the script itself; the figures need the defaults.
+set -euo pipefail
+if [[ $# -lt 2 || $# -gt 3 ]]; then
+  echo "usage: $0 BUILD_DIR OUT_DIR [TRAINING_SEED]" >&2
+  exit 2
+fi
+aviary="$1/src/aviary/cli/aviary"
+out=$2
+seed=${3:-1}
+duration=${AVIARY_REF_DURATION:-60}
+epochs=${AVIARY_REF_EPOCHS:-180}
+if [[ ! -x $aviary ]]; then
+  echo "$0: no aviary binary at $aviary (build first: make build)" >&2
+  exit 1
+fi
+if ! [[ $seed =~ ^[0-9]+$ ]]; then
+  echo "$0: TRAINING_SEED must be a non-negative integer (got '$seed')" >&2
+  exit 2
+fi
+mkdir -p "$out"
+scenes=()
+for s in 2 3 6; do
+  scene="$out/train-s$s-960"
+  # aviary simulate writes the dataset whole or not at all; dataset.toml marks a finished one.
+  if [[ ! -f $scene/dataset.toml ]]; then
+    "$aviary" simulate --seed "$s" --duration "$duration" --fps 10 --out "$scene"
+  fi
+  scenes+=("$scene")
+done
+model="$out/M3L.pt"
+[[ $seed == 1 ]] || model="$out/M3Ls$seed.pt"
+datasets=$(IFS=,; echo "${scenes[*]}")
+# The one-scene recipe of model C2 (docs/detect.md, "A centre head"), 22 frames of each scene
+# instead of 64 of one, and three times its 60 epochs of 100 batches.
+"$aviary" detect train --dataset "$datasets" --frames 22 --out "$model" --seed "$seed" \
+  --input-scale 1 --widths 8,16,32,64 --epochs "$epochs" --steps 100 --batch 8 --crop 64 \
+  --bird-crops 0.3 --lr 3e-3 --min-area 20 --threads 2 --head centre --centre-sigma 4 \
+  --peak-radius 3 --offset-weight 0.2
+echo "model: $model"
