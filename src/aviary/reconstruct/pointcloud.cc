@@ -261,7 +261,7 @@ class Pointcloud : public Reconstructor {
         if ((hi - lo).maxCoeff() <= options_.split_extent) continue;
         std::vector<Eigen::Vector3f> sub;
         for (int k : m) sub.push_back(points[k]);
-        const std::vector<int> parts = Dbscan(sub, d);
+        std::vector<int> parts = Dbscan(sub, d);
         int n_parts = 0;
         std::vector<int> sizes;
         for (int l : parts) {
@@ -270,10 +270,9 @@ class Pointcloud : public Reconstructor {
         }
         for (int s : sizes) n_parts += s >= options_.min_cluster_points;
         if (n_parts < 2) continue;
-        std::vector<int> assigned = parts;
-        if (!options_.split_shave) AssignToNearestPart(sub, options_.min_cluster_points, &assigned);
+        if (!options_.split_shave) AssignToNearestPart(sub, options_.min_cluster_points, &parts);
         for (std::size_t k = 0; k < m.size(); ++k) {
-          (*labels)[m[k]] = assigned[k] < 0 ? -1 : next + assigned[k];
+          (*labels)[m[k]] = parts[k] < 0 ? -1 : next + parts[k];
         }
         next += static_cast<int>(sizes.size());
         changed = true;
@@ -480,20 +479,21 @@ void AssignToNearestPart(const std::vector<Eigen::Vector3f>& points, int min_poi
   for (std::size_t j = 0; j < points.size(); ++j) {
     if (big((*parts)[j])) seeds.push_back(static_cast<int>(j));
   }
-  if (seeds.empty()) return;
-  std::vector<int> out = *parts;
-  for (std::size_t k = 0; k < points.size(); ++k) {
+  // In place: only points outside the large parts change, and only the large parts' labels
+  // are read.
+  for (std::size_t k = 0; k < points.size() && !seeds.empty(); ++k) {
     if (big((*parts)[k])) continue;
     float best = std::numeric_limits<float>::infinity();
+    int label = (*parts)[k];
     for (int j : seeds) {
       const float d = (points[k] - points[j]).squaredNorm();
       if (d < best) {
         best = d;
-        out[k] = (*parts)[j];
+        label = (*parts)[j];
       }
     }
+    (*parts)[k] = label;
   }
-  *parts = std::move(out);
 }
 
 bool TriangulateRays(const Camera& a, const Eigen::Vector3d& ray_a, const Camera& b,
