@@ -3,13 +3,15 @@
 # 2026-12-21 (model M3L, "Three scenes, three times the batches"): three simulated training
 # scenes at the evaluation's 960x600 (seeds 2, 3 and 6, 60 s at 10 Hz), then one `aviary
 # detect train` over all three with three times the one-scene recipe's batches (18,000).
-# About 3 min of rendering per scene and 25 min of training on 2 cores (CPU; a GPU is used
+# About 3 min of rendering per scene and 8-15 min of training on 2 cores (CPU; a GPU is used
 # when libtorch sees one). Scenes already rendered in OUT_DIR are reused.
 #
 # Usage: scripts/train-reference-segmenter.sh BUILD_DIR OUT_DIR [TRAINING_SEED]
 #   writes OUT_DIR/train-s{2,3,6}-960/ and OUT_DIR/M3L.pt (OUT_DIR/M3Ls<seed>.pt for a seed
-#   other than 1). Inference settings of the figures: --segnet-threshold 0.8
-#   --segnet-core-threshold 0.3 --score-threshold 0.90.
+#   other than 1). The model carries the figures' inference settings (bird threshold 0.8,
+#   peak threshold 0.3, instance score 0.9: the same as `aviary detect --segnet-threshold 0.8
+#   --segnet-core-threshold 0.3 --score-threshold 0.90`), so `aviary detect --model M3L.pt`
+#   needs no more options; the held-out pixel figures it prints are at the 0.8 threshold.
 # AVIARY_REF_DURATION and AVIARY_REF_EPOCHS (default 60 and 180) shorten the run, to check
 # the script itself; the figures need the defaults.
 set -euo pipefail
@@ -48,5 +50,5 @@ datasets=$(IFS=,; echo "${scenes[*]}")
 "$aviary" detect train --dataset "$datasets" --frames 22 --out "$model" --seed "$seed" \
   --input-scale 1 --widths 8,16,32,64 --epochs "$epochs" --steps 100 --batch 8 --crop 64 \
   --bird-crops 0.3 --lr 3e-3 --min-area 20 --threads 2 --head centre --centre-sigma 4 \
-  --peak-radius 3 --offset-weight 0.2
+  --peak-radius 3 --offset-weight 0.2 --threshold 0.8 --core-threshold 0.3 --score-threshold 0.9
 echo "model: $model"
