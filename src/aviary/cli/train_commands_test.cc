@@ -3,8 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <regex>
 #include <tuple>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -134,6 +136,55 @@ TEST(DetectTrainCli, TrainsOnSeveralDatasets) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("an empty name in the list"));
   EXPECT_FALSE(fs::exists(refused));
+}
+
+// scripts/train-reference-segmenter.sh, the recipe of docs/detect.md's full-resolution
+// figures, at its shortest (3 s scenes, one epoch; about 80 s on 2 cores): the three scenes
+// are rendered, one model is trained on them, and the model carries the figures' inference
+// settings. Its argument errors come before anything is written.
+TEST(TrainReferenceScript, RendersTrainsAndStoresTheInferenceSettings) {
+  testing::TempDir dir;
+  const fs::path cli = AVIARY_CLI_PATH;
+  const fs::path build = cli.parent_path().parent_path().parent_path().parent_path();
+  ASSERT_TRUE(fs::exists(build / "src/aviary/cli/aviary")) << cli;
+  const fs::path script = fs::path(AVIARY_SOURCE_DIR) / "scripts/train-reference-segmenter.sh";
+  const auto run = [&](const std::string& args) {
+    const auto out = dir / "script.txt";
+    const std::string command =
+        fmt::format("AVIARY_REF_DURATION=3 AVIARY_REF_EPOCHS=1 '{}' {} >'{}' 2>&1", script.string(),
+                    args, out.string());
+    const int raw = std::system(command.c_str());
+    return std::pair{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadTextFile(out)};
+  };
+  const fs::path out = dir / "ref";
+  auto [status, text] = run(fmt::format("'{}' '{}' 4", build.string(), out.string()));
+  ASSERT_EQ(status, 0) << text;
+  for (const int seed : {2, 3, 6}) {
+    EXPECT_TRUE(fs::exists(out / fmt::format("train-s{}-960/dataset.toml", seed))) << seed;
+  }
+  const fs::path model = out / "M3Ls4.pt";  // a seed other than 1 names the file
+  ASSERT_TRUE(fs::exists(model)) << text;
+  EXPECT_THAT(text, HasSubstr("epoch 1 of 1"));
+  const std::string bytes = ReadTextFile(model);
+  const std::string header = bytes.substr(0, bytes.find("payload_bytes"));
+  for (const char* line :
+       {"\nwidths 8 16 32 64\n", "\nhead centre\n", "\nthreshold 0.8\n", "\ncore_threshold 0.3\n",
+        "\nmin_score 0.9\n", "\nmin_area 20\n", "train-s2-960", "train-s6-960", "seed 4"}) {
+    EXPECT_THAT(header, HasSubstr(line));
+  }
+
+  const fs::path other = dir / "other";
+  std::tie(status, text) = run(fmt::format("'{}'", build.string()));
+  EXPECT_EQ(status, 2);
+  EXPECT_THAT(text, HasSubstr("usage:"));
+  std::tie(status, text) = run(fmt::format("'{}' '{}' x1", build.string(), other.string()));
+  EXPECT_EQ(status, 2);
+  EXPECT_THAT(text, HasSubstr("TRAINING_SEED must be a non-negative integer (got 'x1')"));
+  std::tie(status, text) =
+      run(fmt::format("'{}' '{}'", (dir / "nobuild").string(), other.string()));
+  EXPECT_EQ(status, 1);
+  EXPECT_THAT(text, HasSubstr("no aviary binary at"));
+  EXPECT_FALSE(fs::exists(other));
 }
 
 }  // namespace
