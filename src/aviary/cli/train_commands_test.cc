@@ -3,10 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <regex>
 #include <tuple>
-#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -20,6 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::RunAviary;
+using testing::RunShell;
 using testing::RunResult;
 
 TEST(DetectTrainCli, TrainsOnASimulatedSceneAndFindsPerchedBirds) {
@@ -149,22 +148,18 @@ TEST(TrainReferenceScript, RendersTrainsAndStoresTheInferenceSettings) {
   ASSERT_TRUE(fs::exists(build / "src/aviary/cli/aviary")) << cli;
   const fs::path script = fs::path(AVIARY_SOURCE_DIR) / "scripts/train-reference-segmenter.sh";
   const auto run = [&](const std::string& args) {
-    const auto out = dir / "script.txt";
-    const std::string command =
-        fmt::format("AVIARY_REF_DURATION=3 AVIARY_REF_EPOCHS=1 '{}' {} >'{}' 2>&1", script.string(),
-                    args, out.string());
-    const int raw = std::system(command.c_str());
-    return std::pair{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadTextFile(out)};
+    return RunShell(dir, fmt::format("AVIARY_REF_DURATION=3 AVIARY_REF_EPOCHS=1 '{}' {}",
+                                     script.string(), args));
   };
   const fs::path out = dir / "ref";
-  auto [status, text] = run(fmt::format("'{}' '{}' 4", build.string(), out.string()));
-  ASSERT_EQ(status, 0) << text;
+  RunResult r = run(fmt::format("'{}' '{}' 4", build.string(), out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
   for (const int seed : {2, 3, 6}) {
     EXPECT_TRUE(fs::exists(out / fmt::format("train-s{}-960/dataset.toml", seed))) << seed;
   }
   const fs::path model = out / "M3Ls4.pt";  // a seed other than 1 names the file
-  ASSERT_TRUE(fs::exists(model)) << text;
-  EXPECT_THAT(text, HasSubstr("epoch 1 of 1"));
+  ASSERT_TRUE(fs::exists(model)) << r.out << r.err;
+  EXPECT_THAT(r.err, HasSubstr("epoch 1 of 1"));
   const std::string bytes = ReadTextFile(model);
   const std::string header = bytes.substr(0, bytes.find("payload_bytes"));
   for (const char* line :
@@ -174,16 +169,15 @@ TEST(TrainReferenceScript, RendersTrainsAndStoresTheInferenceSettings) {
   }
 
   const fs::path other = dir / "other";
-  std::tie(status, text) = run(fmt::format("'{}'", build.string()));
-  EXPECT_EQ(status, 2);
-  EXPECT_THAT(text, HasSubstr("usage:"));
-  std::tie(status, text) = run(fmt::format("'{}' '{}' x1", build.string(), other.string()));
-  EXPECT_EQ(status, 2);
-  EXPECT_THAT(text, HasSubstr("TRAINING_SEED must be a non-negative integer (got 'x1')"));
-  std::tie(status, text) =
-      run(fmt::format("'{}' '{}'", (dir / "nobuild").string(), other.string()));
-  EXPECT_EQ(status, 1);
-  EXPECT_THAT(text, HasSubstr("no aviary binary at"));
+  r = run(fmt::format("'{}'", build.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("usage:"));
+  r = run(fmt::format("'{}' '{}' x1", build.string(), other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("TRAINING_SEED must be a non-negative integer (got 'x1')"));
+  r = run(fmt::format("'{}' '{}'", (dir / "nobuild").string(), other.string()));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("no aviary binary at"));
   EXPECT_FALSE(fs::exists(other));
 }
 

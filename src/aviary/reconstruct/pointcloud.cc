@@ -479,9 +479,10 @@ void AssignToNearestPart(const std::vector<Eigen::Vector3f>& points, int min_poi
   for (std::size_t j = 0; j < points.size(); ++j) {
     if (big((*parts)[j])) seeds.push_back(static_cast<int>(j));
   }
+  if (seeds.empty()) return;
   // In place: only points outside the large parts change, and only the large parts' labels
   // are read.
-  for (std::size_t k = 0; k < points.size() && !seeds.empty(); ++k) {
+  for (std::size_t k = 0; k < points.size(); ++k) {
     if (big((*parts)[k])) continue;
     float best = std::numeric_limits<float>::infinity();
     int label = (*parts)[k];
