@@ -3,10 +3,19 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
+#include <opencv2/core.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define AVIARY_MOG2_AVX2 1
+#else
+#define AVIARY_MOG2_AVX2 0
+#endif
 
 #include "aviary/util/error.h"
 
@@ -24,43 +33,310 @@ constexpr float kComplexityPrior = 0.05f;  // CT: prunes modes with too little s
 constexpr float kShadowTau = 0.5f;         // a shadow is at most this much darker
 constexpr std::uint8_t kShadowValue = 127;
 
+// One pixel's modes in the planes (DualThresholdMog2::model_): field f of mode m is
+// base[(m * (2 + channels) + f) * pixels].
+template <int channels>
+struct PixelModes {
+  static constexpr int kFields = 2 + channels;
+  float* base;
+  std::size_t pixels;
+  float& weight(int m) const { return base[static_cast<std::size_t>(m * kFields) * pixels]; }
+  float& variance(int m) const {
+    return base[static_cast<std::size_t>(m * kFields + 1) * pixels];
+  }
+  float& mean(int m, int c) const {
+    return base[static_cast<std::size_t>(m * kFields + 2 + c) * pixels];
+  }
+  void Swap(int a, int b) const {
+    for (int f = 0; f < kFields; ++f) {
+      std::swap(base[static_cast<std::size_t>(a * kFields + f) * pixels],
+                base[static_cast<std::size_t>(b * kFields + f) * pixels]);
+    }
+  }
+};
+
 // Prati et al.'s test, as MOG2 makes it: the pixel is a darker version (brightness ratio a in
 // [tau, 1]) of one of the background modes with small colour distortion for threshold tb.
-// `mode(m)` is the pixel's m-th mode.
-template <int channels, typename ModeAt>
-bool IsShadow(const float* data, int modes, const ModeAt& mode, float tb) {
+template <int channels>
+bool IsShadow(const float* data, int modes, const PixelModes<channels>& g, float tb) {
   float weight_sum = 0;
   for (int m = 0; m < modes; ++m) {
-    const auto& g = mode(m);
     float numerator = 0, denominator = 0;
     for (int c = 0; c < channels; ++c) {
-      numerator += data[c] * g.mean[c];
-      denominator += g.mean[c] * g.mean[c];
+      numerator += data[c] * g.mean(m, c);
+      denominator += g.mean(m, c) * g.mean(m, c);
     }
     if (denominator == 0) return false;
     if (numerator <= denominator && numerator >= kShadowTau * denominator) {
       const float a = numerator / denominator;
       float distortion = 0;
       for (int c = 0; c < channels; ++c) {
-        const float d = a * g.mean[c] - data[c];
+        const float d = a * g.mean(m, c) - data[c];
         distortion += d * d;
       }
-      if (distortion < tb * g.variance * a * a) return true;
+      if (distortion < tb * g.variance(m) * a * a) return true;
     }
-    weight_sum += g.weight;
+    weight_sum += g.weight(m);
     if (weight_sum > kBackgroundRatio) return false;
   }
   return false;
 }
 
+// A new mode for a sample no mode fits: in place of the weakest, or added. Returns the modes
+// in use after it.
+template <int channels>
+int AddMode(const PixelModes<channels>& g, int modes, const float* data, float alpha,
+            float keep) {
+  const int m = modes == kModes ? kModes - 1 : modes++;
+  if (modes == 1) {
+    g.weight(m) = 1.f;
+  } else {
+    g.weight(m) = alpha;
+    for (int i = 0; i < modes - 1; ++i) g.weight(i) *= keep;
+  }
+  for (int c = 0; c < channels; ++c) g.mean(m, c) = data[c];
+  g.variance(m) = kVarianceInit;
+  for (int i = modes - 1; i > 0; --i) {
+    if (alpha < g.weight(i - 1)) break;
+    g.Swap(i, i - 1);
+  }
+  return modes;
+}
+
+struct Rates {
+  float alpha, keep, prune, strict, weak;
+  bool shadows;
+};
+
+template <int channels>
+std::uint8_t Label(bool background, const float* data, int modes,
+                   const PixelModes<channels>& g, float tb, bool shadows) {
+  if (background) return 0;
+  return shadows && IsShadow<channels>(data, modes, g, tb) ? kShadowValue : 255;
+}
+
+// One pixel's update and labels, OpenCV 4's CPU rule step for step.
+template <int channels>
+void UpdatePixel(const PixelModes<channels>& g, std::uint8_t* used, const float* data,
+                 const Rates& r, std::uint8_t* out_strict, std::uint8_t* out_weak) {
+  bool background_strict = false, background_weak = false, fits = false;
+  int modes = *used;
+  float total = 0;
+  // The modes strongest first: the first one the sample fits is updated and moves up to its
+  // weight's place; every weight decays and the weakest may be pruned. (The loop bound
+  // shrinks with a pruned mode, as in MOG2.)
+  for (int m = 0; m < modes; ++m) {
+    float weight = r.keep * g.weight(m) + r.prune;
+    int moved = 0;
+    if (!fits) {
+      const float var = g.variance(m);
+      float diff[channels];
+      float dist2;
+      if constexpr (channels == 3) {
+        diff[0] = g.mean(m, 0) - data[0];
+        diff[1] = g.mean(m, 1) - data[1];
+        diff[2] = g.mean(m, 2) - data[2];
+        dist2 = diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2];
+      } else {
+        diff[0] = g.mean(m, 0) - data[0];
+        dist2 = diff[0] * diff[0];
+      }
+      // The two labels: the only place the thresholds enter (and the shadow test).
+      if (total < kBackgroundRatio) {
+        background_strict |= dist2 < r.strict * var;
+        background_weak |= dist2 < r.weak * var;
+      }
+      if (dist2 < kGenerateThreshold * var) {
+        fits = true;
+        weight += r.alpha;
+        const float k = r.alpha / weight;
+        for (int c = 0; c < channels; ++c) g.mean(m, c) -= k * diff[c];
+        float updated = var + k * (dist2 - var);
+        updated = std::max(updated, kVarianceMin);
+        updated = std::min(updated, kVarianceMax);
+        g.variance(m) = updated;
+        for (int i = m; i > 0; --i) {
+          if (weight < g.weight(i - 1)) break;
+          ++moved;
+          g.Swap(i, i - 1);
+        }
+      }
+    }
+    if (weight < -r.prune) {
+      weight = 0;
+      --modes;
+    }
+    g.weight(m - moved) = weight;
+    total += weight;
+  }
+  const float inverse = std::abs(total) > FLT_EPSILON ? 1.f / total : 0.f;
+  for (int m = 0; m < modes; ++m) g.weight(m) *= inverse;
+  if (!fits && r.alpha > 0.f) modes = AddMode(g, modes, data, r.alpha, r.keep);
+  *used = static_cast<std::uint8_t>(modes);
+  *out_strict = Label(background_strict, data, modes, g, r.strict, r.shadows);
+  *out_weak = Label(background_weak, data, modes, g, r.weak, r.shadows);
+}
+
+#if AVIARY_MOG2_AVX2
+// The same update for eight neighbouring pixels at once (AVX2, eight floats a register): each
+// step of UpdatePixel as one vector operation over the pixels it applies to (masks for the
+// pixels whose mode count, fit or prune differ), with the same operations in the same order
+// (multiplications and additions apart: no FMA), so every bit of the model and the labels is
+// UpdatePixel's. Why by hand: the update is one data-dependent loop per pixel that no
+// library provides and compilers do not vectorise; it is most of the detector's time. The
+// rare steps (a new mode, the shadow test) run per pixel through the scalar code.
+__attribute__((target("avx2"))) inline int AnyLane(__m256 mask) {
+  return _mm256_movemask_ps(mask);
+}
+
+template <int channels>
+__attribute__((target("avx2"))) void UpdateEight(
+    float* model, std::size_t pixels, std::size_t p, const std::uint8_t* const* input,
+    std::uint8_t* used, const Rates& r, std::uint8_t* out_strict, std::uint8_t* out_weak) {
+  constexpr int kFields = 2 + channels;
+  float* const base = model + p;
+  const auto plane = [base, pixels](int m, int f) {
+    return base + static_cast<std::size_t>(m * kFields + f) * pixels;
+  };
+  __m256 x[channels];
+  for (int c = 0; c < channels; ++c) {
+    x[c] = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(
+        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(input[c]))));
+  }
+  std::uint8_t* const used8 = used + p;
+  __m256i modes =
+      _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(used8)));
+  int most = 0;
+  for (int l = 0; l < 8; ++l) most = std::max<int>(most, used8[l]);
+  const __m256 alpha = _mm256_set1_ps(r.alpha), keep = _mm256_set1_ps(r.keep),
+               prune = _mm256_set1_ps(r.prune), unprune = _mm256_set1_ps(-r.prune),
+               strict = _mm256_set1_ps(r.strict), weak = _mm256_set1_ps(r.weak),
+               generate = _mm256_set1_ps(kGenerateThreshold),
+               ratio = _mm256_set1_ps(kBackgroundRatio);
+  const __m256 zero = _mm256_setzero_ps();
+  __m256 fits = zero, background_strict = zero, background_weak = zero, total = zero;
+  for (int m = 0; m < most; ++m) {
+    const __m256 active =
+        _mm256_castsi256_ps(_mm256_cmpgt_epi32(modes, _mm256_set1_epi32(m)));
+    if (!AnyLane(active)) break;
+    const __m256 old_weight = _mm256_loadu_ps(plane(m, 0));
+    __m256 weight = _mm256_add_ps(_mm256_mul_ps(keep, old_weight), prune);
+    const __m256 testing = _mm256_andnot_ps(fits, active);
+    __m256 fit = zero;
+    __m256 now[kFields] = {};  // the fitting pixels' updated mode (weight, variance, mean)
+    if (AnyLane(testing)) {
+      const __m256 var = _mm256_loadu_ps(plane(m, 1));
+      __m256 mean[channels], diff[channels];
+      for (int c = 0; c < channels; ++c) {
+        mean[c] = _mm256_loadu_ps(plane(m, 2 + c));
+        diff[c] = _mm256_sub_ps(mean[c], x[c]);
+      }
+      __m256 dist2 = _mm256_mul_ps(diff[0], diff[0]);
+      if constexpr (channels == 3) {
+        dist2 = _mm256_add_ps(_mm256_add_ps(dist2, _mm256_mul_ps(diff[1], diff[1])),
+                              _mm256_mul_ps(diff[2], diff[2]));
+      }
+      const __m256 below =
+          _mm256_and_ps(testing, _mm256_cmp_ps(total, ratio, _CMP_LT_OQ));
+      background_strict = _mm256_or_ps(
+          background_strict,
+          _mm256_and_ps(below, _mm256_cmp_ps(dist2, _mm256_mul_ps(strict, var), _CMP_LT_OQ)));
+      background_weak = _mm256_or_ps(
+          background_weak,
+          _mm256_and_ps(below, _mm256_cmp_ps(dist2, _mm256_mul_ps(weak, var), _CMP_LT_OQ)));
+      fit = _mm256_and_ps(testing,
+                          _mm256_cmp_ps(dist2, _mm256_mul_ps(generate, var), _CMP_LT_OQ));
+      if (AnyLane(fit)) {
+        weight = _mm256_blendv_ps(weight, _mm256_add_ps(weight, alpha), fit);
+        // k for every pixel (the others' unused: a weight of 0 gives inf, blended away).
+        const __m256 k = _mm256_div_ps(alpha, weight);
+        for (int c = 0; c < channels; ++c) {
+          now[2 + c] = _mm256_blendv_ps(
+              mean[c], _mm256_sub_ps(mean[c], _mm256_mul_ps(k, diff[c])), fit);
+          _mm256_storeu_ps(plane(m, 2 + c), now[2 + c]);
+        }
+        __m256 updated = _mm256_add_ps(var, _mm256_mul_ps(k, _mm256_sub_ps(dist2, var)));
+        updated = _mm256_max_ps(updated, _mm256_set1_ps(kVarianceMin));
+        updated = _mm256_min_ps(updated, _mm256_set1_ps(kVarianceMax));
+        now[1] = _mm256_blendv_ps(var, updated, fit);
+        _mm256_storeu_ps(plane(m, 1), now[1]);
+        fits = _mm256_or_ps(fits, fit);
+      }
+    }
+    // Pruning (never the mode just fitted: its weight is above alpha).
+    const __m256 pruned = _mm256_and_ps(active, _mm256_cmp_ps(weight, unprune, _CMP_LT_OQ));
+    weight = _mm256_andnot_ps(pruned, weight);
+    modes = _mm256_add_epi32(modes, _mm256_castps_si256(pruned));  // -1 where pruned
+    _mm256_storeu_ps(plane(m, 0), _mm256_blendv_ps(old_weight, weight, active));
+    total = _mm256_blendv_ps(total, _mm256_add_ps(total, weight), active);
+    // The fitted mode moves up past the modes no heavier than it, one swap at a time.
+    if (m > 0 && AnyLane(fit)) {
+      now[0] = weight;
+      __m256 moving = fit;
+      for (int i = m; i > 0; --i) {
+        const __m256 above = _mm256_loadu_ps(plane(i - 1, 0));
+        moving = _mm256_and_ps(moving, _mm256_cmp_ps(weight, above, _CMP_NLT_UQ));
+        if (!AnyLane(moving)) break;
+        for (int f = 0; f < kFields; ++f) {
+          const __m256 up = f == 0 ? above : _mm256_loadu_ps(plane(i - 1, f));
+          _mm256_storeu_ps(plane(i, f),
+                           _mm256_blendv_ps(_mm256_loadu_ps(plane(i, f)), up, moving));
+          _mm256_storeu_ps(plane(i - 1, f), _mm256_blendv_ps(up, now[f], moving));
+        }
+      }
+    }
+  }
+  const __m256 magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.f), total);
+  const __m256 inverse =
+      _mm256_and_ps(_mm256_cmp_ps(magnitude, _mm256_set1_ps(FLT_EPSILON), _CMP_GT_OQ),
+                    _mm256_div_ps(_mm256_set1_ps(1.f), total));
+  for (int m = 0; m < most; ++m) {
+    const __m256 active =
+        _mm256_castsi256_ps(_mm256_cmpgt_epi32(modes, _mm256_set1_epi32(m)));
+    if (!AnyLane(active)) break;
+    const __m256 w = _mm256_loadu_ps(plane(m, 0));
+    _mm256_storeu_ps(plane(m, 0), _mm256_blendv_ps(w, _mm256_mul_ps(w, inverse), active));
+  }
+  alignas(32) int counts[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(counts), modes);
+  const int unfit = r.alpha > 0.f ? ~AnyLane(fits) & 0xff : 0;
+  const int strict_foreground = ~AnyLane(background_strict) & 0xff;
+  const int weak_foreground = ~AnyLane(background_weak) & 0xff;
+  for (int l = 0; l < 8; ++l) used8[l] = static_cast<std::uint8_t>(counts[l]);
+  if ((unfit | strict_foreground | weak_foreground) == 0) {
+    std::memset(out_strict, 0, 8);
+    std::memset(out_weak, 0, 8);
+    return;
+  }
+  for (int l = 0; l < 8; ++l) {
+    const PixelModes<channels> g{base + l, pixels};
+    float data[channels];
+    for (int c = 0; c < channels; ++c) data[c] = input[c][l];
+    if (unfit >> l & 1) used8[l] = static_cast<std::uint8_t>(AddMode(g, counts[l], data, r.alpha, r.keep));
+    out_strict[l] = Label(!(strict_foreground >> l & 1), data, used8[l], g, r.strict, r.shadows);
+    out_weak[l] = Label(!(weak_foreground >> l & 1), data, used8[l], g, r.weak, r.shadows);
+  }
+}
+#endif
+
 }  // namespace
+
+bool DualThresholdMog2::VectorisedAvailable() {
+#if AVIARY_MOG2_AVX2
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+#else
+  return false;
+#endif
+}
 
 DualThresholdMog2::DualThresholdMog2(int history, double strict_threshold,
                                      double weak_threshold, bool detect_shadows)
     : history_(history),
       strict_(static_cast<float>(strict_threshold)),
       weak_(static_cast<float>(weak_threshold)),
-      detect_shadows_(detect_shadows) {
+      detect_shadows_(detect_shadows),
+      vectorised_(VectorisedAvailable()) {
   AVIARY_CHECK(history >= 1 && weak_threshold > 0 && weak_threshold < strict_threshold);
 }
 
@@ -69,13 +345,7 @@ void DualThresholdMog2::Initialize(const cv::Mat& image) {
   type_ = image.type();
   frames_ = 0;
   const std::size_t pixels = image.total();
-  grey_.clear();
-  colour_.clear();
-  if (image.channels() == 3) {
-    colour_.assign(pixels * kModes, Mode<3>{});
-  } else {
-    grey_.assign(pixels * kModes, Mode<1>{});
-  }
+  model_.assign(pixels * kModes * (2 + image.channels()), 0.f);
   used_.assign(pixels, 0);
 }
 
@@ -96,6 +366,7 @@ void DualThresholdMog2::Apply(const cv::Mat& image, double learning_rate, cv::Ma
   const float alpha = static_cast<float>(rate);
   const float prune = static_cast<float>(-rate * static_cast<double>(kComplexityPrior));
   const bool colour = image.channels() == 3;
+  if (colour && vectorised_) cv::split(image, channels_);
   tbb::parallel_for(tbb::blocked_range<int>(0, image.rows, 16),
                     [&](const tbb::blocked_range<int>& rows) {
                       if (colour) {
@@ -111,102 +382,34 @@ template <int channels>
 void DualThresholdMog2::UpdateRows(const cv::Mat& image, int row_begin, int row_end,
                                    float alpha, float prune, cv::Mat* strict, cv::Mat* weak) {
   const int cols = image.cols;
-  const float keep = 1.f - alpha;
-  const float strict_threshold = strict_, weak_threshold = weak_;  // (not reloaded per store)
+  const Rates rates{alpha, 1.f - alpha, prune, strict_, weak_, detect_shadows_};
   const std::size_t pixels = used_.size();
-  Mode<channels>* planes;
-  if constexpr (channels == 3) {
-    planes = colour_.data();
-  } else {
-    planes = grey_.data();
-  }
-  std::vector<float> row(static_cast<std::size_t>(cols) * channels);
-  float diff[channels];
+  float* const model = model_.data();
   for (int y = row_begin; y < row_end; ++y) {
     const std::uint8_t* src = image.ptr<std::uint8_t>(y);
-    for (std::size_t i = 0; i < row.size(); ++i) row[i] = src[i];
-    const float* data = row.data();
     std::uint8_t* out_strict = strict->ptr<std::uint8_t>(y);
     std::uint8_t* out_weak = weak->ptr<std::uint8_t>(y);
-    for (int x = 0; x < cols; ++x, data += channels) {
-      const std::size_t p = static_cast<std::size_t>(y) * cols + x;
-      Mode<channels>* const pixel = planes + p;
-      const auto mode = [pixel, pixels](int m) -> Mode<channels>& { return pixel[m * pixels]; };
-      bool background_strict = false, background_weak = false, fits = false;
-      int modes = used_[p];
-      float total = 0;
-      // The modes strongest first: the first one the sample fits is updated and moves up to
-      // its weight's place; every weight decays and the weakest may be pruned. (The loop
-      // bound shrinks with a pruned mode, as in MOG2.)
-      for (int m = 0; m < modes; ++m) {
-        Mode<channels>& g = mode(m);
-        float weight = keep * g.weight + prune;
-        int moved = 0;
-        if (!fits) {
-          const float var = g.variance;
-          float dist2;
-          if constexpr (channels == 3) {
-            diff[0] = g.mean[0] - data[0];
-            diff[1] = g.mean[1] - data[1];
-            diff[2] = g.mean[2] - data[2];
-            dist2 = diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2];
-          } else {
-            diff[0] = g.mean[0] - data[0];
-            dist2 = 0.f + diff[0] * diff[0];
-          }
-          // The two labels: the only place the thresholds enter (and the shadow test below).
-          if (total < kBackgroundRatio) {
-            background_strict |= dist2 < strict_threshold * var;
-            background_weak |= dist2 < weak_threshold * var;
-          }
-          if (dist2 < kGenerateThreshold * var) {
-            fits = true;
-            weight += alpha;
-            const float k = alpha / weight;
-            for (int c = 0; c < channels; ++c) g.mean[c] -= k * diff[c];
-            float updated = var + k * (dist2 - var);
-            updated = std::max(updated, kVarianceMin);
-            updated = std::min(updated, kVarianceMax);
-            g.variance = updated;
-            for (int i = m; i > 0; --i) {
-              if (weight < mode(i - 1).weight) break;
-              ++moved;
-              std::swap(mode(i), mode(i - 1));
-            }
-          }
-        }
-        if (weight < -prune) {
-          weight = 0;
-          --modes;
-        }
-        mode(m - moved).weight = weight;
-        total += weight;
+    const std::size_t row = static_cast<std::size_t>(y) * cols;
+    int x = 0;
+#if AVIARY_MOG2_AVX2
+    if (vectorised_) {
+      const std::uint8_t* input[channels];
+      for (int c = 0; c < channels; ++c) {
+        input[c] = channels == 1 ? src : channels_[c].ptr<std::uint8_t>(y);
       }
-      const float inverse = std::abs(total) > FLT_EPSILON ? 1.f / total : 0.f;
-      for (int m = 0; m < modes; ++m) mode(m).weight *= inverse;
-      if (!fits && alpha > 0.f) {
-        // A new mode for the sample: in place of the weakest, or added.
-        const int m = modes == kModes ? kModes - 1 : modes++;
-        if (modes == 1) {
-          mode(m).weight = 1.f;
-        } else {
-          mode(m).weight = alpha;
-          for (int i = 0; i < modes - 1; ++i) mode(i).weight *= keep;
-        }
-        for (int c = 0; c < channels; ++c) mode(m).mean[c] = data[c];
-        mode(m).variance = kVarianceInit;
-        for (int i = modes - 1; i > 0; --i) {
-          if (alpha < mode(i - 1).weight) break;
-          std::swap(mode(i), mode(i - 1));
-        }
+      for (; x + 8 <= cols; x += 8) {
+        UpdateEight<channels>(model, pixels, row + x, input, used_.data(), rates,
+                              out_strict + x, out_weak + x);
+        for (int c = 0; c < channels; ++c) input[c] += 8;
       }
-      used_[p] = static_cast<std::uint8_t>(modes);
-      const auto label = [&](bool background, float tb) -> std::uint8_t {
-        if (background) return 0;
-        return detect_shadows_ && IsShadow<channels>(data, modes, mode, tb) ? kShadowValue : 255;
-      };
-      out_strict[x] = label(background_strict, strict_threshold);
-      out_weak[x] = label(background_weak, weak_threshold);
+    }
+#endif
+    for (; x < cols; ++x) {
+      float data[channels];
+      for (int c = 0; c < channels; ++c) data[c] = src[x * channels + c];
+      const std::size_t p = row + x;
+      UpdatePixel<channels>(PixelModes<channels>{model + p, pixels}, &used_[p], data, rates,
+                            out_strict + x, out_weak + x);
     }
   }
 }

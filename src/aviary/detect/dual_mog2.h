@@ -12,7 +12,10 @@
 // step for step (mode order, pruning, renormalisation, the shadow test of Prati et al. 2003)
 // with OpenCV's default parameters, so that each label equals the one a
 // cv::BackgroundSubtractorMOG2 with that threshold gives (tested pixel for pixel on real
-// video, dual_mog2_test.cc).
+// video, dual_mog2_test.cc). Where the CPU has AVX2 the update runs on eight neighbouring
+// pixels at once, with the same float operations in the same order, so the labels are the
+// same bits either way (both paths are tested against OpenCV): 2 to 3 times faster than the
+// scalar update and than OpenCV's one MOG2 (docs/detect.md "Cost").
 #pragma once
 
 #include <cstdint>
@@ -35,13 +38,15 @@ class DualThresholdMog2 {
   // 1 / min(2 * frames seen, history); 1 or a change of size or type starts a new model.
   void Apply(const cv::Mat& image, double learning_rate, cv::Mat* strict, cv::Mat* weak);
 
+  // Whether this CPU runs the eight-pixel AVX2 update (checked once, at run time), and whether
+  // this model uses it (by default where the CPU has it). The two paths give the same bits
+  // (the same float operations in the same order, no fused multiply-adds): tests and the
+  // benchmark switch it off to compare.
+  static bool VectorisedAvailable();
+  void set_vectorised(bool on) { vectorised_ = on && VectorisedAvailable(); }
+  bool vectorised() const { return vectorised_; }
+
  private:
-  // One mode of one pixel. The model is five planes (MOG2's nmixtures), plane m holding every
-  // pixel's m-th mode.
-  template <int channels>
-  struct Mode {
-    float weight = 0, variance = 0, mean[channels] = {};
-  };
   void Initialize(const cv::Mat& image);
   template <int channels>
   void UpdateRows(const cv::Mat& image, int row_begin, int row_end, float alpha, float prune,
@@ -50,12 +55,17 @@ class DualThresholdMog2 {
   int history_;
   float strict_, weak_;
   bool detect_shadows_;
+  bool vectorised_;
   long frames_ = 0;
   cv::Size size_;
   int type_ = -1;
-  std::vector<Mode<1>> grey_;       // the planes (strongest mode first) of a grey model
-  std::vector<Mode<3>> colour_;     // or of a colour model
+  // The mixture as planes of floats, one per mode and field: for mode m (strongest first) the
+  // plane of every pixel's weight, then of its variance, then one per channel of its mean
+  // (plane (m * (2 + channels) + field) * pixels + pixel). Planes, not a struct per mode, so
+  // that eight neighbouring pixels' same field is one vector load.
+  std::vector<float> model_;
   std::vector<std::uint8_t> used_;  // modes in use per pixel
+  cv::Mat channels_[3];             // a colour frame split into its channels (vector loads)
 };
 
 }  // namespace aviary

@@ -45,11 +45,14 @@ void Count(const cv::Mat& ours, const cv::Mat& theirs, bool count_labels, Agreem
   a->shadow += cv::countNonZero(theirs == 127);
 }
 
-// Runs both on the frames; `rate` as MOG2's learningRate argument.
+// Runs both on the frames; `rate` as MOG2's learningRate argument; `vectorised`: the AVX2
+// update of eight pixels at a time (the default where the CPU has it) or the scalar one.
 void ExpectSameLabels(const std::vector<cv::Mat>& frames, double rate, bool shadows,
-                      int history) {
+                      int history, bool vectorised) {
   constexpr double kStrict = 64, kWeak = 9;
   DualThresholdMog2 dual(history, kStrict, kWeak, shadows);
+  dual.set_vectorised(vectorised);
+  ASSERT_EQ(dual.vectorised(), vectorised);
   auto strict = cv::createBackgroundSubtractorMOG2(history, kStrict, shadows);
   auto weak = cv::createBackgroundSubtractorMOG2(history, kWeak, shadows);
   Agreement s, w;
@@ -77,16 +80,42 @@ void ExpectSameLabels(const std::vector<cv::Mat>& frames, double rate, bool shad
               w.differing);
 }
 
+// Both update paths; the vectorised one only where the CPU has AVX2 (said, not hidden).
+std::vector<bool> Paths() {
+  if (DualThresholdMog2::VectorisedAvailable()) return {false, true};
+  std::printf("this CPU has no AVX2: the scalar update alone is tested\n");
+  return {false};
+}
+
 TEST(DualThresholdMog2, ColourLabelsAreOpenCvsMog2AtEachThreshold) {
-  ExpectSameLabels(VtestFrames(60, false), -1, true, 500);
+  const auto frames = VtestFrames(60, false);
+  for (const bool vectorised : Paths()) {
+    SCOPED_TRACE(vectorised ? "vectorised" : "scalar");
+    ExpectSameLabels(frames, -1, true, 500, vectorised);
+  }
 }
 
 TEST(DualThresholdMog2, GreyFixedRateNoShadowsAndShortHistoryToo) {
   const auto grey = VtestFrames(40, true);
-  ExpectSameLabels(grey, -1, true, 500);
-  ExpectSameLabels(grey, 0.01, false, 500);
-  // history 10: the automatic rate settles within the frames and modes get pruned.
-  ExpectSameLabels(grey, -1, true, 10);
+  for (const bool vectorised : Paths()) {
+    SCOPED_TRACE(vectorised ? "vectorised" : "scalar");
+    ExpectSameLabels(grey, -1, true, 500, vectorised);
+    ExpectSameLabels(grey, 0.01, false, 500, vectorised);
+    // history 10: the automatic rate settles within the frames and modes get pruned.
+    ExpectSameLabels(grey, -1, true, 10, vectorised);
+  }
+}
+
+// A width that is no multiple of eight: the last pixels of each row take the scalar update
+// beside the vectorised one, a column band not aligned to the frame's rows' starts.
+TEST(DualThresholdMog2, RowsOfNoMultipleOfEightPixelsToo) {
+  auto frames = VtestFrames(30, false);
+  for (auto& frame : frames) frame = frame(cv::Rect(3, 0, frame.cols - 6, frame.rows)).clone();
+  ASSERT_NE(frames[0].cols % 8, 0);
+  for (const bool vectorised : Paths()) {
+    SCOPED_TRACE(vectorised ? "vectorised" : "scalar");
+    ExpectSameLabels(frames, -1, true, 500, vectorised);
+  }
 }
 
 TEST(DualThresholdMog2, ANewSizeStartsANewModel) {
