@@ -10,6 +10,10 @@
 //   BM_BackgroundModel the background model alone on decoded frames: two OpenCV MOG2 models
 //                    (kind 0), one (kind 1), or DualThresholdMog2's one model with both labels
 //                    (kind 2);
+//   BM_VectorisedModel DualThresholdMog2's AVX2 update against its scalar one (the same bits),
+//                    two models on the same frames, the two timed in turn every view-frame so
+//                    that the machine's noise falls on both alike: model alone (detector:0) or
+//                    the whole MotionDetector with its clean-up (detector:1), at downscale 1 or 2;
 //   BM_OnnxTestModel the test ONNX model (src/aviary/detect/testdata/colour_blobs.onnx) on
 //                    decoded frames: inference + decoding of its outputs.
 #include <chrono>
@@ -130,7 +134,8 @@ BENCHMARK(BM_Motion)
 
 // The background model alone on 16 decoded frames of every view (decoding not timed): two
 // OpenCV MOG2 models at the strict and the weak threshold (kind 0, the hysteresis before
-// 2026-12-21), one (kind 1, no hysteresis) or DualThresholdMog2 with both labels (kind 2).
+// 2026-12-21), one (kind 1, no hysteresis) or DualThresholdMog2 with both labels (kind 2; kind
+// 3 with its scalar update, the same bits).
 void BM_BackgroundModel(benchmark::State& state) {
   MultiViewReader reader(*TheScene().recording);
   const int views = static_cast<int>(reader.camera_count());
@@ -178,6 +183,70 @@ BENCHMARK(BM_BackgroundModel)
     ->Arg(0)
     ->Arg(1)
     ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
+
+void BM_VectorisedModel(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  const int views = static_cast<int>(reader.camera_count());
+  const bool detector = state.range(0) != 0;
+  MotionDetectorOptions options;
+  options.downscale = static_cast<int>(state.range(1));
+  std::vector<std::unique_ptr<MotionDetector>> detectors;  // [0] vectorised, [1] scalar
+  std::vector<std::vector<std::unique_ptr<DualThresholdMog2>>> models(2);
+  for (int path = 0; path < 2; ++path) {
+    options.vectorised_model = path == 0;
+    detectors.push_back(std::make_unique<MotionDetector>(options, views));
+    for (int v = 0; v < views; ++v) {
+      models[path].push_back(std::make_unique<DualThresholdMog2>(500, 64, 9, true));
+      models[path].back()->set_vectorised(path == 0);
+    }
+  }
+  if (!models[0][0]->vectorised()) {
+    state.SkipWithError("this CPU has no AVX2: no vectorised update to compare");
+    return;
+  }
+  cv::Mat a, b;
+  std::vector<cv::Mat> images;
+  for (int f = 0; f < 20; ++f) {  // warm-up, not timed
+    ReadLooping(reader, images);
+    for (int path = 0; path < 2; ++path) {
+      for (int v = 0; v < views; ++v) {
+        if (detector) {
+          detectors[path]->Learn(v, images[v]);
+        } else {
+          models[path][v]->Apply(images[v], -1, &a, &b);
+        }
+      }
+    }
+  }
+  Clock::duration spent[2]{};
+  long view_frames = 0, iteration = 0;
+  for (auto _ : state) {
+    ReadLooping(reader, images);
+    for (int v = 0; v < views; ++v) {
+      for (int turn = 0; turn < 2; ++turn) {
+        const int path = (turn + iteration) % 2;  // which goes first alternates
+        const auto t0 = Clock::now();
+        if (detector) {
+          benchmark::DoNotOptimize(detectors[path]->Detect(v, images[v], frame_t(0)));
+        } else {
+          models[path][v]->Apply(images[v], -1, &a, &b);
+        }
+        spent[path] += Clock::now() - t0;
+      }
+    }
+    ++iteration;
+    view_frames += views;
+  }
+  state.counters["vectorised_ms"] = Ms(spent[0]) / view_frames;
+  state.counters["scalar_ms"] = Ms(spent[1]) / view_frames;
+  state.counters["scalar_over_vectorised"] = Ms(spent[1]) / Ms(spent[0]);
+}
+BENCHMARK(BM_VectorisedModel)
+    ->ArgNames({"detector", "downscale"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({1, 2})
     ->Unit(benchmark::kMillisecond);
 
 void BM_OnnxTestModel(benchmark::State& state) {

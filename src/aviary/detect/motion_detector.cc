@@ -1,6 +1,9 @@
 #include "aviary/detect/motion_detector.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
@@ -115,6 +118,104 @@ std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& 
   return masks;
 }
 
+std::vector<InstanceMask> ComponentMasks(const cv::Mat& binary, int min_area, camera_t camera,
+                                         frame_t frame) {
+  // Why by hand: OpenCV labels every pixel (a CV_32S image of the frame's size), which
+  // MasksFromLabels then reads back whole; the detector's masks cover a few percent of the
+  // frame, and their runs are what the masks are made of.
+  AVIARY_CHECK(binary.type() == CV_8UC1);
+  const int rows = binary.rows, cols = binary.cols;
+  std::vector<MaskRun> runs;
+  std::vector<std::size_t> row_first(static_cast<std::size_t>(rows) + 1);
+  for (int r = 0; r < rows; ++r) {
+    row_first[r] = runs.size();
+    const std::uint8_t* p = binary.ptr<std::uint8_t>(r);
+    int c = 0;
+    while (c < cols) {
+      while (c + 8 <= cols) {  // empty stretches eight bytes at a time
+        std::uint64_t word;
+        std::memcpy(&word, p + c, 8);
+        if (word != 0) break;
+        c += 8;
+      }
+      while (c < cols && p[c] == 0) ++c;
+      if (c == cols) break;
+      int end = c + 1;
+      while (end < cols && p[end] != 0) ++end;
+      runs.push_back({r, c, end});
+      c = end;
+    }
+  }
+  row_first[rows] = runs.size();
+  // Union-find over the runs; a set's root is its first run in raster order.
+  std::vector<std::size_t> parent(runs.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  const auto find = [&parent](std::size_t i) {
+    while (parent[i] != i) {
+      parent[i] = parent[parent[i]];
+      i = parent[i];
+    }
+    return i;
+  };
+  for (int r = 1; r < rows; ++r) {
+    std::size_t j = row_first[r - 1];
+    const std::size_t above_end = row_first[r];
+    for (std::size_t i = row_first[r]; i < row_first[r + 1]; ++i) {
+      // Runs of the row above touch this one (8-connected) when they reach its columns
+      // widened by one on either side.
+      while (j < above_end && runs[j].col_end < runs[i].col_begin) ++j;
+      for (std::size_t k = j; k < above_end && runs[k].col_begin <= runs[i].col_end; ++k) {
+        const std::size_t a = find(i), b = find(k);
+        if (a < b) {
+          parent[b] = a;
+        } else if (b < a) {
+          parent[a] = b;
+        }
+      }
+    }
+  }
+  // Per set: area and the first 2x2 block (block row, block column) any of its runs starts in.
+  struct Component {
+    long area = 0;
+    long block = 0;
+  };
+  const long block_cols = cols / 2 + 1;
+  std::vector<long> root_index(runs.size(), -1);
+  std::vector<Component> components;
+  std::vector<std::size_t> roots;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const std::size_t root = find(i);
+    parent[i] = root;
+    const long block = (runs[i].row / 2) * block_cols + runs[i].col_begin / 2;
+    if (root_index[root] < 0) {
+      root_index[root] = static_cast<long>(components.size());
+      components.push_back({0, block});
+      roots.push_back(root);
+    }
+    Component& component = components[root_index[root]];
+    component.area += runs[i].col_end - runs[i].col_begin;
+    component.block = std::min(component.block, block);
+  }
+  std::vector<int> order;
+  for (std::size_t k = 0; k < components.size(); ++k) {
+    if (components[k].area >= min_area) order.push_back(static_cast<int>(k));
+  }
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return components[a].block < components[b].block; });
+  std::vector<int> mask_of(components.size(), -1);
+  std::vector<InstanceMask> masks(order.size());
+  for (std::size_t m = 0; m < order.size(); ++m) {
+    mask_of[order[m]] = static_cast<int>(m);
+    masks[m].camera = camera;
+    masks[m].frame = frame;
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) {  // raster order: each mask's runs sorted
+    const int m = mask_of[root_index[parent[i]]];
+    if (m >= 0) masks[m].runs.push_back(runs[i]);
+  }
+  return masks;
+}
+
 struct MotionDetector::View {
   // Without hysteresis OpenCV's MOG2; with it one model labelled at both thresholds
   // (dual_mog2.h: the same labels as two MOG2s, for one update and half the memory).
@@ -125,6 +226,7 @@ struct MotionDetector::View {
   // Shadow masks: the cleaned-up shadow pixels and their components.
   cv::Mat shadow, weak_shadow, shadow_labels, shadow_stats, shadow_cleaned;
   cv::Mat fill;  // hysteresis: the flood fills' mask
+  bool shadow_ready = false;  // `shadow` holds this frame's shadow masks
   long frames_seen = 0;  // frames the model has learned
 };
 
@@ -249,6 +351,7 @@ MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
       view->dual_model = std::make_unique<DualThresholdMog2>(
           options_.history, options_.var_threshold, options_.weak_var_threshold,
           options_.detect_shadows);
+      view->dual_model->set_vectorised(options_.vectorised_model);
     } else {
       view->model = cv::createBackgroundSubtractorMOG2(
           options_.history, options_.var_threshold, options_.detect_shadows);
@@ -295,8 +398,11 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
     CleanForeground(view.weak_raw, options_, &view.weak_foreground);
     KeepTouching(view.foreground, &view.weak_foreground, &view.fill, &view.foreground);
   }
-  LabelComponents(view.foreground, &view.labels, &view.stats, &view.centroids);
-  view.shadow_labels.release();
+  // The components' label images only for the enclosed-shadow join, which reads them;
+  // otherwise Detect takes the masks from the runs (ComponentMasks).
+  const bool join = options_.shadow_join_share > 0;
+  if (join) LabelComponents(view.foreground, &view.labels, &view.stats, &view.centroids);
+  view.shadow_ready = false;
   if (!options_.shadow_masks || !options_.detect_shadows) return;
   // MOG2 labels every pixel of its first frame shadow (no mode yet to match): no shadow masks
   // until the model has seen a frame.
@@ -315,12 +421,13 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
     KeepTouching(view.shadow, &view.weak_shadow, &view.fill, &view.shadow);
   }
   view.shadow.setTo(0, view.foreground);
-  if (options_.shadow_join_share > 0) view.shadow.copyTo(view.shadow_cleaned);
+  if (join) view.shadow.copyTo(view.shadow_cleaned);
   cv::morphologyEx(view.shadow, view.shadow, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
+  view.shadow_ready = true;
+  if (!join) return;
   LabelComponents(view.shadow, &view.shadow_labels, &view.shadow_stats, &view.centroids);
-  if (options_.shadow_join_share > 0 &&
-      JoinEnclosedShadows(view.shadow_labels, &view.shadow_stats, view.shadow_cleaned,
+  if (JoinEnclosedShadows(view.shadow_labels, &view.shadow_stats, view.shadow_cleaned,
                           view.labels, options_.shadow_join_share, &view.shadow,
                           &view.foreground)) {
     // The foreground grew: its components again.
@@ -336,11 +443,15 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
   View& view = *views_[view_index];
   const int f = options_.downscale;
   const int min_area = (options_.min_area + f * f - 1) / (f * f);  // at the reduced size
+  const bool join = options_.shadow_join_share > 0;  // label images made (Update)
   std::vector<InstanceMask> masks =
-      MasksFromLabels(view.labels, view.stats, min_area, camera_t(view_index), frame);
-  if (!view.shadow_labels.empty()) {
-    std::vector<InstanceMask> shadows = MasksFromLabels(
-        view.shadow_labels, view.shadow_stats, min_area, camera_t(view_index), frame);
+      join ? MasksFromLabels(view.labels, view.stats, min_area, camera_t(view_index), frame)
+           : ComponentMasks(view.foreground, min_area, camera_t(view_index), frame);
+  if (view.shadow_ready) {
+    std::vector<InstanceMask> shadows =
+        join ? MasksFromLabels(view.shadow_labels, view.shadow_stats, min_area,
+                               camera_t(view_index), frame)
+             : ComponentMasks(view.shadow, min_area, camera_t(view_index), frame);
     for (auto& mask : shadows) {
       mask.source = InstanceMask::kShadow;
       masks.push_back(std::move(mask));

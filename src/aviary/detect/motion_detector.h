@@ -27,6 +27,9 @@ struct MotionDetectorOptions {
   // one model (DualThresholdMog2, dual_mog2.h: what two OpenCV MOG2s at the two thresholds
   // give, for about half their cost); without hysteresis OpenCV's MOG2 runs.
   double weak_var_threshold = 9;
+  // With hysteresis: DualThresholdMog2's eight-pixel AVX2 update where the CPU has it (false:
+  // its scalar update). The same labels bit for bit; there for the benchmark's baseline.
+  bool vectorised_model = true;
   bool detect_shadows = true;   // shadow pixels (MOG2 value 127) are never foreground
   // Shadow pixels, cleaned up like the foreground, become masks of their own (source
   // kShadow) instead of being dropped: the foreground masks stay those of shadow detection
@@ -86,6 +89,14 @@ void UpscaleMask(InstanceMask* mask, int factor, cv::Size image);
 // connectedComponents), one per label in 1..count-1 with at least `min_area` pixels.
 std::vector<InstanceMask> MasksFromLabels(const cv::Mat& labels, const cv::Mat& stats,
                                           int min_area, camera_t camera, frame_t frame);
+
+// The masks MasksFromLabels(LabelComponents(binary)) gives, the same runs in the same order
+// (each component's first 2x2 block in block-raster order, the order of Grana's BBDT labels),
+// from the runs of the nonzero pixels of a CV_8UC1 image joined by union-find (8-connected):
+// a cost in proportion to the rows and the runs, not to every pixel twice (a label image
+// written and read back), which on the detector's sparse masks is several times less.
+std::vector<InstanceMask> ComponentMasks(const cv::Mat& binary, int min_area, camera_t camera,
+                                         frame_t frame);
 
 class MotionDetector {
  public:

@@ -55,6 +55,54 @@ TEST(LabelComponents, SameLabelsStatsAndCentroidsAsOpenCvsDefault) {
   EXPECT_GT(components, 1000);
 }
 
+// The run-based components against the label image's: the same masks, runs and order, on
+// random images from 3 pixels to a frame's size (where OpenCV labels in parallel stripes),
+// sparse and dense, at several least areas.
+TEST(ComponentMasks, SameMasksInTheSameOrderAsTheLabelImages) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> side(1, 160);
+  std::uniform_real_distribution<double> unit(0, 1);
+  long masks_seen = 0;
+  for (int trial = 0; trial < 240; ++trial) {
+    const bool frame_sized = trial % 20 == 0;
+    cv::Mat image = cv::Mat::zeros(frame_sized ? 600 : side(rng), frame_sized ? 961 : side(rng),
+                                   CV_8UC1);
+    if (frame_sized) {  // blobs and specks on an empty frame, as the detector's masks
+      for (int b = 0; b < 60; ++b) {
+        const cv::Point centre(static_cast<int>(unit(rng) * image.cols),
+                               static_cast<int>(unit(rng) * image.rows));
+        cv::ellipse(image, centre, cv::Size(1 + static_cast<int>(unit(rng) * 25),
+                                            1 + static_cast<int>(unit(rng) * 12)),
+                    unit(rng) * 180, 0, 360, cv::Scalar(255), cv::FILLED);
+      }
+    }
+    const double density = (trial % 2 ? 0.6 : 0.08) * unit(rng);
+    const std::uint8_t value = trial % 5 == 0 ? 1 : 255;
+    for (int r = 0; r < image.rows; ++r) {
+      for (int c = 0; c < image.cols; ++c) {
+        if (unit(rng) < density) image.at<std::uint8_t>(r, c) = value;
+      }
+    }
+    if (trial % 3 == 0) cv::dilate(image, image, cv::Mat());
+    cv::Mat labels, stats, centroids;
+    LabelComponents(image, &labels, &stats, &centroids);
+    for (const int min_area : {1, 12}) {
+      const auto theirs = MasksFromLabels(labels, stats, min_area, camera_t(3), frame_t(9));
+      const auto ours = ComponentMasks(image, min_area, camera_t(3), frame_t(9));
+      ASSERT_EQ(ours.size(), theirs.size()) << "trial " << trial;
+      for (std::size_t m = 0; m < ours.size(); ++m) {
+        ASSERT_EQ(ours[m].runs, theirs[m].runs) << "trial " << trial << " mask " << m;
+        EXPECT_EQ(ours[m].camera, camera_t(3));
+        EXPECT_EQ(ours[m].frame, frame_t(9));
+        EXPECT_EQ(ours[m].step, 1);
+      }
+      masks_seen += static_cast<long>(ours.size());
+    }
+  }
+  EXPECT_GT(masks_seen, 5000);
+  EXPECT_TRUE(ComponentMasks(cv::Mat::zeros(5, 7, CV_8UC1), 1, camera_t(0), frame_t(0)).empty());
+}
+
 TEST(MotionDetector, PixelCapSubsamplesOnAGridSpreadOverTheBlob) {
   const InstanceMask full = DiscMask(200, 200, {100, 100}, 56);  // pi 56^2: about 9850 px
   ASSERT_NEAR(full.area(), 10000, 300);
