@@ -26,6 +26,19 @@ InstanceMask DiscMask(int width, int height, cv::Point centre, int radius) {
   return masks.at(0);
 }
 
+// Sets each pixel of *image to `value` with probability `density`, then dilates the image by
+// a 3x3 square when `dilate` (specks grown into blobs).
+void AddSpecks(double density, std::uint8_t value, bool dilate, std::mt19937& rng,
+               cv::Mat* image) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int r = 0; r < image->rows; ++r) {
+    for (int c = 0; c < image->cols; ++c) {
+      if (unit(rng) < density) image->at<std::uint8_t>(r, c) = value;
+    }
+  }
+  if (dilate) cv::dilate(*image, *image, cv::Mat());
+}
+
 // LabelComponents picks OpenCV's block-based algorithm for speed; the masks' order follows its
 // labels, so they must be OpenCV's default labels (and stats, centroids) exactly: random masks
 // of odd and even sizes, sparse to dense, specks and dilated blobs.
@@ -35,14 +48,8 @@ TEST(LabelComponents, SameLabelsStatsAndCentroidsAsOpenCvsDefault) {
   std::uniform_real_distribution<double> unit(0, 1);
   int components = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    cv::Mat image(side(rng), side(rng), CV_8UC1);
-    const double density = 0.6 * unit(rng);
-    for (int r = 0; r < image.rows; ++r) {
-      for (int c = 0; c < image.cols; ++c) {
-        image.at<std::uint8_t>(r, c) = unit(rng) < density ? 255 : 0;
-      }
-    }
-    if (trial % 3 == 0) cv::dilate(image, image, cv::Mat());
+    cv::Mat image = cv::Mat::zeros(side(rng), side(rng), CV_8UC1);
+    AddSpecks(0.6 * unit(rng), 255, trial % 3 == 0, rng, &image);
     cv::Mat labels, stats, centroids, their_labels, their_stats, their_centroids;
     const int n = LabelComponents(image, &labels, &stats, &centroids);
     ASSERT_EQ(n, cv::connectedComponentsWithStats(image, their_labels, their_stats,
@@ -76,14 +83,8 @@ TEST(ComponentMasks, SameMasksInTheSameOrderAsTheLabelImages) {
                     unit(rng) * 180, 0, 360, cv::Scalar(255), cv::FILLED);
       }
     }
-    const double density = (trial % 2 ? 0.6 : 0.08) * unit(rng);
-    const std::uint8_t value = trial % 5 == 0 ? 1 : 255;
-    for (int r = 0; r < image.rows; ++r) {
-      for (int c = 0; c < image.cols; ++c) {
-        if (unit(rng) < density) image.at<std::uint8_t>(r, c) = value;
-      }
-    }
-    if (trial % 3 == 0) cv::dilate(image, image, cv::Mat());
+    AddSpecks((trial % 2 ? 0.6 : 0.08) * unit(rng), trial % 5 == 0 ? 1 : 255, trial % 3 == 0,
+              rng, &image);
     cv::Mat labels, stats, centroids;
     LabelComponents(image, &labels, &stats, &centroids);
     for (const int min_area : {1, 12}) {
