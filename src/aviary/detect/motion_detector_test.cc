@@ -63,7 +63,7 @@ TEST(LabelComponents, SameLabelsStatsAndCentroidsAsOpenCvsDefault) {
 }
 
 // The run-based components against the label image's: the same masks, runs and order, on
-// random images from 3 pixels to a frame's size (where OpenCV labels in parallel stripes),
+// random images from one pixel to a frame's size (where OpenCV labels in parallel stripes),
 // sparse and dense, at several least areas.
 TEST(ComponentMasks, SameMasksInTheSameOrderAsTheLabelImages) {
   std::mt19937 rng(11);

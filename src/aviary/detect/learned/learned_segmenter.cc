@@ -424,7 +424,10 @@ LearnedMaps RunNetwork(SegNet& net, const cv::Mat& bgr, torch::Device device, bo
     cv::copyMakeBorder(bgr, padded, 0, h - bgr.rows, 0, w - bgr.cols, cv::BORDER_REPLICATE);
   }
   torch::NoGradGuard no_grad;
-  const torch::Tensor input = ImagesToTensor({padded}).to(device);
+  // Channels-last (NHWC) input: libtorch's oneDNN convolutions then run in that layout, about
+  // twice as fast on the CPU as on NCHW tensors (docs/detect.md "Cost of the network").
+  const torch::Tensor input =
+      ImagesToTensor({padded}).to(device).contiguous(torch::MemoryFormat::ChannelsLast);
   // Channels 0 and 1 are logits of probabilities; 2 and 3 (centre head) offsets, as they are.
   // (The forward passes' outputs are fresh tensors: changed in place.)
   torch::Tensor maps_tensor = net->forward(input);
