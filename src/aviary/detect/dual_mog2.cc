@@ -198,6 +198,16 @@ __attribute__((target("avx2"))) void UpdateEight(
   const auto plane = [base, pixels](int m, int f) {
     return base + static_cast<std::size_t>(m * kFields + f) * pixels;
   };
+  // The two strongest modes' fields eight blocks ahead (64 pixels, 256 bytes a plane): the
+  // planes are a dozen streams at once, more than the hardware prefetcher follows; measured
+  // on s8's frames 200-399, 4.6-4.9 against 5.4-5.6 ms a view-frame (the strongest mode only
+  // 5.0-5.1 ms; four or sixteen blocks ahead about the same as eight).
+  constexpr int kAhead = 8 * 8;
+  for (int m = 0; m < 2; ++m) {
+    for (int f = 0; f < kFields; ++f) {
+      _mm_prefetch(reinterpret_cast<const char*>(plane(m, f) + kAhead), _MM_HINT_T0);
+    }
+  }
   __m256 x[channels];
   for (int c = 0; c < channels; ++c) {
     x[c] = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(
