@@ -183,7 +183,7 @@ void UpdatePixel(const PixelModes<channels>& g, std::uint8_t* used, const float*
 // pixels whose mode count, fit or prune differ), with the same operations in the same order
 // (multiplications and additions apart: no FMA), so every bit of the model and the labels is
 // UpdatePixel's. Why by hand: the update is one data-dependent loop per pixel that no
-// library provides and compilers do not vectorise; it is most of the detector's time. The
+// library provides and compilers do not vectorise; it was half of the detector's time. The
 // rare steps (a new mode, the shadow test) run per pixel through the scalar code.
 __attribute__((target("avx2"))) inline int AnyLane(__m256 mask) {
   return _mm256_movemask_ps(mask);

@@ -14,8 +14,8 @@
 // cv::BackgroundSubtractorMOG2 with that threshold gives (tested pixel for pixel on real
 // video, dual_mog2_test.cc). Where the CPU has AVX2 the update runs on eight neighbouring
 // pixels at once, with the same float operations in the same order, so the labels are the
-// same bits either way (both paths are tested against OpenCV): 2 to 3 times faster than the
-// scalar update and than OpenCV's one MOG2 (docs/detect.md "Cost").
+// same bits either way (both paths are tested against OpenCV): about twice as fast as the
+// scalar update and as OpenCV's one MOG2 (1.9-2.4x measured, docs/detect.md "Cost").
 #pragma once
 
 #include <cstdint>

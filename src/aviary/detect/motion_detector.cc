@@ -182,7 +182,6 @@ std::vector<InstanceMask> ComponentMasks(const cv::Mat& binary, int min_area, ca
   const long block_cols = cols / 2 + 1;
   std::vector<long> root_index(runs.size(), -1);
   std::vector<Component> components;
-  std::vector<std::size_t> roots;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const std::size_t root = find(i);
     parent[i] = root;
@@ -190,7 +189,6 @@ std::vector<InstanceMask> ComponentMasks(const cv::Mat& binary, int min_area, ca
     if (root_index[root] < 0) {
       root_index[root] = static_cast<long>(components.size());
       components.push_back({0, block});
-      roots.push_back(root);
     }
     Component& component = components[root_index[root]];
     component.area += runs[i].col_end - runs[i].col_begin;
