@@ -134,8 +134,8 @@ BENCHMARK(BM_Motion)
 
 // The background model alone on 16 decoded frames of every view (decoding not timed): two
 // OpenCV MOG2 models at the strict and the weak threshold (kind 0, the hysteresis before
-// 2026-12-21), one (kind 1, no hysteresis) or DualThresholdMog2 with both labels (kind 2; kind
-// 3 with its scalar update, the same bits).
+// 2026-12-21), one (kind 1, no hysteresis) or DualThresholdMog2 with both labels (kind 2; its
+// update's two paths against each other: BM_VectorisedModel).
 void BM_BackgroundModel(benchmark::State& state) {
   MultiViewReader reader(*TheScene().recording);
   const int views = static_cast<int>(reader.camera_count());
