@@ -131,15 +131,10 @@ void UpdatePixel(const PixelModes<channels>& g, std::uint8_t* used, const float*
     if (!fits) {
       const float var = g.variance(m);
       float diff[channels];
-      float dist2;
-      if constexpr (channels == 3) {
-        diff[0] = g.mean(m, 0) - data[0];
-        diff[1] = g.mean(m, 1) - data[1];
-        diff[2] = g.mean(m, 2) - data[2];
-        dist2 = diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2];
-      } else {
-        diff[0] = g.mean(m, 0) - data[0];
-        dist2 = diff[0] * diff[0];
+      float dist2 = 0;  // (0 + d0^2) + d1^2 + d2^2: the same bits as MOG2's sum
+      for (int c = 0; c < channels; ++c) {
+        diff[c] = g.mean(m, c) - data[c];
+        dist2 += diff[c] * diff[c];
       }
       // The two labels: the only place the thresholds enter (and the shadow test).
       if (total < kBackgroundRatio) {

@@ -81,6 +81,25 @@ void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas) {
   }
 }
 
+void AppendRuns(const cv::Mat& binary, cv::Point offset, std::vector<MaskRun>* runs) {
+  AVIARY_CHECK(binary.type() == CV_8UC1);
+  for (int r = 0; r < binary.rows; ++r) {
+    const std::uint8_t* row = binary.ptr<std::uint8_t>(r);
+    int c = 0;
+    while (c < binary.cols) {
+      for (std::uint64_t word; c + 8 <= binary.cols; c += 8) {
+        std::memcpy(&word, row + c, 8);
+        if (word != 0) break;
+      }
+      while (c < binary.cols && row[c] == 0) ++c;
+      if (c >= binary.cols) break;
+      const int begin = c;
+      while (c < binary.cols && row[c] != 0) ++c;
+      runs->push_back({r + offset.y, begin + offset.x, c + offset.x});
+    }
+  }
+}
+
 double MaskElongation(const InstanceMask& mask) {
   // Sums over the kept pixels' centres, in closed form per run, so that the mask is never
   // rasterised (cv::moments would need an image of it); long double: sums of squares of

@@ -71,6 +71,11 @@ double MaskElongation(const InstanceMask& mask);
 // canvas's top-left pixel; what falls outside the canvas is clipped.
 void PaintMask(const InstanceMask& mask, cv::Point origin, cv::Mat* canvas);
 
+// Appends the runs of the non-zero pixels of CV_8UC1 `binary`, shifted by `offset`, to
+// `runs` (row-major, so sorted when `runs` ends above offset.y). Empty stretches are skipped
+// eight bytes at a time: the detector's masks cover a few percent of a frame.
+void AppendRuns(const cv::Mat& binary, cv::Point offset, std::vector<MaskRun>* runs);
+
 // The mean absolute difference (grey levels, the three channels averaged) between the BGR
 // images `now` and `then` over the mask's kept pixels; `then` may be a crop of the image whose
 // top-left pixel is at `origin` in image coordinates. Pixels outside either image are skipped;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
@@ -123,30 +122,14 @@ std::vector<InstanceMask> ComponentMasks(const cv::Mat& binary, int min_area, ca
   // Why by hand: OpenCV labels every pixel (a CV_32S image of the frame's size), which
   // MasksFromLabels then reads back whole; the detector's masks cover a few percent of the
   // frame, and their runs are what the masks are made of.
-  AVIARY_CHECK(binary.type() == CV_8UC1);
   const int rows = binary.rows, cols = binary.cols;
   std::vector<MaskRun> runs;
-  std::vector<std::size_t> row_first(static_cast<std::size_t>(rows) + 1);
-  for (int r = 0; r < rows; ++r) {
-    row_first[r] = runs.size();
-    const std::uint8_t* p = binary.ptr<std::uint8_t>(r);
-    int c = 0;
-    while (c < cols) {
-      while (c + 8 <= cols) {  // empty stretches eight bytes at a time
-        std::uint64_t word;
-        std::memcpy(&word, p + c, 8);
-        if (word != 0) break;
-        c += 8;
-      }
-      while (c < cols && p[c] == 0) ++c;
-      if (c == cols) break;
-      int end = c + 1;
-      while (end < cols && p[end] != 0) ++end;
-      runs.push_back({r, c, end});
-      c = end;
-    }
+  AppendRuns(binary, {0, 0}, &runs);
+  std::vector<std::size_t> row_first(static_cast<std::size_t>(rows) + 1);  // first run of row r
+  for (std::size_t r = 0, i = 0; r < row_first.size(); ++r) {
+    while (i < runs.size() && runs[i].row < static_cast<int>(r)) ++i;
+    row_first[r] = i;
   }
-  row_first[rows] = runs.size();
   // Union-find over the runs; a set's root is its first run in raster order.
   std::vector<std::size_t> parent(runs.size());
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;

@@ -186,21 +186,6 @@ void SegmenterOptions::Check() const {
   }
 }
 
-void AppendRuns(const cv::Mat& binary, cv::Point offset, std::vector<MaskRun>* runs) {
-  AVIARY_CHECK(binary.type() == CV_8UC1);
-  for (int r = 0; r < binary.rows; ++r) {
-    const std::uint8_t* row = binary.ptr<std::uint8_t>(r);
-    int c = 0;
-    while (c < binary.cols) {
-      while (c < binary.cols && row[c] == 0) ++c;
-      if (c >= binary.cols) break;
-      const int begin = c;
-      while (c < binary.cols && row[c] != 0) ++c;
-      runs->push_back({r + offset.y, begin + offset.x, c + offset.x});
-    }
-  }
-}
-
 std::vector<InstanceMask> DecodeAviaryOnnx(const cv::Mat& scores, const cv::Mat& masks,
                                            cv::Size frame_size, const SegmenterOptions& options,
                                            camera_t camera, frame_t frame,

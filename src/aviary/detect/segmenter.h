@@ -128,8 +128,4 @@ std::vector<InstanceMask> DecodeMaskRcnn(const cv::Mat& detections, const cv::Ma
                                          camera_t camera, frame_t frame,
                                          const std::string& model);
 
-// Appends the runs of the non-zero pixels of CV_8UC1 `binary`, shifted by `offset`, to
-// `runs` (row-major, so sorted when `runs` ends above offset.y).
-void AppendRuns(const cv::Mat& binary, cv::Point offset, std::vector<MaskRun>* runs);
-
 }  // namespace aviary
