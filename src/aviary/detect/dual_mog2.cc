@@ -179,9 +179,85 @@ void UpdatePixel(const PixelModes<channels>& g, std::uint8_t* used, const float*
 // (multiplications and additions apart: no FMA), so every bit of the model and the labels is
 // UpdatePixel's. Why by hand: the update is one data-dependent loop per pixel that no
 // library provides and compilers do not vectorise; it was half of the detector's time. The
-// rare steps (a new mode, the shadow test) run per pixel through the scalar code.
+// rare step, a new mode, runs per pixel through the scalar code; the shadow test, which the
+// weak threshold's foreground needs at every frame, eight pixels at a time (ShadowEight).
 __attribute__((target("avx2"))) inline int AnyLane(__m256 mask) {
   return _mm256_movemask_ps(mask);
+}
+
+// IsShadow for the eight pixels at `base` (the lanes set in `lanes`), at both thresholds at
+// once: bit l of *strict (*weak) is IsShadow's answer for pixel l with the strict (weak)
+// threshold. The same float operations in the same order as IsShadow, per lane: a lane stops
+// where IsShadow returns false (a mode of zero brightness, or the background's weight share
+// reached), and once IsShadow would have returned true at a mode the lane's bit stays set.
+// Measured: the scalar test per pixel was 5.7% of `aviary detect`'s CPU time on s8 (the weak
+// threshold's foreground is tested at every frame).
+template <int channels>
+__attribute__((target("avx2"))) void ShadowEight(float* base, std::size_t pixels, const __m256* x,
+                                                 const std::uint8_t* used8, int lanes,
+                                                 const Rates& r, int* strict, int* weak) {
+  constexpr int kFields = 2 + channels;
+  const auto plane = [base, pixels](int m, int f) {
+    return base + static_cast<std::size_t>(m * kFields + f) * pixels;
+  };
+  const __m256i modes =
+      _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(used8)));
+  int most = 0;
+  for (int l = 0; l < 8; ++l) {
+    if (lanes >> l & 1) most = std::max<int>(most, used8[l]);
+  }
+  const __m256i lane_bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  __m256 alive = _mm256_castsi256_ps(
+      _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(lanes), lane_bits), lane_bits));
+  const __m256 zero = _mm256_setzero_ps(), tau = _mm256_set1_ps(kShadowTau),
+               ratio = _mm256_set1_ps(kBackgroundRatio), tb_strict = _mm256_set1_ps(r.strict),
+               tb_weak = _mm256_set1_ps(r.weak);
+  __m256 weight_sum = zero, found_strict = zero, found_weak = zero;
+  for (int m = 0; m < most; ++m) {
+    const __m256 active =
+        _mm256_and_ps(alive, _mm256_castsi256_ps(_mm256_cmpgt_epi32(modes, _mm256_set1_epi32(m))));
+    if (!AnyLane(active)) break;
+    __m256 mean[channels];
+    __m256 numerator = zero, denominator = zero;
+    for (int c = 0; c < channels; ++c) {
+      mean[c] = _mm256_loadu_ps(plane(m, 2 + c));
+      numerator = _mm256_add_ps(numerator, _mm256_mul_ps(x[c], mean[c]));
+      denominator = _mm256_add_ps(denominator, _mm256_mul_ps(mean[c], mean[c]));
+    }
+    const __m256 dark = _mm256_cmp_ps(denominator, zero, _CMP_EQ_OQ);  // IsShadow: false
+    alive = _mm256_andnot_ps(_mm256_and_ps(active, dark), alive);
+    const __m256 testing = _mm256_and_ps(
+        _mm256_andnot_ps(dark, active),
+        _mm256_and_ps(_mm256_cmp_ps(numerator, denominator, _CMP_LE_OQ),
+                      _mm256_cmp_ps(numerator, _mm256_mul_ps(tau, denominator), _CMP_GE_OQ)));
+    if (AnyLane(testing)) {
+      const __m256 a = _mm256_div_ps(numerator, denominator);
+      __m256 distortion = zero;
+      for (int c = 0; c < channels; ++c) {
+        const __m256 d = _mm256_sub_ps(_mm256_mul_ps(a, mean[c]), x[c]);
+        distortion = _mm256_add_ps(distortion, _mm256_mul_ps(d, d));
+      }
+      const __m256 var = _mm256_loadu_ps(plane(m, 1));
+      // tb * variance * a * a, left to right (no lambda: it would not be compiled for AVX2)
+      const __m256 var_a_strict = _mm256_mul_ps(_mm256_mul_ps(tb_strict, var), a);
+      const __m256 var_a_weak = _mm256_mul_ps(_mm256_mul_ps(tb_weak, var), a);
+      found_strict = _mm256_or_ps(
+          found_strict, _mm256_and_ps(testing, _mm256_cmp_ps(distortion,
+                                                             _mm256_mul_ps(var_a_strict, a),
+                                                             _CMP_LT_OQ)));
+      found_weak = _mm256_or_ps(
+          found_weak, _mm256_and_ps(testing, _mm256_cmp_ps(distortion,
+                                                           _mm256_mul_ps(var_a_weak, a),
+                                                           _CMP_LT_OQ)));
+    }
+    const __m256 live = _mm256_andnot_ps(dark, active);
+    weight_sum =
+        _mm256_blendv_ps(weight_sum, _mm256_add_ps(weight_sum, _mm256_loadu_ps(plane(m, 0))), live);
+    alive =
+        _mm256_andnot_ps(_mm256_and_ps(live, _mm256_cmp_ps(weight_sum, ratio, _CMP_GT_OQ)), alive);
+  }
+  *strict = AnyLane(found_strict) & lanes;
+  *weak = AnyLane(found_weak) & lanes;
 }
 
 template <int channels>
@@ -314,12 +390,22 @@ __attribute__((target("avx2"))) void UpdateEight(
     return;
   }
   for (int l = 0; l < 8; ++l) {
+    if (!(unfit >> l & 1)) continue;
     const PixelModes<channels> g{base + l, pixels};
     float data[channels];
     for (int c = 0; c < channels; ++c) data[c] = input[c][l];
-    if (unfit >> l & 1) used8[l] = static_cast<std::uint8_t>(AddMode(g, counts[l], data, r.alpha, r.keep));
-    out_strict[l] = Label(!(strict_foreground >> l & 1), data, used8[l], g, r.strict, r.shadows);
-    out_weak[l] = Label(!(weak_foreground >> l & 1), data, used8[l], g, r.weak, r.shadows);
+    used8[l] = static_cast<std::uint8_t>(AddMode(g, counts[l], data, r.alpha, r.keep));
+  }
+  int shadow_strict = 0, shadow_weak = 0;
+  if (r.shadows && (strict_foreground | weak_foreground) != 0) {
+    ShadowEight<channels>(base, pixels, x, used8, strict_foreground | weak_foreground, r,
+                          &shadow_strict, &shadow_weak);
+  }
+  for (int l = 0; l < 8; ++l) {
+    out_strict[l] = !(strict_foreground >> l & 1) ? 0
+                    : (shadow_strict >> l & 1)    ? kShadowValue
+                                                  : 255;
+    out_weak[l] = !(weak_foreground >> l & 1) ? 0 : (shadow_weak >> l & 1) ? kShadowValue : 255;
   }
 }
 #endif
