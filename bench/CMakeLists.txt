@@ -10,7 +10,7 @@ add_executable(social_bench social_bench.cc)
 target_link_libraries(social_bench PRIVATE aviary_social benchmark::benchmark)
 add_executable(detect_bench detect_bench.cc)
 target_link_libraries(detect_bench PRIVATE aviary_detect aviary_sim benchmark::benchmark opencv_core
-                      opencv_video TBB::tbb)
+                      opencv_imgproc opencv_video TBB::tbb)
 target_compile_definitions(detect_bench PRIVATE
   AVIARY_DETECT_TESTDATA="${PROJECT_SOURCE_DIR}/src/aviary/detect/testdata")
 add_executable(reconstruct_bench reconstruct_bench.cc)

@@ -14,18 +14,32 @@
 //                    two models on the same frames, the two timed in turn every view-frame so
 //                    that the machine's noise falls on both alike: model alone (detector:0) or
 //                    the whole MotionDetector with its clean-up (detector:1), at downscale 1 or 2;
+//   BM_CleanUp       the clean-up of one view-frame's MOG2 labels (its four binary images: the
+//                    foreground and the non-background at both hysteresis thresholds, each
+//                    thresholded, opened by a 3x3 and closed by a 5x5 ellipse) with OpenCV's
+//                    cv::threshold + cv::morphologyEx against the packed images of
+//                    binary_morphology.h, timed in turn on the same labels; the benchmark stops
+//                    with an error if the two differ by a pixel;
+//   BM_Hysteresis    the hysteresis of one view-frame (the components of the weak labels'
+//                    clean-up that touch the strict one's, for the foreground and for the
+//                    non-background): one OpenCV flood fill per kept component, as the detector
+//                    did until 2026-12-21, against Hysteresis (binary_morphology.h) on the
+//                    packed images, timed in turn; an error if the two differ by a pixel;
 //   BM_OnnxTestModel the test ONNX model (src/aviary/detect/testdata/colour_blobs.onnx) on
 //                    decoded frames: inference + decoding of its outputs.
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <memory>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include "aviary/detect/binary_morphology.h"
 #include "aviary/detect/dual_mog2.h"
 #include "aviary/detect/motion_detector.h"
 #include "aviary/detect/segmenter.h"
@@ -248,6 +262,142 @@ BENCHMARK(BM_VectorisedModel)
     ->Args({1, 1})
     ->Args({1, 2})
     ->Unit(benchmark::kMillisecond);
+
+void BM_CleanUp(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  const int views = static_cast<int>(reader.camera_count());
+  std::vector<std::unique_ptr<DualThresholdMog2>> models;
+  for (int v = 0; v < views; ++v) {
+    models.push_back(std::make_unique<DualThresholdMog2>(500, 64, 9, true));
+  }
+  std::vector<cv::Mat> images;
+  std::vector<std::array<cv::Mat, 2>> labels(views);  // per view: strict and weak labels
+  for (int f = 0; f < 20; ++f) {  // the models settle; not timed
+    ReadLooping(reader, images);
+    for (int v = 0; v < views; ++v) models[v]->Apply(images[v], -1, &labels[v][0], &labels[v][1]);
+  }
+  const cv::Mat open = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
+  const cv::Mat close = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
+  BinaryMorphology packed_open(open), packed_close(close);
+  BitImage bits;
+  cv::Mat by_opencv[4], by_packing[4];
+  Clock::duration spent[2]{};
+  long view_frames = 0, iteration = 0;
+  for (auto _ : state) {
+    ReadLooping(reader, images);
+    for (int v = 0; v < views; ++v) {
+      models[v]->Apply(images[v], -1, &labels[v][0], &labels[v][1]);
+      for (int turn = 0; turn < 2; ++turn) {
+        const int path = (turn + iteration) % 2;  // which goes first alternates
+        const auto t0 = Clock::now();
+        for (int k = 0; k < 4; ++k) {
+          const cv::Mat& raw = labels[v][k / 2];
+          const int threshold = k % 2 == 0 ? 200 : 0;  // foreground; not background
+          if (path == 0) {
+            cv::threshold(raw, by_opencv[k], threshold, 255, cv::THRESH_BINARY);
+            cv::morphologyEx(by_opencv[k], by_opencv[k], cv::MORPH_OPEN, open);
+            cv::morphologyEx(by_opencv[k], by_opencv[k], cv::MORPH_CLOSE, close);
+          } else {
+            bits.Pack(raw, static_cast<std::uint8_t>(threshold));
+            packed_open.Open(&bits);
+            packed_close.Close(&bits);
+            bits.Unpack(&by_packing[k]);
+          }
+        }
+        spent[path] += Clock::now() - t0;
+      }
+      for (int k = 0; k < 4; ++k) {
+        if (cv::norm(by_opencv[k], by_packing[k], cv::NORM_INF) != 0) {
+          state.SkipWithError("the packed clean-up differs from OpenCV's");
+          return;
+        }
+      }
+    }
+    ++iteration;
+    view_frames += views;
+  }
+  state.counters["opencv_ms"] = Ms(spent[0]) / view_frames;
+  state.counters["packed_ms"] = Ms(spent[1]) / view_frames;
+  state.counters["opencv_over_packed"] = Ms(spent[0]) / Ms(spent[1]);
+}
+BENCHMARK(BM_CleanUp)->Unit(benchmark::kMillisecond);
+
+// The hysteresis as the detector did it until 2026-12-21, the baseline of BM_Hysteresis: one
+// OpenCV flood fill (8-connected, on weak | strong) from each strong pixel not yet filled.
+void FloodFillHysteresis(const cv::Mat& strong, cv::Mat* weak, cv::Mat* fill, cv::Mat* kept) {
+  cv::bitwise_or(*weak, strong, *weak);
+  fill->create(strong.rows + 2, strong.cols + 2, CV_8UC1);
+  fill->setTo(0);
+  constexpr int kFlags = 8 | cv::FLOODFILL_MASK_ONLY | (255 << 8);
+  for (int r = 0; r < strong.rows; ++r) {
+    const std::uint8_t* on = strong.ptr<std::uint8_t>(r);
+    const std::uint8_t* done = fill->ptr<std::uint8_t>(r + 1) + 1;
+    for (int c = 0; c < strong.cols; ++c) {
+      if (on[c] == 0 || done[c] != 0) continue;
+      cv::floodFill(*weak, *fill, cv::Point(c, r), 255, nullptr, 0, 0, kFlags);
+    }
+  }
+  (*fill)(cv::Rect(1, 1, strong.cols, strong.rows)).copyTo(*kept);
+}
+
+void BM_Hysteresis(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  const int views = static_cast<int>(reader.camera_count());
+  std::vector<std::unique_ptr<DualThresholdMog2>> models;
+  for (int v = 0; v < views; ++v) {
+    models.push_back(std::make_unique<DualThresholdMog2>(500, 64, 9, true));
+  }
+  std::vector<cv::Mat> images;
+  cv::Mat strict, weak;
+  for (int f = 0; f < 20; ++f) {  // the models settle; not timed
+    ReadLooping(reader, images);
+    for (int v = 0; v < views; ++v) models[v]->Apply(images[v], -1, &strict, &weak);
+  }
+  BinaryMorphology open(cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  BinaryMorphology close(cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+  Hysteresis hysteresis;
+  BitImage packed[4], kept;
+  cv::Mat cleaned[4], weak_copy, fill, by_fills, by_runs;
+  Clock::duration spent[2]{};
+  long view_frames = 0, iteration = 0;
+  for (auto _ : state) {
+    ReadLooping(reader, images);
+    for (int v = 0; v < views; ++v) {
+      models[v]->Apply(images[v], -1, &strict, &weak);
+      for (int k = 0; k < 4; ++k) {  // the clean-ups, not timed: [0] strict and [1] weak
+        // foreground, [2] and [3] the same of the non-background
+        packed[k].Pack(k % 2 == 0 ? strict : weak, k < 2 ? 200 : 0);
+        open.Open(&packed[k]);
+        close.Close(&packed[k]);
+        packed[k].Unpack(&cleaned[k]);
+      }
+      for (int pair = 0; pair < 2; ++pair) {  // the foreground, then the non-background
+        for (int turn = 0; turn < 2; ++turn) {
+          const int path = (turn + iteration) % 2;  // which goes first alternates
+          if (path == 0) cleaned[2 * pair + 1].copyTo(weak_copy);  // the fills write into it
+          const auto t0 = Clock::now();
+          if (path == 0) {
+            FloodFillHysteresis(cleaned[2 * pair], &weak_copy, &fill, &by_fills);
+          } else {
+            hysteresis.KeepTouching(packed[2 * pair], packed[2 * pair + 1], &kept);
+            kept.Unpack(&by_runs);
+          }
+          spent[path] += Clock::now() - t0;
+        }
+        if (cv::norm(by_fills, by_runs, cv::NORM_INF) != 0) {
+          state.SkipWithError("the packed hysteresis differs from the flood fills'");
+          return;
+        }
+      }
+    }
+    ++iteration;
+    view_frames += views;
+  }
+  state.counters["flood_fills_ms"] = Ms(spent[0]) / view_frames;
+  state.counters["packed_ms"] = Ms(spent[1]) / view_frames;
+  state.counters["flood_fills_over_packed"] = Ms(spent[0]) / Ms(spent[1]);
+}
+BENCHMARK(BM_Hysteresis)->Unit(benchmark::kMillisecond);
 
 void BM_OnnxTestModel(benchmark::State& state) {
   MultiViewReader reader(*TheScene().recording);

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include "aviary/detect/binary_morphology.h"
 #include "aviary/detect/dual_mog2.h"
 #include "aviary/util/error.h"
 
@@ -197,61 +199,65 @@ std::vector<InstanceMask> ComponentMasks(const cv::Mat& binary, int min_area, ca
   return masks;
 }
 
+namespace {
+
+// The clean-up and hysteresis of MOG2's labels on packed images (binary_morphology.h: the
+// pixels of cv::threshold, cv::morphologyEx and of one OpenCV flood fill per kept component,
+// which it replaced, at a fraction of their cost).
+struct CleanUp {
+  explicit CleanUp(const MotionDetectorOptions& options) {
+    if (options.open_size > 1) open.emplace(Ellipse(options.open_size));
+    if (options.close_size > 1) close.emplace(Ellipse(options.close_size));
+  }
+  static cv::Mat Ellipse(int side) {
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(side, side));
+  }
+
+  // MOG2's output (0 background, 127 shadow, 255 foreground) -> *bits, the cleaned-up
+  // foreground (with_shadows: foreground or shadow, every pixel MOG2 does not take for
+  // background): an opening by an ellipse of side open_size, then a closing by one of side
+  // close_size (none for a side of 0 or 1).
+  void Clean(const cv::Mat& raw, BitImage* bits, bool with_shadows) {
+    bits->Pack(raw, with_shadows ? 0 : 200);  // shadows are 127 and foreground 255
+    if (open) open->Open(bits);
+    if (close) close->Close(bits);
+  }
+  // The same of the strict labels; with `weak_raw`, hysteresis as in Canny's edge linking:
+  // the 8-connected components of the union of both clean-ups that hold a pixel of the strict
+  // one (a low-contrast bird the strict threshold sees in specks is found whole; the weak
+  // threshold's noise specks, which touch nothing, make no mask).
+  void Clean(const cv::Mat& raw, const cv::Mat* weak_raw, BitImage* bits, bool with_shadows) {
+    Clean(raw, bits, with_shadows);
+    if (weak_raw == nullptr) return;
+    Clean(*weak_raw, &weak, with_shadows);
+    hysteresis.KeepTouching(*bits, weak, &kept);
+    std::swap(*bits, kept);
+  }
+
+  BitImage foreground, shadow, weak, kept;
+  std::optional<BinaryMorphology> open, close;
+  BinaryMorphology cross{cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3))};
+  Hysteresis hysteresis;
+};
+
+}  // namespace
+
 struct MotionDetector::View {
+  explicit View(const MotionDetectorOptions& options) : clean_up(options) {}
   // Without hysteresis OpenCV's MOG2; with it one model labelled at both thresholds
   // (dual_mog2.h: the same labels as two MOG2s, for one update and half the memory).
   cv::Ptr<cv::BackgroundSubtractorMOG2> model;
   std::unique_ptr<DualThresholdMog2> dual_model;
   cv::Mat small, input, raw, foreground, labels, stats, centroids;
-  cv::Mat weak_raw, weak_foreground;
+  cv::Mat weak_raw;
   // Shadow masks: the cleaned-up shadow pixels and their components.
-  cv::Mat shadow, weak_shadow, shadow_labels, shadow_stats, shadow_cleaned;
-  cv::Mat fill;  // hysteresis: the flood fills' mask
+  cv::Mat shadow, shadow_labels, shadow_stats, shadow_cleaned;
+  CleanUp clean_up;  // per view: it keeps scratch rows, and views run in parallel
   bool shadow_ready = false;  // `shadow` holds this frame's shadow masks
   long frames_seen = 0;  // frames the model has learned
 };
 
 namespace {
-
-// MOG2's output (0 background, 127 shadow, 255 foreground) -> the cleaned-up foreground
-// (with_shadows: foreground or shadow, every pixel MOG2 does not take for background).
-void CleanForeground(const cv::Mat& raw, const MotionDetectorOptions& options, cv::Mat* out,
-                     bool with_shadows = false) {
-  // Shadows are 127 and foreground 255.
-  cv::threshold(raw, *out, with_shadows ? 0 : 200, 255, cv::THRESH_BINARY);
-  if (options.open_size > 1) {
-    const cv::Mat kernel = cv::getStructuringElement(
-        cv::MORPH_ELLIPSE, cv::Size(options.open_size, options.open_size));
-    cv::morphologyEx(*out, *out, cv::MORPH_OPEN, kernel);
-  }
-  if (options.close_size > 1) {
-    const cv::Mat kernel = cv::getStructuringElement(
-        cv::MORPH_ELLIPSE, cv::Size(options.close_size, options.close_size));
-    cv::morphologyEx(*out, *out, cv::MORPH_CLOSE, kernel);
-  }
-}
-
-// Hysteresis, as in Canny's edge linking: *kept (may be `strong`) becomes the components
-// (8-connected) of *weak | strong that hold a strong pixel; *weak becomes the union. One of
-// OpenCV's flood fills per kept component, from its first strong pixel in raster order, so the
-// cost follows the kept pixels, not the weak threshold's noise specks all over the frame
-// (labelling the whole union cost more: docs/detect.md "Cost"). OpenCV has no hysteresis of
-// masks, hence these few lines.
-void KeepTouching(const cv::Mat& strong, cv::Mat* weak, cv::Mat* fill, cv::Mat* kept) {
-  cv::bitwise_or(*weak, strong, *weak);
-  fill->create(strong.rows + 2, strong.cols + 2, CV_8UC1);  // floodFill's mask: a 1-pixel rim
-  fill->setTo(0);
-  constexpr int kFlags = 8 | cv::FLOODFILL_MASK_ONLY | (255 << 8);
-  for (int r = 0; r < strong.rows; ++r) {
-    const std::uint8_t* on = strong.ptr<std::uint8_t>(r);
-    const std::uint8_t* done = fill->ptr<std::uint8_t>(r + 1) + 1;
-    for (int c = 0; c < strong.cols; ++c) {
-      if (on[c] == 0 || done[c] != 0) continue;
-      cv::floodFill(*weak, *fill, cv::Point(c, r), 255, nullptr, 0, 0, kFlags);
-    }
-  }
-  (*fill)(cv::Rect(1, 1, strong.cols, strong.rows)).copyTo(*kept);
-}
 
 // Takes into *foreground the components of `shadow` (labels, stats) whose ring, the pixels
 // within 2 (chessboard) of the component and not in it, lies at least `share` on the
@@ -327,7 +333,7 @@ MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
     : options_(options) {
   options_.Check();
   for (int v = 0; v < views; ++v) {
-    auto view = std::make_unique<View>();
+    auto view = std::make_unique<View>(options_);
     if (options_.weak_var_threshold > 0) {
       view->dual_model = std::make_unique<DualThresholdMog2>(
           options_.history, options_.var_threshold, options_.weak_var_threshold,
@@ -374,11 +380,10 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   }
   ++view.frames_seen;
   if (!masks) return;
-  CleanForeground(view.raw, options_, &view.foreground);
-  if (view.dual_model) {
-    CleanForeground(view.weak_raw, options_, &view.weak_foreground);
-    KeepTouching(view.foreground, &view.weak_foreground, &view.fill, &view.foreground);
-  }
+  CleanUp& clean_up = view.clean_up;
+  const cv::Mat* weak_raw = view.dual_model ? &view.weak_raw : nullptr;
+  clean_up.Clean(view.raw, weak_raw, &clean_up.foreground, false);
+  clean_up.foreground.Unpack(&view.foreground);
   // The components' label images only for the enclosed-shadow join, which reads them;
   // otherwise Detect takes the masks from the runs (ComponentMasks).
   const bool join = options_.shadow_join_share > 0;
@@ -396,15 +401,11 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   // foreground kept above; then an opening by a 3x3 cross, which removes the rims of 1-2
   // pixels the two clean-ups leave around every foreground blob, so that a shadow mask is a
   // shadow (or a bird MOG2 took for one), not a bird's outline.
-  CleanForeground(view.raw, options_, &view.shadow, true);
-  if (view.dual_model) {
-    CleanForeground(view.weak_raw, options_, &view.weak_shadow, true);
-    KeepTouching(view.shadow, &view.weak_shadow, &view.fill, &view.shadow);
-  }
-  view.shadow.setTo(0, view.foreground);
-  if (join) view.shadow.copyTo(view.shadow_cleaned);
-  cv::morphologyEx(view.shadow, view.shadow, cv::MORPH_OPEN,
-                   cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)));
+  clean_up.Clean(view.raw, weak_raw, &clean_up.shadow, true);
+  clean_up.shadow.AndNot(clean_up.foreground);
+  if (join) clean_up.shadow.Unpack(&view.shadow_cleaned);
+  clean_up.cross.Open(&clean_up.shadow);
+  clean_up.shadow.Unpack(&view.shadow);
   view.shadow_ready = true;
   if (!join) return;
   LabelComponents(view.shadow, &view.shadow_labels, &view.shadow_stats, &view.centroids);
