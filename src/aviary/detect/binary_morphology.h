@@ -20,7 +20,9 @@ namespace aviary {
 
 // A binary image, 64 pixels to a word: pixel (r, c) is bit c % 64 of word c / 64 of row r.
 // Each row has a border word on both sides, filled with the border's value before each
-// operation, so that a shift across a word boundary needs no test.
+// operation, so that a shift across a word boundary needs no test. The border words and the
+// bits past the last column hold no pixels: after an operation they are unspecified, and
+// whatever reads the image (Unpack, Hysteresis) leaves them out.
 class BitImage {
  public:
   // Packs the CV_8UC1 `image`: a pixel is set where its value exceeds `threshold`.

@@ -7,7 +7,13 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <mutex>
 #include <sstream>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -478,6 +484,16 @@ PixelCounts CountPixels(SegNet& net, const LearnedModelInfo& info,
 
 }  // namespace learned
 
+void KeepFreedMemory() {
+#if defined(__GLIBC__)
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+  });
+#endif
+}
+
 LearnedModelInfo ReadLearnedModelInfo(const std::filesystem::path& model) {
   std::ifstream in(model, std::ios::binary);
   if (!in) ThrowInput("{}: cannot open the model file", model.string());
@@ -520,6 +536,7 @@ std::unique_ptr<InstanceSegmenter> LoadLearnedSegmenter(const std::filesystem::p
     }
   }
   if (options.threads > 0) at::set_num_threads(options.threads);
+  KeepFreedMemory();
   if (!(options.threshold >= 0 && options.threshold < 1) ||
       !(options.core_threshold >= 0 && options.core_threshold < 1) || options.min_area < 0) {
     ThrowInput("learned segmenter overrides: thresholds in [0, 1), min area >= 0 (0: the model's)");

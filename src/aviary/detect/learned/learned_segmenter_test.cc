@@ -3,12 +3,18 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <tuple>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <opencv2/imgproc.hpp>
 
+#include "aviary/detect/learned/learned_segmenter.h"
 #include "aviary/detect/learned/training.h"
 #include "aviary/util/atomic_file.h"
 #include "aviary/util/error.h"
@@ -408,6 +414,24 @@ TEST(LearnedSegmenter, OptionsAreChecked) {
     EXPECT_THAT(error, HasSubstr("--device cuda"));
   }
 }
+
+#if defined(__GLIBC__)
+// After KeepFreedMemory a block far above glibc's mmap threshold comes from the heap, not a
+// fresh mapping (mallinfo2's hblks counts the mapped blocks), and freed it stays there.
+TEST(KeepFreedMemory, LargeBlocksComeFromTheHeap) {
+  KeepFreedMemory();
+  const std::size_t mapped_before = mallinfo2().hblks;
+  constexpr std::size_t kBytes = 64 << 20;  // twice the largest mmap threshold
+  for (int round = 0; round < 2; ++round) {
+    auto* block = static_cast<unsigned char*>(std::malloc(kBytes));
+    ASSERT_NE(block, nullptr);
+    block[0] = block[kBytes - 1] = 1;
+    EXPECT_EQ(mallinfo2().hblks, mapped_before) << "round " << round;
+    std::free(block);
+  }
+  EXPECT_GE(mallinfo2().arena, kBytes);  // the heap kept the memory
+}
+#endif
 
 }  // namespace
 }  // namespace aviary

@@ -181,6 +181,7 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
   at::set_num_threads(options.threads > 0
                           ? options.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
+  KeepFreedMemory();  // the activations' memory kept between batches (learned_segmenter.h)
   torch::manual_seed(options.seed);
   const int outputs = learned::Outputs(options.model);
   SegNet net(options.model.widths, outputs);
