@@ -31,6 +31,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
@@ -82,6 +83,15 @@ const Scene& TheScene() {
 }
 
 double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+// The counters of a benchmark that times a baseline and a new way in turn on the same
+// view-frames: <baseline>_ms and <ours>_ms a view-frame, and <baseline>_over_<ours>.
+void TurnCounters(benchmark::State& state, const std::string& baseline, Clock::duration base,
+                  const std::string& ours, Clock::duration own, long view_frames) {
+  state.counters[baseline + "_ms"] = Ms(base) / view_frames;
+  state.counters[ours + "_ms"] = Ms(own) / view_frames;
+  state.counters[baseline + "_over_" + ours] = Ms(base) / Ms(own);
+}
 
 // Reads the next frame of every view, from the start again at the end.
 void ReadLooping(MultiViewReader& reader, std::vector<cv::Mat>& images) {
@@ -252,9 +262,7 @@ void BM_VectorisedModel(benchmark::State& state) {
     ++iteration;
     view_frames += views;
   }
-  state.counters["vectorised_ms"] = Ms(spent[0]) / view_frames;
-  state.counters["scalar_ms"] = Ms(spent[1]) / view_frames;
-  state.counters["scalar_over_vectorised"] = Ms(spent[1]) / Ms(spent[0]);
+  TurnCounters(state, "scalar", spent[1], "vectorised", spent[0], view_frames);
 }
 BENCHMARK(BM_VectorisedModel)
     ->ArgNames({"detector", "downscale"})
@@ -263,19 +271,29 @@ BENCHMARK(BM_VectorisedModel)
     ->Args({1, 2})
     ->Unit(benchmark::kMillisecond);
 
-void BM_CleanUp(benchmark::State& state) {
-  MultiViewReader reader(*TheScene().recording);
-  const int views = static_cast<int>(reader.camera_count());
+// The detector's background model for every view (DualThresholdMog2 at the default
+// thresholds), settled on the recording's next 20 frame-sets (not timed).
+std::vector<std::unique_ptr<DualThresholdMog2>> SettledModels(MultiViewReader& reader,
+                                                              int views) {
   std::vector<std::unique_ptr<DualThresholdMog2>> models;
   for (int v = 0; v < views; ++v) {
     models.push_back(std::make_unique<DualThresholdMog2>(500, 64, 9, true));
   }
   std::vector<cv::Mat> images;
-  std::vector<std::array<cv::Mat, 2>> labels(views);  // per view: strict and weak labels
-  for (int f = 0; f < 20; ++f) {  // the models settle; not timed
+  cv::Mat strict, weak;
+  for (int f = 0; f < 20; ++f) {
     ReadLooping(reader, images);
-    for (int v = 0; v < views; ++v) models[v]->Apply(images[v], -1, &labels[v][0], &labels[v][1]);
+    for (int v = 0; v < views; ++v) models[v]->Apply(images[v], -1, &strict, &weak);
   }
+  return models;
+}
+
+void BM_CleanUp(benchmark::State& state) {
+  MultiViewReader reader(*TheScene().recording);
+  const int views = static_cast<int>(reader.camera_count());
+  auto models = SettledModels(reader, views);
+  std::vector<cv::Mat> images;
+  std::vector<std::array<cv::Mat, 2>> labels(views);  // per view: strict and weak labels
   const cv::Mat open = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
   const cv::Mat close = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
   BinaryMorphology packed_open(open), packed_close(close);
@@ -316,9 +334,7 @@ void BM_CleanUp(benchmark::State& state) {
     ++iteration;
     view_frames += views;
   }
-  state.counters["opencv_ms"] = Ms(spent[0]) / view_frames;
-  state.counters["packed_ms"] = Ms(spent[1]) / view_frames;
-  state.counters["opencv_over_packed"] = Ms(spent[0]) / Ms(spent[1]);
+  TurnCounters(state, "opencv", spent[0], "packed", spent[1], view_frames);
 }
 BENCHMARK(BM_CleanUp)->Unit(benchmark::kMillisecond);
 
@@ -343,16 +359,9 @@ void FloodFillHysteresis(const cv::Mat& strong, cv::Mat* weak, cv::Mat* fill, cv
 void BM_Hysteresis(benchmark::State& state) {
   MultiViewReader reader(*TheScene().recording);
   const int views = static_cast<int>(reader.camera_count());
-  std::vector<std::unique_ptr<DualThresholdMog2>> models;
-  for (int v = 0; v < views; ++v) {
-    models.push_back(std::make_unique<DualThresholdMog2>(500, 64, 9, true));
-  }
+  auto models = SettledModels(reader, views);
   std::vector<cv::Mat> images;
   cv::Mat strict, weak;
-  for (int f = 0; f < 20; ++f) {  // the models settle; not timed
-    ReadLooping(reader, images);
-    for (int v = 0; v < views; ++v) models[v]->Apply(images[v], -1, &strict, &weak);
-  }
   BinaryMorphology open(cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   BinaryMorphology close(cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
   Hysteresis hysteresis;
@@ -393,9 +402,7 @@ void BM_Hysteresis(benchmark::State& state) {
     ++iteration;
     view_frames += views;
   }
-  state.counters["flood_fills_ms"] = Ms(spent[0]) / view_frames;
-  state.counters["packed_ms"] = Ms(spent[1]) / view_frames;
-  state.counters["flood_fills_over_packed"] = Ms(spent[0]) / Ms(spent[1]);
+  TurnCounters(state, "flood_fills", spent[0], "packed", spent[1], view_frames);
 }
 BENCHMARK(BM_Hysteresis)->Unit(benchmark::kMillisecond);
 
