@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 #include <Eigen/LU>
@@ -106,6 +105,26 @@ double OccluderShare(const ViewGeometry& view, const InstanceMask& mask) {
 
 }  // namespace
 
+namespace {
+
+// Sets the bits [begin, end) of a bitmap row (64 pixels to a word).
+void SetBits(std::uint64_t* row, int begin, int end) {
+  if (end <= begin) return;
+  const int first = begin >> 6, last = (end - 1) >> 6;
+  const std::uint64_t all = ~std::uint64_t{0};
+  const std::uint64_t head = all << (begin & 63);
+  const std::uint64_t tail = (end & 63) ? ~(all << (end & 63)) : all;
+  if (first == last) {
+    row[first] |= head & tail;
+    return;
+  }
+  row[first] |= head;
+  for (int i = first + 1; i < last; ++i) row[i] = all;
+  row[last] |= tail;
+}
+
+}  // namespace
+
 void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>& in, int margin,
                       double occluder_share) {
   dropped_on_occluders = 0;
@@ -118,11 +137,13 @@ void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>&
     }
   }
   const int w = view.width(), h = view.height();
-  active.assign(static_cast<std::size_t>(w) * h, 0);
+  words_per_row = (w + 63) / 64;
+  const std::size_t words = static_cast<std::size_t>(words_per_row) * h;
+  active.assign(words, 0);
   if (margin > 0) {
     // Each run's block grown by the margin on every side: a square dilation of the active
     // pixels, run by run (a few hundred runs per view instead of a pass over the image).
-    near.assign(static_cast<std::size_t>(w) * h, 0);
+    near.assign(words, 0);
     for (std::size_t k = 0; k < in.size(); ++k) {
       if (left_out[k]) continue;
       const InstanceMask& mask = in[k];
@@ -132,7 +153,7 @@ void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>&
         const int c1 = std::min(w, run.col_end - 1 + step + margin);
         if (c1 <= c0) continue;
         for (int r = std::max(0, run.row - margin); r < std::min(h, run.row + step + margin); ++r) {
-          std::memset(&near[static_cast<std::size_t>(r) * w + c0], 1, c1 - c0);
+          SetBits(&near[static_cast<std::size_t>(r) * words_per_row], c0, c1);
         }
       }
     }
@@ -152,12 +173,14 @@ void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>&
     }
     const int step = std::max(1, mask.step);
     for (const MaskRun& run : mask.runs) {
+      // Each kept pixel's step x step block is active: the run's columns to the last block's
+      // end, on the block's rows.
+      for (int r = run.row; r < std::min(h, run.row + step); ++r) {
+        SetBits(&active[static_cast<std::size_t>(r) * words_per_row], run.col_begin,
+                std::min(w, run.col_end - 1 + step));
+      }
       for (int col = run.col_begin; col < run.col_end; ++col) {
-        // The block's pixels are active; the pixel itself stands at the block's centre.
-        for (int r = run.row; r < std::min(h, run.row + step); ++r) {
-          std::memset(&active[static_cast<std::size_t>(r) * w + col], 1,
-                      std::min(w, col + step) - col);
-        }
+        // The pixel itself stands at its block's centre.
         ActivePixel p;
         if (step == 1) {
           if (!view.Ideal(col, run.row, &p.ideal)) continue;
@@ -187,22 +210,22 @@ void ViewPixels::Fill(const ViewGeometry& view, const std::vector<InstanceMask>&
 namespace {
 
 // The bitmap's value at the raw pixel nearest `raw`; false outside the image (or no bitmap).
-bool At(const std::vector<std::uint8_t>& bitmap, const ViewGeometry& view,
+bool At(const std::vector<std::uint64_t>& bitmap, int words_per_row, const ViewGeometry& view,
         const Eigen::Vector2d& raw) {
   if (bitmap.empty()) return false;
   const int col = static_cast<int>(std::lround(raw.x())), row = static_cast<int>(std::lround(raw.y()));
   if (col < 0 || row < 0 || col >= view.width() || row >= view.height()) return false;
-  return bitmap[static_cast<std::size_t>(row) * view.width() + col] != 0;
+  return bitmap[static_cast<std::size_t>(row) * words_per_row + (col >> 6)] >> (col & 63) & 1;
 }
 
 }  // namespace
 
 bool ViewPixels::IsNear(const ViewGeometry& view, const Eigen::Vector2d& raw) const {
-  return At(near, view, raw);
+  return At(near, words_per_row, view, raw);
 }
 
 bool ViewPixels::IsActive(const ViewGeometry& view, const Eigen::Vector2d& raw) const {
-  return At(active, view, raw);
+  return At(active, words_per_row, view, raw);
 }
 
 }  // namespace aviary::reconstruct_internal

@@ -67,10 +67,15 @@ struct MaskPixels {
 struct ViewPixels {
   std::vector<ActivePixel> pixels;
   std::vector<MaskPixels> masks;
-  std::vector<std::uint8_t> active;  // width * height
+  // Bitmaps of the raw pixels, 64 to a word (pixel (r, c) is bit c % 64 of word
+  // r * words_per_row + c / 64): eight times smaller than bytes, so that the trifocal check's
+  // lookups in the other views (every triangulated point, up to six views) stay in the cache
+  // (byte maps of 8 views at 960x600 are 4.6 MB together; docs/reconstruct.md "Speed").
+  int words_per_row = 0;
+  std::vector<std::uint64_t> active;
   // With a margin m > 0: the pixels within m (Chebyshev distance) of an active pixel, for the
   // veto rule (a point that falls just beside a mask, where a perch cuts the bird, abstains).
-  std::vector<std::uint8_t> near;
+  std::vector<std::uint64_t> near;
   // With occluder_share in (0, 1] and occluders set on the view: a CNN mask with at least
   // that share of its pixels on the occluders' silhouette is left out (its MaskPixels is
   // empty and its pixels inactive): the network's perches, poles' feet and trays.
