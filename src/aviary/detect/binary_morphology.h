@@ -12,9 +12,10 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
+
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
-#include <vector>
 
 namespace aviary {
 

@@ -1,12 +1,12 @@
 #include "aviary/detect/binary_morphology.h"
 
-#include <fmt/format.h>
-#include <gtest/gtest.h>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace aviary {
 namespace {
