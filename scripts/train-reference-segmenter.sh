@@ -3,8 +3,13 @@
 # 2026-12-21 (model M3L, "Three scenes, three times the batches"): three simulated training
 # scenes at the evaluation's 960x600 (seeds 2, 3 and 6, 60 s at 10 Hz), then one `aviary
 # detect train` over all three with three times the one-scene recipe's batches (18,000).
-# About 3 min of rendering per scene and 8-15 min of training on 2 cores (CPU; a GPU is used
-# when libtorch sees one). Scenes already rendered in OUT_DIR are reused.
+# About 3 min of rendering per scene and about 10 min of training (CPU; a GPU is used when
+# libtorch sees one). Scenes already rendered in OUT_DIR are reused. The training runs on one
+# libtorch thread: that is how M3L was trained, and on one thread the training is
+# bit-reproducible, so a newcomer's model is M3L (measured 2026-12-21: the same 474,713 masks
+# and figures over s8's first minute). With two threads it took as long (606 against 602 s on
+# 2 cores) and gave another, worse model (docs/detect.md "A retraining of the reference
+# model").
 #
 # Usage: scripts/train-reference-segmenter.sh BUILD_DIR OUT_DIR [TRAINING_SEED]
 #   writes OUT_DIR/train-s{2,3,6}-960/ and OUT_DIR/M3L.pt (OUT_DIR/M3Ls<seed>.pt for a seed
@@ -49,6 +54,6 @@ datasets=$(IFS=,; echo "${scenes[*]}")
 # instead of 64 of one, and three times its 60 epochs of 100 batches.
 "$aviary" detect train --dataset "$datasets" --frames 22 --out "$model" --seed "$seed" \
   --input-scale 1 --widths 8,16,32,64 --epochs "$epochs" --steps 100 --batch 8 --crop 64 \
-  --bird-crops 0.3 --lr 3e-3 --min-area 20 --threads 2 --head centre --centre-sigma 4 \
+  --bird-crops 0.3 --lr 3e-3 --min-area 20 --threads 1 --head centre --centre-sigma 4 \
   --peak-radius 3 --offset-weight 0.2 --threshold 0.8 --core-threshold 0.3 --score-threshold 0.9
 echo "model: $model"
