@@ -36,6 +36,32 @@ cv::Point Anchor(const cv::Mat& kernel, cv::Point anchor) {
 
 }  // namespace
 
+namespace {
+
+// The bits of word i that lie in columns [begin, end), for the words begin / 64 ..
+// (end - 1) / 64.
+std::uint64_t RangeBits(int i, int begin, int end) {
+  std::uint64_t m = kAll;
+  if (i == begin >> 6) m &= kAll << (begin & 63);
+  if (i == (end - 1) >> 6 && (end & 63)) m &= ~(kAll << (end & 63));
+  return m;
+}
+
+}  // namespace
+
+void SetBits(std::uint64_t* row, int begin, int end) {
+  for (int i = begin >> 6; end > begin && i <= (end - 1) >> 6; ++i) {
+    row[i] |= RangeBits(i, begin, end);
+  }
+}
+
+bool AnyBits(const std::uint64_t* row, int begin, int end) {
+  for (int i = begin >> 6; end > begin && i <= (end - 1) >> 6; ++i) {
+    if (row[i] & RangeBits(i, begin, end)) return true;
+  }
+  return false;
+}
+
 void BitImage::Pack(const cv::Mat& image, std::uint8_t threshold) {
   AVIARY_CHECK(image.type() == CV_8UC1);
   Reset(image.rows, image.cols);
@@ -331,16 +357,7 @@ void Hysteresis::KeepTouching(const BitImage& strong, const BitImage& weak, BitI
     const int row_end = static_cast<int>(runs_.size());
     for (int k = row_begin; k < row_end; ++k) {
       parent_.push_back(k);
-      // Whether the run holds a strong pixel: its words of `strong`, masked to its columns.
-      const Run& run = runs_[k];
-      char touches = 0;
-      for (int i = run.begin >> 6; i <= (run.end - 1) >> 6 && !touches; ++i) {
-        std::uint64_t m = kAll;
-        if (i == run.begin >> 6) m &= kAll << (run.begin & 63);
-        if (i == (run.end - 1) >> 6 && (run.end & 63)) m &= ~(kAll << (run.end & 63));
-        touches = (s[i] & m) != 0;
-      }
-      touches_.push_back(touches);
+      touches_.push_back(AnyBits(s, runs_[k].begin, runs_[k].end));  // a strong pixel
     }
     // Join the runs that touch a run of the row above, diagonally too (8-connected): two
     // runs meet when each begins no later than the other ends.
@@ -366,14 +383,7 @@ void Hysteresis::KeepTouching(const BitImage& strong, const BitImage& weak, BitI
   }
   for (int k = 0; k < n; ++k) {
     if (!touches_[Find(k)]) continue;
-    const Run& run = runs_[k];
-    std::uint64_t* out = kept->row(run.row);
-    for (int i = run.begin >> 6; i <= (run.end - 1) >> 6; ++i) {
-      std::uint64_t m = kAll;
-      if (i == run.begin >> 6) m &= kAll << (run.begin & 63);
-      if (i == (run.end - 1) >> 6 && (run.end & 63)) m &= ~(kAll << (run.end & 63));
-      out[i] |= m;
-    }
+    SetBits(kept->row(runs_[k].row), runs_[k].begin, runs_[k].end);
   }
 }
 

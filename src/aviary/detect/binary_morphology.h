@@ -55,6 +55,11 @@ class BitImage {
   std::vector<std::uint64_t> bits_;
 };
 
+// Columns [begin, end) of a packed row (64 pixels to a word, pixel c bit c % 64 of word
+// c / 64): set them, or ask whether any is set. Nothing for end <= begin.
+void SetBits(std::uint64_t* row, int begin, int end);
+bool AnyBits(const std::uint64_t* row, int begin, int end);
+
 // Erosion and dilation by one structuring element, with the results of cv::erode and
 // cv::dilate at one iteration and their default border: pixels outside the image count as
 // set for an erosion and as unset for a dilation. The element is any whose points in each

@@ -1,7 +1,9 @@
 #include "aviary/detect/binary_morphology.h"
 
+#include <algorithm>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -235,6 +237,22 @@ TEST(BitImage, AndNotClearsTheOthersPixels) {
   cv::Mat out;
   x.Unpack(&out);
   EXPECT_EQ(Differences(out, a & ~b), 0);
+}
+
+// Every range of a 200-column row against a row of bytes: set, then asked for.
+TEST(BitRanges, SetAndAskEveryRange) {
+  for (int begin = 0; begin <= 200; begin += 7) {
+    for (int end = begin - 3; end <= 200; end += 5) {
+      std::vector<std::uint64_t> row(4, 0);
+      SetBits(row.data(), begin, std::max(end, 0));
+      for (int c = 0; c < 200; ++c) {
+        const bool set = row[c / 64] >> (c % 64) & 1;
+        ASSERT_EQ(set, c >= begin && c < end) << begin << ".." << end << " column " << c;
+        ASSERT_EQ(AnyBits(row.data(), c, c + 1), set);
+      }
+      EXPECT_EQ(AnyBits(row.data(), 0, 200), end > begin);
+    }
+  }
 }
 
 }  // namespace

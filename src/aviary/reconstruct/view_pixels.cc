@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 #include <tbb/parallel_for.h>
 
+#include "aviary/detect/binary_morphology.h"
 #include "aviary/util/error.h"
 
 namespace aviary::reconstruct_internal {
@@ -101,26 +102,6 @@ double OccluderShare(const ViewGeometry& view, const InstanceMask& mask) {
     }
   }
   return all > 0 ? double(on) / double(all) : 0.0;
-}
-
-}  // namespace
-
-namespace {
-
-// Sets the bits [begin, end) of a bitmap row (64 pixels to a word).
-void SetBits(std::uint64_t* row, int begin, int end) {
-  if (end <= begin) return;
-  const int first = begin >> 6, last = (end - 1) >> 6;
-  const std::uint64_t all = ~std::uint64_t{0};
-  const std::uint64_t head = all << (begin & 63);
-  const std::uint64_t tail = (end & 63) ? ~(all << (end & 63)) : all;
-  if (first == last) {
-    row[first] |= head & tail;
-    return;
-  }
-  row[first] |= head;
-  for (int i = first + 1; i < last; ++i) row[i] = all;
-  row[last] |= tail;
 }
 
 }  // namespace
