@@ -161,11 +161,15 @@ class EvalDetections : public Command {
     r.Add("join_shadows", &options_.join_shadows,
           "merge each view's shadow masks into the motion masks they touch first, as the 3D "
           "stage does (then --sources applies)");
+    r.Add("bird_views", &bird_views_,
+          "also print the N bird-views (one bird in one view over the frames) with the most "
+          "misses: where the recall is lost (0: none; the JSON has them all)");
     r.Add("json", &json_, "write every figure to this JSON file (and its .options.toml)");
   }
 
   void Run(const OptionRegistry& r) override {
     options_.Check();
+    if (bird_views_ < 0) ThrowInput("--bird-views {}: 0 (none) or more", bird_views_);
     if (!json_.empty() && SameFile(json_, detections_)) {
       ThrowInput("--json {} would overwrite the detections", json_.string());
     }
@@ -174,11 +178,12 @@ class EvalDetections : public Command {
       WriteFileAtomically(json_, DetectionEvalJson(report, options_));
       r.WriteEffective(EffectiveOptionsPathFor(json_, false));
     }
-    fmt::print("{}", DetectionEvalTable(report));
+    fmt::print("{}", DetectionEvalTable(report, bird_views_));
   }
 
  private:
   fs::path dataset_, detections_, json_;
+  int bird_views_ = 0;
   DetectionEvalOptions options_;
 };
 

@@ -95,6 +95,17 @@ TEST(DetectCli, SimulateDetectEvaluate) {
                                  sim.string(), rle.string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("'shade' is not a mask source (motion, cnn, shadow, held)"));
+  // Where the recall is lost, bird-view by bird-view.
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' "
+                                 "--min-pixels 10 --bird-views 3",
+                                 sim.string(), rle.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("the 3 bird-views with the most misses"));
+  r = RunAviary(dir, fmt::format("eval detections --dataset '{}' --detections '{}' "
+                                 "--bird-views -1",
+                                 sim.string(), rle.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--bird-views -1"));
 
   // Bad inputs: one clear message, exit 2, nothing written.
   const fs::path other = dir / "other.rle";

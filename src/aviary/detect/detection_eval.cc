@@ -1,6 +1,8 @@
 #include "aviary/detect/detection_eval.h"
 
+#include <algorithm>
 #include <unordered_map>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -55,20 +57,34 @@ class BirdStates {
   std::unordered_map<long long, BirdState> states_;
 };
 
+// The fewest visible pixels of a truth in size bin `bin`: the bin's edge or --min-pixels.
+long SizeBinLow(int bin, int min_pixels) {
+  return std::max<long>(bin == 0 ? 0 : kSizeBinEdges[bin - 1], min_pixels);
+}
+
+// "20-49 px", "1600+ px".
+std::string SizeBinName(int bin, int min_pixels) {
+  const long lo = SizeBinLow(bin, min_pixels);
+  return bin + 1 < kSizeBins ? fmt::format("{}-{} px", lo, kSizeBinEdges[bin] - 1)
+                             : fmt::format("{}+ px", lo);
+}
+
+nlohmann::json MissesJson(const MissCounts& m) {
+  return {{"unseen", m.unseen},
+          {"taken", m.taken},
+          {"merged", m.merged},
+          {"fragment", m.fragment},
+          {"oversized", m.oversized}};
+}
+
 nlohmann::json CountsJson(const DetectionCounts& c) {
-  const MissCounts& m = c.misses;
   return {{"precision", c.precision()},
           {"recall", c.recall()},
           {"truths", c.truths},
           {"found", c.found},
           {"masks", c.masks},
           {"matched", c.matched},
-          {"misses",
-           {{"unseen", m.unseen},
-            {"taken", m.taken},
-            {"merged", m.merged},
-            {"fragment", m.fragment},
-            {"oversized", m.oversized}}}};
+          {"misses", MissesJson(c.misses)}};
 }
 
 }  // namespace
@@ -91,6 +107,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
   DetectionEvalReport report;
   report.sources = options.sources;
   report.join_shadows = options.join_shadows;
+  report.min_pixels = options.min_pixels;
   const auto scored = options.ScoredSources();
   std::vector<InstanceReader> truth;
   for (const auto& camera : reader.cameras()) {
@@ -136,7 +153,7 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const fs::path& dataset,
   return report;
 }
 
-std::string DetectionEvalTable(const DetectionEvalReport& report) {
+std::string DetectionEvalTable(const DetectionEvalReport& report, int bird_views) {
   const DetectionEvaluation& e = report.evaluation;
   std::string out = fmt::format(
       "{} frames x {} views; masks matched to truth instances at mask IoU >= threshold\n",
@@ -170,6 +187,43 @@ std::string DetectionEvalTable(const DetectionEvalReport& report) {
   };
   misses("perched", e.perched);
   misses("flying", e.flying);
+  out += "by the bird's visible pixels in the view (recall, and the misses' reasons as above):\n";
+  out += fmt::format("{:<19} {:>8} {:>7} {:>7} {:>7} {:>8} {:>9}\n", "", "truths", "recall",
+                     "unseen", "merged", "fragment", "oversized");
+  for (int b = 0; b < kSizeBins; ++b) {
+    const std::string range = SizeBinName(b, report.min_pixels);
+    const SizeBinCounts& bin = e.by_size[b];
+    for (const auto& [state, c] : {std::pair{"perched", &bin.perched}, {"flying", &bin.flying}}) {
+      if (c->truths == 0) continue;
+      const double n = static_cast<double>(c->truths);
+      const MissCounts& m = c->misses;
+      out += fmt::format("{:<19} {:>8} {:>7.3f} {:>7.3f} {:>7.3f} {:>8.3f} {:>9.3f}\n",
+                         fmt::format("{} {}", state, range), c->truths, c->recall(),
+                         m.unseen / n, m.merged / n, m.fragment / n, m.oversized / n);
+    }
+  }
+  if (bird_views > 0) {
+    std::vector<const BirdViewCounts*> worst;
+    for (const auto& c : e.per_bird_view) worst.push_back(&c);
+    std::stable_sort(worst.begin(), worst.end(), [](const auto* a, const auto* b) {
+      return a->misses.total() > b->misses.total();
+    });
+    worst.resize(std::min<std::size_t>(worst.size(), bird_views));
+    out += fmt::format("the {} bird-views with the most misses (the reasons as shares of the "
+                       "bird-view's truths):\n",
+                       worst.size());
+    out += fmt::format("{:<8} {:>4} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>9}\n", "view",
+                       "bird", "truths", "perched", "mean px", "recall", "unseen", "merged",
+                       "fragment", "oversized");
+    for (const BirdViewCounts* c : worst) {
+      const double n = static_cast<double>(c->truths);
+      const MissCounts& m = c->misses;
+      out += fmt::format(
+          "{:<8} {:>4} {:>7} {:>7.2f} {:>7.0f} {:>6.3f} {:>6.3f} {:>6.3f} {:>8.3f} {:>9.3f}\n",
+          report.cameras[c->view], c->bird, c->truths, c->perched / n, c->visible_pixels / n,
+          c->found / n, m.unseen / n, m.merged / n, m.fragment / n, m.oversized / n);
+    }
+  }
   if (e.ignored_masks > 0) {
     out += fmt::format("{} masks on birds below --min-pixels were not scored\n", e.ignored_masks);
   }
@@ -193,6 +247,26 @@ std::string DetectionEvalJson(const DetectionEvalReport& report,
     nlohmann::json view = CountsJson(e.per_view[v]);
     view["camera"] = report.cameras[v];
     json["per_view"].push_back(std::move(view));
+  }
+  json["per_bird_view"] = nlohmann::json::array();
+  for (const BirdViewCounts& c : e.per_bird_view) {
+    const double n = static_cast<double>(c.truths);
+    json["per_bird_view"].push_back({{"camera", report.cameras[c.view]},
+                                     {"bird", c.bird},
+                                     {"truths", c.truths},
+                                     {"perched", c.perched},
+                                     {"found", c.found},
+                                     {"recall", c.found / n},
+                                     {"mean_visible_pixels", c.visible_pixels / n},
+                                     {"misses", MissesJson(c.misses)}});
+  }
+  json["by_size"] = nlohmann::json::array();
+  for (int b = 0; b < kSizeBins; ++b) {
+    json["by_size"].push_back(
+        {{"min_pixels", SizeBinLow(b, options.min_pixels)},
+         {"max_pixels", b + 1 < kSizeBins ? nlohmann::json(kSizeBinEdges[b] - 1) : nullptr},
+         {"perched", CountsJson(e.by_size[b].perched)},
+         {"flying", CountsJson(e.by_size[b].flying)}});
   }
   return json.dump(2) + "\n";
 }

@@ -17,6 +17,7 @@ struct DetectionEvalReport {
   long frames = 0;                   // frames of the detections file scored
   std::string sources;               // the mask sources scored (DetectionEvalOptions)
   bool join_shadows = false;         // shadow masks merged first (DetectionEvalOptions)
+  int min_pixels = 20;               // the truths' least visible pixels (DetectionEvalOptions)
 };
 
 // Scores every frame of `detections` against `dataset`'s truth: perched = perched, hopping
@@ -28,10 +29,16 @@ DetectionEvalReport EvaluateDetectionsOnDataset(const std::filesystem::path& dat
                                                 const std::filesystem::path& detections,
                                                 const DetectionEvalOptions& options);
 
-// The printed table: overall, perched, flying, then one row per view.
-std::string DetectionEvalTable(const DetectionEvalReport& report);
+// The printed table: overall, perched, flying, then one row per view; the misses' reasons by
+// state; recall and reasons by the birds' visible size (kSizeBinEdges), by state; then the
+// `bird_views` bird-views with the most misses (none for 0).
+std::string DetectionEvalTable(const DetectionEvalReport& report, int bird_views = 0);
 // {"overall": {"precision", "recall", ...}, "perched": {...}, "flying": {...},
-//  "per_view": [{"camera", "precision", "recall", ...}], ...} (docs/detect.md).
+//  "per_view": [{"camera", "precision", "recall", ...}], "by_size": [{"min_pixels",
+//  "max_pixels" (null for the last bin), "perched": {...}, "flying": {...}}],
+//  "per_bird_view": [{"camera", "bird", "truths", "perched", "found", "recall",
+//  "mean_visible_pixels", "misses": {...}}], ...}
+//  (docs/detect.md).
 std::string DetectionEvalJson(const DetectionEvalReport& report,
                               const DetectionEvalOptions& options);
 

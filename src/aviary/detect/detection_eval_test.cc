@@ -15,6 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // A dataset of two frames and one 20x10 camera: bird 0 perched at x 0..4, bird 1 flying at
 // x 10..14 (rows 0..4, 25 px each); detections find bird 0 at frame 0 and bird 1 at frame 1,
@@ -74,6 +75,26 @@ TEST(DetectionEval, ScoresADatasetFileByFile) {
   EXPECT_EQ(missed, 2);  // the two birds no mask matched
   EXPECT_THAT(DetectionEvalTable(report), HasSubstr("flying"));
   EXPECT_THAT(DetectionEvalTable(report), HasSubstr("oversized"));
+  // Every bird is 25 pixels: all in the first size bin, which starts at --min-pixels.
+  const auto& by_size = json["by_size"];
+  ASSERT_EQ(by_size.size(), static_cast<std::size_t>(kSizeBins));
+  EXPECT_EQ(by_size[0]["min_pixels"], 20);
+  EXPECT_EQ(by_size[0]["max_pixels"], 49);
+  EXPECT_EQ(by_size[0]["perched"]["truths"].get<long>() +
+                by_size[0]["flying"]["truths"].get<long>(),
+            4);
+  EXPECT_DOUBLE_EQ(by_size[0]["flying"]["recall"].get<double>(), 0.5);
+  EXPECT_TRUE(by_size[kSizeBins - 1]["max_pixels"].is_null());
+  EXPECT_THAT(DetectionEvalTable(report), HasSubstr("perched 20-49 px"));
+  EXPECT_THAT(DetectionEvalTable(report), Not(HasSubstr("1600+ px")));  // empty bins left out
+  long bird_view_truths = 0;
+  for (const auto& bird_view : json["per_bird_view"]) {
+    EXPECT_EQ(bird_view["camera"], "cam0");
+    bird_view_truths += bird_view["truths"].get<long>();
+  }
+  EXPECT_EQ(bird_view_truths, 4);
+  EXPECT_THAT(DetectionEvalTable(report), Not(HasSubstr("bird-views with the most misses")));
+  EXPECT_THAT(DetectionEvalTable(report, 1), HasSubstr("the 1 bird-views with the most misses"));
 }
 
 TEST(DetectionEval, JoinedShadowMasksAreScoredAsTheThreeDStageSeesThem) {

@@ -30,6 +30,12 @@ std::array<bool, std::size(kMaskSources)> DetectionEvalOptions::ScoredSources() 
   return scored;
 }
 
+int SizeBin(long visible_pixels) {
+  return static_cast<int>(
+      std::upper_bound(kSizeBinEdges.begin(), kSizeBinEdges.end(), visible_pixels) -
+      kSizeBinEdges.begin());
+}
+
 MissCounts& MissCounts::operator+=(const MissCounts& other) {
   unseen += other.unseen;
   taken += other.taken;
@@ -77,6 +83,16 @@ DetectionEvaluator::DetectionEvaluator(const DetectionEvalOptions& options, int 
   result_.per_view.resize(views);
 }
 
+BirdViewCounts& DetectionEvaluator::BirdView(int view, int bird) {
+  auto& all = result_.per_bird_view;
+  const auto it = std::lower_bound(all.begin(), all.end(), std::pair{view, bird},
+                                   [](const BirdViewCounts& c, const std::pair<int, int>& key) {
+                                     return std::pair{c.view, c.bird} < key;
+                                   });
+  if (it != all.end() && it->view == view && it->bird == bird) return *it;
+  return *all.insert(it, BirdViewCounts{.view = view, .bird = bird});
+}
+
 void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<InstanceMask>& masks,
                              const std::function<BirdState(int bird)>& state) {
   AVIARY_CHECK(view >= 0 && view < static_cast<int>(result_.per_view.size()));
@@ -86,13 +102,26 @@ void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<Ins
     const std::uint8_t* row = ids.ptr<std::uint8_t>(r);
     for (int c = 0; c < ids.cols; ++c) ++truth_area[row[c]];
   }
+  std::array<BirdState, 256> state_of{};  // asked once per bird of the map
+  for (int id = 1; id < 256; ++id) {
+    if (truth_area[id] > 0) state_of[id] = state(id - 1);
+  }
   auto counts_of = [&](int id) -> DetectionCounts& {
-    return state(id - 1) == BirdState::kPerched ? result_.perched : result_.flying;
+    return state_of[id] == BirdState::kPerched ? result_.perched : result_.flying;
+  };
+  auto size_counts_of = [&](int id) -> DetectionCounts& {
+    SizeBinCounts& bin = result_.by_size[SizeBin(truth_area[id])];
+    return state_of[id] == BirdState::kPerched ? bin.perched : bin.flying;
   };
   DetectionCounts& per_view = result_.per_view[view];
   for (int id = 1; id < 256; ++id) {
     if (truth_area[id] >= options_.min_pixels) {
       ++counts_of(id).truths;
+      ++size_counts_of(id).truths;
+      BirdViewCounts& bird_view = BirdView(view, id - 1);
+      ++bird_view.truths;
+      bird_view.perched += state_of[id] == BirdState::kPerched;
+      bird_view.visible_pixels += truth_area[id];
       ++per_view.truths;
       ++result_.overall.truths;
     }
@@ -139,11 +168,17 @@ void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<Ins
 
   // Each missed bird, by the mask that overlaps it most.
   for (int id = 1; id < 256; ++id) {
-    if (truth_area[id] < options_.min_pixels || id_taken[id]) continue;
+    if (truth_area[id] < options_.min_pixels) continue;
+    if (id_taken[id]) {
+      ++BirdView(view, id - 1).found;
+      continue;
+    }
     const long best = best_on_bird[id], others = best_on_others[id], mask_area = best_area[id];
     const double area = static_cast<double>(truth_area[id]);
     const double iou = best / (mask_area + area - best);  // 0 where no mask overlaps
-    MissCounts* misses[] = {&counts_of(id).misses, &per_view.misses, &result_.overall.misses};
+    MissCounts* misses[] = {&counts_of(id).misses, &size_counts_of(id).misses,
+                            &BirdView(view, id - 1).misses, &per_view.misses,
+                            &result_.overall.misses};
     for (MissCounts* miss : misses) {
       if (best < 0.1 * area) {
         ++miss->unseen;
@@ -173,10 +208,11 @@ void DetectionEvaluator::Add(int view, const cv::Mat& ids, const std::vector<Ins
       counts->found += matched;
     }
     if (id != 0) {
-      DetectionCounts& by_state = counts_of(id);
-      ++by_state.masks;
-      by_state.matched += matched;
-      by_state.found += matched;
+      for (DetectionCounts* counts : {&counts_of(id), &size_counts_of(id)}) {
+        ++counts->masks;
+        counts->matched += matched;
+        counts->found += matched;
+      }
     }
   }
 }

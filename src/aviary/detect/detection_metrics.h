@@ -58,9 +58,37 @@ struct DetectionCounts {
   DetectionCounts& operator+=(const DetectionCounts& other);
 };
 
+// The birds' visible sizes the figures are also split by: a bird with A visible pixels in a
+// view (A >= min_pixels) falls in size bin b where kSizeBinEdges[b - 1] <= A < kSizeBinEdges[b]
+// (bin 0 below 50 pixels, the last one 1600 and more). How small a bird a view sees decides
+// much of what a segmenter gets right (docs/detect.md, "Metrics").
+inline constexpr std::array<long, 6> kSizeBinEdges = {50, 100, 200, 400, 800, 1600};
+inline constexpr int kSizeBins = static_cast<int>(kSizeBinEdges.size()) + 1;
+int SizeBin(long visible_pixels);
+
+// Counts of one size bin, by the birds' state.
+struct SizeBinCounts {
+  DetectionCounts perched, flying;
+};
+
+// One bird in one view over the frames scored: in a scene of perched birds a handful of these
+// (a bird seen small, or behind another) decide most of the misses.
+struct BirdViewCounts {
+  int view = 0, bird = 0;
+  long truths = 0;          // frames where the bird is a truth in the view
+  long perched = 0;         // of which perched (hopping, floor)
+  long found = 0;           // of which matched by a mask
+  long visible_pixels = 0;  // summed over the truths (mean = visible_pixels / truths)
+  MissCounts misses;
+};
+
 struct DetectionEvaluation {
   DetectionCounts overall, perched, flying;
   std::vector<DetectionCounts> per_view;
+  // By the visible size of the bird (kSizeBinEdges): its truths, finds and misses, and the
+  // masks counted for it (a mask counts towards the bird it matched or overlaps most).
+  std::array<SizeBinCounts, kSizeBins> by_size;
+  std::vector<BirdViewCounts> per_bird_view;  // by (view, bird), every pair that was a truth
   long view_frames = 0;
   long ignored_masks = 0;  // unmatched masks over a bird below min_pixels: neither right nor wrong
 };
@@ -86,6 +114,8 @@ class DetectionEvaluator {
   const DetectionEvaluation& result() const { return result_; }
 
  private:
+  BirdViewCounts& BirdView(int view, int bird);
+
   DetectionEvalOptions options_;
   DetectionEvaluation result_;
 };

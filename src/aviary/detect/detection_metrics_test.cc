@@ -146,6 +146,70 @@ TEST(DetectionMetrics, SubsampledMaskCountsItsBlocks) {
   EXPECT_EQ(OverlapWithInstances(mask, ids).area, 16);
 }
 
+TEST(DetectionMetrics, SplitByTheBirdsVisibleSize) {
+  EXPECT_EQ(SizeBin(20), 0);
+  EXPECT_EQ(SizeBin(49), 0);
+  EXPECT_EQ(SizeBin(50), 1);
+  EXPECT_EQ(SizeBin(399), 3);
+  EXPECT_EQ(SizeBin(400), 4);
+  EXPECT_EQ(SizeBin(1599), 5);
+  EXPECT_EQ(SizeBin(1600), 6);
+  const cv::Size size(120, 60);
+  cv::Mat ids = cv::Mat::zeros(size, CV_8UC1);
+  ids(cv::Rect(0, 0, 6, 5)).setTo(1);     // bird 0, perched, 30 px: bin 0, found
+  ids(cv::Rect(10, 0, 10, 15)).setTo(2);  // bird 1, flying, 150 px: bin 2, missed (unseen)
+  ids(cv::Rect(30, 0, 40, 40)).setTo(3);  // bird 2, perched, 1600 px: bin 6, found
+  ids(cv::Rect(80, 0, 10, 15)).setTo(4);  // bird 3, perched, 150 px: bin 2, a fragment
+  auto state = [](int bird) { return bird == 1 ? BirdState::kFlying : BirdState::kPerched; };
+  const std::vector<InstanceMask> masks = {
+      RectMask({0, 0, 6, 5}, size),      // bird 0 exactly
+      RectMask({30, 0, 40, 36}, size),   // bird 2: IoU 0.9
+      RectMask({80, 0, 10, 5}, size),    // a third of bird 3
+      RectMask({100, 40, 10, 10}, size), // background: in no bin
+  };
+  DetectionEvaluator evaluator({}, 2);
+  evaluator.Add(0, ids, masks, state);
+  const auto& bins = evaluator.result().by_size;
+  EXPECT_EQ(bins[0].perched.truths, 1);
+  EXPECT_EQ(bins[0].perched.found, 1);
+  EXPECT_EQ(bins[0].perched.masks, 1);
+  EXPECT_EQ(bins[2].flying.truths, 1);
+  EXPECT_EQ(bins[2].flying.misses.unseen, 1);
+  EXPECT_EQ(bins[2].perched.truths, 1);
+  EXPECT_EQ(bins[2].perched.found, 0);
+  EXPECT_EQ(bins[2].perched.masks, 1);  // the fragment counts for the bird it lies on
+  EXPECT_EQ(bins[2].perched.misses.fragment, 1);
+  EXPECT_EQ(bins[6].perched.truths, 1);
+  EXPECT_EQ(bins[6].perched.found, 1);
+  long truths = 0, masks_counted = 0;
+  for (const auto& bin : bins) {
+    truths += bin.perched.truths + bin.flying.truths;
+    masks_counted += bin.perched.masks + bin.flying.masks;
+  }
+  EXPECT_EQ(truths, evaluator.result().overall.truths);
+  EXPECT_EQ(masks_counted, 3);  // all but the background's
+
+  // The same frame again in view 1, bird 2 now missed: per (view, bird), in that order.
+  evaluator.Add(1, ids, {masks[0]}, state);
+  const auto& bird_views = evaluator.result().per_bird_view;
+  ASSERT_EQ(bird_views.size(), 8u);
+  EXPECT_EQ(bird_views[2].view, 0);
+  EXPECT_EQ(bird_views[2].bird, 2);
+  EXPECT_EQ(bird_views[2].found, 1);
+  EXPECT_EQ(bird_views[2].visible_pixels, 1600);
+  const BirdViewCounts& flying = bird_views[5];
+  EXPECT_EQ(flying.view, 1);
+  EXPECT_EQ(flying.bird, 1);
+  EXPECT_EQ(flying.truths, 1);
+  EXPECT_EQ(flying.perched, 0);
+  EXPECT_EQ(flying.misses.unseen, 1);
+  EXPECT_EQ(bird_views[6].found, 0);
+  EXPECT_EQ(bird_views[6].misses.total(), 1);
+  EXPECT_EQ(bird_views[7].bird, 3);
+  EXPECT_EQ(bird_views[7].perched, 1);
+  EXPECT_EQ(bird_views[7].misses.unseen, 1);
+}
+
 TEST(DetectionMetrics, BadOptionsNameTheFlag) {
   EXPECT_THROW(DetectionEvalOptions{.iou = 0}.Check(), InputError);
   try {
