@@ -490,6 +490,10 @@ void KeepFreedMemory() {
   std::call_once(once, [] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+    // Threads that start from here on share the main arena: a thread arena's heaps are at
+    // most 64 MB each and one is unmapped whenever it empties, whatever the two settings
+    // above say, and the pipeline runs the network in TBB worker threads.
+    mallopt(M_ARENA_MAX, 1);
   });
 #endif
 }

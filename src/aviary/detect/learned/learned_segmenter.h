@@ -89,8 +89,10 @@ struct LearnedSegmenterOptions {
 // MB of new pages, and the page faults were three quarters of the network's time (471 ->
 // 108 ms a view-frame with the reference model, learned_segmenter_bench at 960x600;
 // docs/detect.md "Cost of the network: the activations' memory kept"). Sets M_MMAP_MAX to 0
-// (every block from the heap) and M_TRIM_THRESHOLD high (the heap's top is not given back),
-// once; no effect off glibc. The computed values do not change, only where they live.
+// (every block from the heap), M_TRIM_THRESHOLD high (the heap's top is not given back) and
+// M_ARENA_MAX to 1 (threads started later use the main arena too: a thread arena unmaps
+// each of its 64 MB heaps that empties), once; no effect off glibc. The computed values do
+// not change, only where they live.
 void KeepFreedMemory();  // LoadLearnedSegmenter and TrainLearnedSegmenter call it
 
 // Reads a model file's header only (InputError as for loading).

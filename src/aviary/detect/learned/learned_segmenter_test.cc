@@ -6,7 +6,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <thread>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -430,6 +433,35 @@ TEST(KeepFreedMemory, LargeBlocksComeFromTheHeap) {
     std::free(block);
   }
   EXPECT_GE(mallinfo2().arena, kBytes);  // the heap kept the memory
+}
+
+// The same in a thread of its own, as the pipeline runs the network: blocks that together
+// overflow a thread arena's first heap (64 MB) stay in the process when freed. Without
+// M_ARENA_MAX 1 the thread gets an arena of its own, which deletes (unmaps) an extra heap
+// whenever it empties, so every round mapped 40 MB afresh (mallinfo2's arena: the bytes the
+// arenas hold from the system, summed over them).
+TEST(KeepFreedMemory, AThreadsLargeBlocksStayInTheProcess) {
+  KeepFreedMemory();
+  constexpr std::size_t kBytes = 40 << 20;  // two of them do not fit one 64 MB heap
+  std::vector<std::pair<std::size_t, std::size_t>> held;  // (while in use, after the free)
+  std::thread worker([&] {
+    for (int round = 0; round < 2; ++round) {
+      auto* a = static_cast<unsigned char*>(std::malloc(kBytes));
+      auto* b = static_cast<unsigned char*>(std::malloc(kBytes));
+      if (a == nullptr || b == nullptr) return;
+      a[0] = a[kBytes - 1] = b[0] = b[kBytes - 1] = 1;
+      const std::size_t in_use = mallinfo2().arena;
+      std::free(b);
+      std::free(a);
+      held.emplace_back(in_use, mallinfo2().arena);
+    }
+  });
+  worker.join();
+  ASSERT_EQ(held.size(), 2u);
+  for (const auto& [in_use, after] : held) {
+    EXPECT_GE(in_use, 2 * kBytes);
+    EXPECT_GE(after, in_use);  // nothing given back
+  }
 }
 #endif
 
