@@ -60,6 +60,19 @@ void RenumberLabels(std::vector<int>* labels);
 bool TriangulateRays(const Camera& a, const Eigen::Vector3d& ray_a, const Camera& b,
                      const Eigen::Vector3d& ray_b, Eigen::Vector3d* point);
 
+// The order in which std::sort puts the pairs (values[k], k): `order` gets the k, by value,
+// equal values by k. A stable least-significant-digit radix sort of the doubles' bits mapped
+// to unsigned integers of the same order (-0 as +0; no NaN), 8 bits a pass, passes in which
+// every value has the same digit skipped. Written by hand: the azimuth sort of the pair
+// matching was 15% of reconstruction's time with std::sort (its comparisons mispredicted),
+// and the standard library has no radix sort. `scratch`: working space, reused.
+struct SortScratch {
+  std::vector<std::uint64_t> keys, other_keys;
+  std::vector<int> other_order;
+};
+void SortedOrder(const std::vector<double>& values, std::vector<int>* order,
+                 SortScratch* scratch);
+
 // Points hashed into cubic cells of side `radius`, for "is there a point within radius?"
 // (27 cells looked at, the first hit ends the search). Hand-written: it answers the ghost
 // filter's existence query several times faster than a k-d tree's nearest-neighbour search,

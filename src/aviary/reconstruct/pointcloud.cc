@@ -11,6 +11,8 @@
 // sampled pixel p of the view-i mask looks only at the slice of azimuths that can lie
 // within eps_epi pixels of its epipolar line, then checks that distance exactly.
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -348,7 +350,12 @@ class Pointcloud : public Reconstructor {
     std::vector<Interval> ia(a.masks.size()), ib(b.masks.size());
     for (std::size_t m = 0; m < a.masks.size(); ++m) ia[m] = ConeInterval(g, a.masks[m]);
     for (std::size_t m = 0; m < b.masks.size(); ++m) ib[m] = ConeInterval(g, b.masks[m]);
-    std::vector<std::pair<double, int>> sorted;  // (relative azimuth, pixel) of a b mask
+    // A b mask's pixels in the order of their azimuth relative to its cone's centre (equal
+    // azimuths by pixel): the azimuths, the pixels and their ideal coordinates, read in turn
+    // by the scans.
+    std::vector<double> azimuth, sorted_azimuth, sorted_x, sorted_y;
+    std::vector<int> order, sorted_pixel;
+    SortScratch scratch;
     std::vector<int> matched;
     for (std::size_t mb = 0; mb < b.masks.size(); ++mb) {
       const MaskPixels& mask_b = b.masks[mb];
@@ -367,11 +374,23 @@ class Pointcloud : public Reconstructor {
           continue;  // the epipolar bands do not meet
         }
         if (!sorted_ready) {
-          sorted.clear();
+          azimuth.clear();
           for (int q = mask_b.begin; q < mask_b.end; ++q) {
-            sorted.emplace_back(Wrap(g.Azimuth(b.pixels[q].ray) - jb.centre), q);
+            azimuth.push_back(Wrap(g.Azimuth(b.pixels[q].ray) - jb.centre));
           }
-          std::sort(sorted.begin(), sorted.end());
+          SortedOrder(azimuth, &order, &scratch);
+          const std::size_t n = order.size();
+          sorted_azimuth.resize(n);
+          sorted_pixel.resize(n);
+          sorted_x.resize(n);
+          sorted_y.resize(n);
+          for (std::size_t k = 0; k < n; ++k) {
+            const int q = mask_b.begin + order[k];
+            sorted_azimuth[k] = azimuth[order[k]];
+            sorted_pixel[k] = q;
+            sorted_x[k] = b.pixels[q].ideal.x();
+            sorted_y[k] = b.pixels[q].ideal.y();
+          }
           sorted_ready = true;
         }
         const int samples = SamplesOf(g, mask_a, mask_b);
@@ -385,22 +404,36 @@ class Pointcloud : public Reconstructor {
           // The q within eps_epi of p's line, then at most max_matches_per_pixel of them,
           // evenly spaced along the line (azimuth order): a bird's pixel pairs are many
           // times redundant and the cloud only needs to fill its shape.
-          matched.clear();
-          const auto near_line = [&](int q) {
-            const ActivePixel& pb = b.pixels[q];
-            if (std::abs(line.x() * pb.ideal.x() + line.y() * pb.ideal.y() + line.z()) <=
-                options_.eps_epi) {
-              matched.push_back(q);
-            }
-          };
+          // Without branches: every tested q is written, and kept when it is near the line
+          // (a quarter of those tested on s8's fused masks, at random: the branch was
+          // mispredicted).
+          int m = 0;
+          const double lx = line.x(), ly = line.y(), lz = line.z(), eps = options_.eps_epi;
           if (full_b) {
-            for (int q = mask_b.begin; q < mask_b.end; ++q) near_line(q);
+            if (matched.size() < std::size_t(mask_b.end - mask_b.begin)) {
+              matched.resize(mask_b.end - mask_b.begin);  // grown only: room, not content
+            }
+            int* out = matched.data();
+            for (int q = mask_b.begin; q < mask_b.end; ++q) {
+              const ActivePixel& pb = b.pixels[q];
+              out[m] = q;
+              m += std::abs(lx * pb.ideal.x() + ly * pb.ideal.y() + lz) <= eps;
+            }
           } else {
+            // The q whose azimuth lies in [rel - tol_b, rel + tol_b], in azimuth order.
             const double rel = Wrap(g.Azimuth(pa.ray) - jb.centre);
-            auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(rel - tol_b, -1));
-            for (; it != sorted.end() && it->first <= rel + tol_b; ++it) near_line(it->second);
+            const auto first = std::lower_bound(sorted_azimuth.begin(), sorted_azimuth.end(),
+                                                rel - tol_b);
+            const auto last = std::upper_bound(first, sorted_azimuth.end(), rel + tol_b);
+            const int k0 = static_cast<int>(first - sorted_azimuth.begin());
+            const int k1 = static_cast<int>(last - sorted_azimuth.begin());
+            if (matched.size() < std::size_t(std::max(0, k1 - k0))) matched.resize(k1 - k0);
+            int* out = matched.data();
+            for (int k = k0; k < k1; ++k) {
+              out[m] = sorted_pixel[k];
+              m += std::abs(lx * sorted_x[k] + ly * sorted_y[k] + lz) <= eps;
+            }
           }
-          const int m = static_cast<int>(matched.size());
           const int keep = std::min(m, options_.max_matches_per_pixel);
           for (int k = 0; k < keep; ++k) {
             const ActivePixel& pb = b.pixels[matched[(2 * k + 1) * m / (2 * keep)]];
@@ -516,14 +549,57 @@ bool TriangulateRays(const Camera& a, const Eigen::Vector3d& ray_a, const Camera
   }
   // Closed-form 3x3 inverse (Eigen's fixed-size path): parallel rays make A^T A singular,
   // caught by its determinant relative to its scale.
+  // The scale cubed by multiplication, not std::pow (4% of reconstruction's time on fused
+  // masks; only a determinant within an ulp of the bound could tell the two apart).
   Eigen::Matrix3d inverse;
   double determinant = 0;
   bool invertible = false;
+  const double trace = ata.trace();
   ata.computeInverseAndDetWithCheck(inverse, determinant, invertible,
-                                    1e-12 * std::pow(ata.trace(), 3));
+                                    1e-12 * (trace * trace * trace));
   if (!invertible) return false;
   *point = inverse * atb;
   return point->allFinite();
+}
+
+void SortedOrder(const std::vector<double>& values, std::vector<int>* order,
+                 SortScratch* scratch) {
+  const std::size_t n = values.size();
+  std::vector<std::uint64_t>& keys = scratch->keys;
+  std::vector<std::uint64_t>& other_keys = scratch->other_keys;
+  std::vector<int>& other_order = scratch->other_order;
+  keys.resize(n);
+  other_keys.resize(n);
+  order->resize(n);
+  other_order.resize(n);
+  // Per digit, how many keys hold each value, all eight digits in one pass.
+  std::array<std::array<std::uint32_t, 256>, 8> counts{};
+  constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
+  for (std::size_t k = 0; k < n; ++k) {
+    // + 0.0 turns -0 into +0 (they compare equal); negatives reversed, positives above them.
+    const std::uint64_t bits = std::bit_cast<std::uint64_t>(values[k] + 0.0);
+    const std::uint64_t key = (bits & kSign) ? ~bits : (bits | kSign);
+    keys[k] = key;
+    (*order)[k] = static_cast<int>(k);
+    for (int d = 0; d < 8; ++d) ++counts[d][(key >> (8 * d)) & 0xFF];
+  }
+  for (int d = 0; d < 8; ++d) {
+    const int shift = 8 * d;
+    if (n == 0 || counts[d][(keys[0] >> shift) & 0xFF] == n) continue;  // one digit for all
+    std::array<std::uint32_t, 256> start;
+    std::uint32_t sum = 0;
+    for (int v = 0; v < 256; ++v) {
+      start[v] = sum;
+      sum += counts[d][v];
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t to = start[(keys[k] >> shift) & 0xFF]++;
+      other_keys[to] = keys[k];
+      other_order[to] = (*order)[k];
+    }
+    keys.swap(other_keys);
+    order->swap(other_order);
+  }
 }
 
 std::uint64_t PointGrid::Key(long x, long y, long z) {

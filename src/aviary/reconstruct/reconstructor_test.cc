@@ -1,9 +1,13 @@
 #include "aviary/reconstruct/reconstructor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <optional>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -501,6 +505,39 @@ TEST(Pointcloud, FewViewSamplesThickenOnlyTheCloudsOfBirdsThreeViewsSee) {
     EXPECT_GT(b->n_points, 3 * (a ? a->n_points : 0) / 2);
     ASSERT_NE(CandidateNear(plain[k], many), nullptr);
     EXPECT_EQ(*CandidateNear(thick[k], many), *CandidateNear(plain[k], many));
+  }
+}
+
+// The radix order is std::sort's order of (value, index) pairs: ties by index, -0 equal to
+// +0, both signs, values that share their high bytes (as one mask's azimuths do) and values
+// that do not, sizes around the 256 of a digit.
+TEST(SortedOrder, SameAsSortingThePairs) {
+  std::mt19937 rng(7);
+  reconstruct_internal::SortScratch scratch;
+  std::vector<int> order;
+  for (int n : {0, 1, 2, 3, 17, 255, 256, 257, 1000, 4000}) {
+    for (int kind = 0; kind < 4; ++kind) {
+      std::vector<double> values(n);
+      for (double& v : values) {
+        switch (kind) {
+          case 0: v = std::uniform_real_distribution<double>(-3.2, 3.2)(rng); break;
+          case 1: v = 1e-3 * std::uniform_real_distribution<double>(-1, 1)(rng); break;
+          case 2: v = 0.5 + 1e-9 * std::uniform_int_distribution<int>(0, 20)(rng); break;
+          default: {  // few distinct values, zeros of both signs among them
+            const double choices[] = {-0.0, 0.0, -1.5, 2.25, -1e-300, 1e300, 0.0, -0.0};
+            v = choices[std::uniform_int_distribution<int>(0, 7)(rng)];
+          }
+        }
+      }
+      std::vector<std::pair<double, int>> pairs;
+      for (int k = 0; k < n; ++k) pairs.emplace_back(values[k], k);
+      std::sort(pairs.begin(), pairs.end());
+      reconstruct_internal::SortedOrder(values, &order, &scratch);
+      ASSERT_EQ(order.size(), static_cast<std::size_t>(n));
+      for (int k = 0; k < n; ++k) {
+        ASSERT_EQ(order[k], pairs[k].second) << "n " << n << " kind " << kind << " at " << k;
+      }
+    }
   }
 }
 
