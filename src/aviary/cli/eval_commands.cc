@@ -92,6 +92,8 @@ class EvalCandidates : public Command {
     r.Add("min_views", &options_.min_views, "views that must see a bird for it to be scored");
     r.Add("match_radius", &options_.match_radius,
           "ghost: no bird this near; merge: nearest candidate of two birds both this near (m)");
+    r.Add("per_bird", &per_bird_,
+          "also print each bird's recall and the views that see it (the JSON has them always)");
     r.Add("json", &json_, "write every figure to this JSON file (and its .options.toml)");
   }
 
@@ -105,11 +107,12 @@ class EvalCandidates : public Command {
       WriteFileAtomically(json_, CandidateEvalJson(report, options_));
       r.WriteEffective(EffectiveOptionsPathFor(json_, false));
     }
-    fmt::print("{}", CandidateEvalTable(report));
+    fmt::print("{}", CandidateEvalTable(report, per_bird_));
   }
 
  private:
   fs::path dataset_, candidates_, json_;
+  bool per_bird_ = false;
   CandidateEvalOptions options_;
 };
 

@@ -78,6 +78,22 @@ TEST_F(ReconstructCli, TruthMasksGiveMostBirdsWithinTenCentimetres) {
   for (const char* part : {"perched", "flying"}) {
     EXPECT_TRUE(jp[part].contains("recall_0.1")) << part;
   }
+  // Bird by bird: the birds' frames and finds add up to the whole; each is scored only where
+  // two views or more see it.
+  long birds = 0;
+  double found = 0;
+  for (const auto& bird : jp["per_bird"]) {
+    birds += bird["birds"].get<long>();
+    found += bird["recall_0.1"].get<double>() * bird["birds"].get<long>();
+    EXPECT_GE(bird["mean_views_seeing"].get<double>(), 2.0) << bird["bird"];
+    EXPECT_LE(bird["perched"].get<long>(), bird["birds"].get<long>());
+  }
+  EXPECT_EQ(birds, jp["birds"].get<long>());
+  EXPECT_NEAR(found, jp["recall_0.1"].get<double>() * birds, 1e-6 * birds);
+  r = RunAviary(dir, fmt::format("eval candidates --dataset '{}' --candidates '{}' --per-bird",
+                                 Sim().string(), pc.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("mean views"));
 }
 
 TEST_F(ReconstructCli, DetectsFirstWithoutDetections) {

@@ -129,7 +129,14 @@ CandidateEvalReport EvaluateCandidates(const fs::path& dataset, const fs::path& 
         }
       }
       if (best_c >= 0 && best <= options.match_radius) ++claimed[best_c];
-      for (RecallCounts* counts : {&report.all, b.flying ? &report.flying : &report.perched}) {
+      if (static_cast<std::size_t>(b.bird) >= report.per_bird.size()) {
+        report.per_bird.resize(b.bird + 1);
+      }
+      BirdRecall& bird = report.per_bird[b.bird];
+      bird.views_seeing += views_seeing[b.bird + 1];
+      bird.perched += !b.flying;
+      for (RecallCounts* counts :
+           {&report.all, b.flying ? &report.flying : &report.perched, &bird.counts}) {
         ++counts->birds;
         counts->within_005 += best <= 0.05;
         counts->within_010 += best <= 0.1;
@@ -140,7 +147,7 @@ CandidateEvalReport EvaluateCandidates(const fs::path& dataset, const fs::path& 
   return report;
 }
 
-std::string CandidateEvalTable(const CandidateEvalReport& r) {
+std::string CandidateEvalTable(const CandidateEvalReport& r, bool per_bird) {
   std::string out = fmt::format(
       "{} frames, {} candidates ({:.2f} per frame); birds scored where >= 2 views see them\n",
       r.frames, r.candidates, r.frames ? double(r.candidates) / r.frames : 0.0);
@@ -154,6 +161,18 @@ std::string CandidateEvalTable(const CandidateEvalReport& r) {
   row("flying", r.flying);
   out += fmt::format("ghosts per frame {:.3f}, merges per frame {:.3f}\n", r.ghosts_per_frame(),
                      r.merges_per_frame());
+  if (per_bird) {
+    out += fmt::format("{:<6} {:>8} {:>8} {:>12} {:>11} {:>11}\n", "bird", "frames", "perched",
+                       "recall@0.05", "recall@0.1", "mean views");
+    for (std::size_t b = 0; b < r.per_bird.size(); ++b) {
+      const BirdRecall& bird = r.per_bird[b];
+      if (bird.counts.birds == 0) continue;
+      const double n = static_cast<double>(bird.counts.birds);
+      out += fmt::format("{:<6} {:>8} {:>8.2f} {:>12.3f} {:>11.3f} {:>11.2f}\n", b,
+                         bird.counts.birds, bird.perched / n, bird.counts.recall_005(),
+                         bird.counts.recall_010(), bird.views_seeing / n);
+    }
+  }
   return out;
 }
 
@@ -174,7 +193,17 @@ std::string CandidateEvalJson(const CandidateEvalReport& r, const CandidateEvalO
                       {"flying", counts(r.flying)},
                       {"min_pixels", options.min_pixels},
                       {"min_views", options.min_views},
-                      {"match_radius", options.match_radius}};
+                      {"match_radius", options.match_radius},
+                      {"per_bird", nlohmann::json::array()}};
+  for (std::size_t b = 0; b < r.per_bird.size(); ++b) {
+    const BirdRecall& bird = r.per_bird[b];
+    if (bird.counts.birds == 0) continue;
+    nlohmann::json row = counts(bird.counts);
+    row["bird"] = b;
+    row["mean_views_seeing"] = double(bird.views_seeing) / bird.counts.birds;
+    row["perched"] = bird.perched;
+    j["per_bird"].push_back(std::move(row));
+  }
   return j.dump(2) + "\n";
 }
 

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace aviary {
 
@@ -29,12 +30,20 @@ struct RecallCounts {
   double recall_010() const { return birds ? double(within_010) / birds : 0; }
 };
 
+// One bird over the frames where it is scored: where in a scene the recall is lost.
+struct BirdRecall {
+  RecallCounts counts;
+  long views_seeing = 0;  // summed over its scored frames (mean = views_seeing / birds)
+  long perched = 0;       // of its scored frames, those where it is perched (hopping, floor)
+};
+
 struct CandidateEvalReport {
   long frames = 0;
   long candidates = 0;
   long ghosts = 0;
   long merges = 0;
   RecallCounts all, perched, flying;  // perched: perched, hopping or floor
+  std::vector<BirdRecall> per_bird;    // by bird id (birds never scored: all counts 0)
   double ghosts_per_frame() const { return frames ? double(ghosts) / frames : 0; }
   double merges_per_frame() const { return frames ? double(merges) / frames : 0; }
 };
@@ -45,9 +54,11 @@ CandidateEvalReport EvaluateCandidates(const std::filesystem::path& dataset,
                                        const std::filesystem::path& candidates,
                                        const CandidateEvalOptions& options);
 
-std::string CandidateEvalTable(const CandidateEvalReport& report);
+// The figures; with `per_bird`, one row per scored bird after them.
+std::string CandidateEvalTable(const CandidateEvalReport& report, bool per_bird = false);
 // {"recall_0.05", "recall_0.1", "ghosts_per_frame", "merges_per_frame", "frames", ...,
-//  "perched": {...}, "flying": {...}} (docs/reconstruct.md).
+//  "perched": {...}, "flying": {...}, "per_bird": [{"bird", "birds", "recall_0.05",
+//  "recall_0.1", "mean_views_seeing", "perched"}]} (docs/reconstruct.md).
 std::string CandidateEvalJson(const CandidateEvalReport& report, const CandidateEvalOptions& options);
 
 }  // namespace aviary
