@@ -64,6 +64,10 @@ class DetectTrain : public Command {
           "colour jitter J: each crop's channels scaled by gains in [1 - J, 1 + J] and shifted "
           "by up to J x 64 grey levels (0: off)",
           "--colour-jitter");
+    r.Add("scale_jitter", &t.scale_jitter,
+          "scale jitter J: each crop taken from a square of the crop's side times a factor in "
+          "[1 / (1 + J), 1 + J] (log-uniform) and resized to the crop (0: off)",
+          "--scale-jitter");
     r.Add("seed", &seed_, "random seed (weights, crops): same seed, same model on the CPU");
     r.Add("threads", &t.threads, "libtorch threads (0: every core)");
     r.Add("device", &t.device, "auto (CUDA when libtorch sees a GPU), cpu or cuda");

@@ -392,10 +392,32 @@ TEST(LearnedSegmenter, ColourJitterCarriesTheModelToOtherLight) {
   EXPECT_EQ(Bytes(dir / "jitter.pt"), Bytes(dir / "jitter2.pt"));
 }
 
+// Scale jitter changes what the network is trained on (the crops' resizing itself is
+// CutTrainingCrop's test) and training stays deterministic with it. (On synthetic ellipses,
+// found by their colour, it does not change the held-out pixel figures much either way:
+// measured with held-out ellipses 0.5, 2 and 3 times the training's size.)
+TEST(LearnedSegmenter, ScaleJitterTrainsAnotherModelDeterministically) {
+  testing::TempDir dir;
+  const auto train = SyntheticImages(12, 1), held = SyntheticImages(3, 2);
+  TrainOptions o = SmallOptions();
+  const TrainReport plain = TrainLearnedSegmenter(train, held, o, dir / "plain.pt");
+  o.scale_jitter = 0.5;
+  const TrainReport jitter = TrainLearnedSegmenter(train, held, o, dir / "jitter.pt");
+  std::cerr << "held-out pixel recall: plain " << plain.held_out.recall() << ", jitter "
+            << jitter.held_out.recall() << "\n";
+  EXPECT_GT(jitter.held_out.recall(), 0.6);  // it still learns the birds (as the plain test)
+  EXPECT_NE(Bytes(dir / "plain.pt"), Bytes(dir / "jitter.pt"));
+  TrainLearnedSegmenter(train, held, o, dir / "jitter2.pt");
+  EXPECT_EQ(Bytes(dir / "jitter.pt"), Bytes(dir / "jitter2.pt"));
+}
+
 TEST(LearnedSegmenter, OptionsAreChecked) {
   TrainOptions o = SmallOptions();
   o.colour_jitter = 0.7;
   EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--colour-jitter 0.7"));
+  o = SmallOptions();
+  o.scale_jitter = 1.5;
+  EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--scale-jitter 1.5"));
   o = SmallOptions();
   o.dice_weight = -1;
   EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--dice -1"));

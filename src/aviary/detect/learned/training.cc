@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
 #include "aviary/detect/learned/segnet_net.h"
@@ -117,6 +118,9 @@ void TrainOptions::Check() const {
   if (!(colour_jitter >= 0 && colour_jitter <= 0.5)) {
     ThrowInput("--colour-jitter {}: in [0, 0.5] (0: off)", colour_jitter);
   }
+  if (!(scale_jitter >= 0 && scale_jitter <= 1)) {
+    ThrowInput("--scale-jitter {}: in [0, 1] (0: off)", scale_jitter);
+  }
   if (model.peak_radius < 1 || model.peak_radius > 32) {
     ThrowInput("--peak-radius {}: 1..32 pixels", model.peak_radius);
   }
@@ -141,6 +145,38 @@ void TrainOptions::Check() const {
   if (!(model.min_score >= 0 && model.min_score < 1)) {
     ThrowInput("--score-threshold {}: in [0, 1) (0: none)", model.min_score);
   }
+}
+
+TrainingCrop CutTrainingCrop(const TrainingImage& image, const cv::Rect& source, int crop,
+                             bool flip, bool centre_head) {
+  AVIARY_CHECK(source.width == source.height && crop > 0);
+  TrainingCrop out;  // fresh buffers: the images are never written
+  const cv::Mat& heat = centre_head ? image.centre : image.core;
+  if (flip) {
+    cv::flip(image.bgr(source), out.bgr, 1);
+    cv::flip(image.bird(source), out.bird, 1);
+    cv::flip(heat(source), out.heat, 1);
+    if (centre_head) cv::flip(image.offset(source), out.offset, 1);
+  } else {
+    out.bgr = image.bgr(source).clone();
+    out.bird = image.bird(source);
+    out.heat = heat(source);
+    if (centre_head) out.offset = image.offset(source);
+  }
+  if (source.width == crop) return out;
+  const cv::Size size(crop, crop);
+  cv::Mat frame, mask, map, shift;
+  cv::resize(out.bgr, frame, size, 0, 0, source.width > crop ? cv::INTER_AREA : cv::INTER_LINEAR);
+  cv::resize(out.bird, mask, size, 0, 0, cv::INTER_NEAREST);
+  cv::resize(out.heat, map, size, 0, 0, centre_head ? cv::INTER_LINEAR : cv::INTER_NEAREST);
+  out.bgr = frame;
+  out.bird = mask;
+  out.heat = map;
+  if (centre_head) {
+    cv::resize(out.offset, shift, size, 0, 0, cv::INTER_NEAREST);
+    out.offset = shift * (static_cast<double>(crop) / source.width);
+  }
+  return out;
 }
 
 TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
@@ -207,7 +243,18 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
       for (int b = 0; b < options.batch; ++b) {
         const int index = std::uniform_int_distribution<int>(0, static_cast<int>(train.size()) - 1)(rng);
         const TrainingImage& image = train[index];
-        const int max_x = image.bgr.cols - crop, max_y = image.bgr.rows - crop;
+        // The side of the square the crop is taken from: the crop's own, or with scale jitter
+        // a log-uniform factor in [1 / (1 + J), 1 + J] of it (resized to the crop below;
+        // within the image). No draw without jitter: the recipes before it train the same.
+        int side = crop;
+        if (options.scale_jitter > 0) {
+          const double span = std::log1p(options.scale_jitter);
+          const double factor =
+              std::exp(std::uniform_real_distribution<double>(-span, span)(rng));
+          side = std::clamp(static_cast<int>(std::lround(crop * factor)), 8,
+                            std::min(image.bgr.cols, image.bgr.rows));
+        }
+        const int max_x = image.bgr.cols - side, max_y = image.bgr.rows - side;
         int x, y;
         const bool on_bird = std::uniform_real_distribution<double>(0, 1)(rng) <
                                  options.bird_crop_fraction &&
@@ -216,9 +263,9 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
           const auto& pixels = bird_pixels[index];
           const cv::Point p =
               pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
-          const int jitter = crop / 4;
-          x = p.x - crop / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
-          y = p.y - crop / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
+          const int jitter = side / 4;
+          x = p.x - side / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
+          y = p.y - side / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
           x = std::clamp(x, 0, max_x);
           y = std::clamp(y, 0, max_y);
         } else {
@@ -226,19 +273,12 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
           y = std::uniform_int_distribution<int>(0, max_y)(rng);
         }
         const bool flip = std::uniform_int_distribution<int>(0, 1)(rng) == 1;
-        const cv::Rect rect(x, y, crop, crop);
-        cv::Mat bird, core, heat, offset;  // fresh buffers: the images are never written
-        if (flip) {
-          cv::flip(image.bgr(rect), images[b], 1);
-          cv::flip(image.bird(rect), bird, 1);
-          cv::flip(centre_head ? image.centre(rect) : image.core(rect), heat, 1);
-          if (centre_head) cv::flip(image.offset(rect), offset, 1);
-        } else {
-          images[b] = image.bgr(rect).clone();
-          bird = image.bird(rect);
-          heat = centre_head ? image.centre(rect) : image.core(rect);
-          if (centre_head) offset = image.offset(rect);
-        }
+        const cv::Rect rect(x, y, side, side);
+        TrainingCrop cut = CutTrainingCrop(image, rect, crop, flip, centre_head);
+        images[b] = cut.bgr;
+        const cv::Mat& bird = cut.bird;
+        const cv::Mat& heat = cut.heat;
+        const cv::Mat& offset = cut.offset;
         if (options.colour_jitter > 0) {  // in place: images[b] is this crop's own copy
           std::uniform_real_distribution<double> jitter(-options.colour_jitter,
                                                         options.colour_jitter);

@@ -36,6 +36,18 @@ void TargetsFromInstances(const cv::Mat& ids, cv::Mat* bird, cv::Mat* core, int 
 // The centre head's targets from an instance map (as above), sigma in pixels.
 void CentreTargetsFromInstances(const cv::Mat& ids, double sigma, cv::Mat* centre, cv::Mat* offset);
 
+// One training crop: the square `source` of `image` (any side inside it), mirrored
+// left-right when `flip`, resized to crop x crop when its side differs (scale jitter): the
+// frame by area when shrinking and bilinearly when enlarging, the bird and core masks and the
+// offsets by nearest neighbour, the centre heat bilinearly, and the offsets scaled with the
+// image (pixels of the crop; their x is not mirrored here: the training negates it with the
+// flip). `bgr` is the crop's own copy; the others may share the image's memory.
+struct TrainingCrop {
+  cv::Mat bgr, bird, heat, offset;  // heat: `centre` for the centre head, else `core`
+};
+TrainingCrop CutTrainingCrop(const TrainingImage& image, const cv::Rect& source, int crop,
+                             bool flip, bool centre_head);
+
 struct SimulatedSetOptions {
   int frames = 48;              // frames sampled evenly over the recording (every view each)
   double held_out_fraction = 0.15;  // the last share of the sampled frames is held out
@@ -97,6 +109,11 @@ struct TrainOptions {
   // own gain in [1 - J, 1 + J] and all shifted by up to J x 64 grey levels, so that the network
   // meets other light and colours than its training scene's.
   double colour_jitter = 0;
+  // Scale jitter (`--scale-jitter J`, 0: off): each crop is taken from a square of the crop's
+  // side times a log-uniform factor in [1 / (1 + J), 1 + J] and resized to the crop, so that
+  // the network meets each bird at other sizes than the scene gives it (docs/detect.md
+  // "Scale jitter").
+  double scale_jitter = 0;
   unsigned seed = 1;
   int threads = 0;            // libtorch intra-op threads; 0: every core
   std::string device = "auto";  // auto, cpu or cuda

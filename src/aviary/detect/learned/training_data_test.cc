@@ -1,6 +1,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -103,6 +104,55 @@ TEST(CentreTargetsFromInstances, PeaksAtEachCentroidAndOffsetsPointAtIt) {
 // nearest seed alone would cut 5 and 5); a bird whose heat map has one peak is one instance
 // however many blobs its core would have; a component whose heat stays under the threshold is
 // an instance of its own.
+// A crop cut from a square of another side (scale jitter) keeps its targets with its frame:
+// the bird mask scales with the image, and every bird pixel's offset still points at the
+// bird's centroid, in the crop's pixels.
+TEST(CutTrainingCrop, ResizedCropsKeepTheirTargetsTogether) {
+  cv::Mat ids = cv::Mat::zeros(80, 100, CV_8UC1);
+  cv::ellipse(ids, cv::Point(50, 40), cv::Size(14, 7), 20, 0, 360, cv::Scalar(1), cv::FILLED);
+  TrainingImage image;
+  image.bgr = cv::Mat(ids.size(), CV_8UC3, cv::Scalar(180, 170, 160));
+  image.bgr.setTo(cv::Scalar(40, 50, 60), ids);
+  TargetsFromInstances(ids, &image.bird, &image.core);
+  CentreTargetsFromInstances(ids, 3, &image.centre, &image.offset);
+  const cv::Moments m = cv::moments(ids, true);
+  const cv::Point2d centroid(m.m10 / m.m00, m.m01 / m.m00);
+  const cv::Rect source(18, 8, 64, 64);
+  for (int crop : {32, 64, 128}) {
+    const TrainingCrop cut = CutTrainingCrop(image, source, crop, false, true);
+    for (const cv::Mat* map : {&cut.bgr, &cut.bird, &cut.heat, &cut.offset}) {
+      EXPECT_EQ(map->size(), cv::Size(crop, crop)) << crop;
+    }
+    const double scale = crop / 64.0;
+    EXPECT_NEAR(cv::countNonZero(cut.bird), m.m00 * scale * scale, 0.15 * m.m00 * scale * scale)
+        << crop;
+    // The bird's centre in the crop's pixels (pixel centres map as (x + 0.5) s - 0.5).
+    const cv::Point2d expected((centroid.x - source.x + 0.5) * scale - 0.5,
+                               (centroid.y - source.y + 0.5) * scale - 0.5);
+    double worst = 0;
+    for (int r = 0; r < crop; ++r) {
+      for (int c = 0; c < crop; ++c) {
+        if (!cut.bird.at<uchar>(r, c)) continue;
+        const cv::Vec2f o = cut.offset.at<cv::Vec2f>(r, c);
+        worst = std::max(worst, std::hypot(c + o[0] - expected.x, r + o[1] - expected.y));
+      }
+    }
+    EXPECT_LE(worst, 1.5) << crop;  // a nearest-neighbour pixel's worth at twice the size
+    double peak = 0;
+    cv::Point at;
+    cv::minMaxLoc(cut.heat, nullptr, &peak, nullptr, &at);
+    EXPECT_LE(std::hypot(at.x - expected.x, at.y - expected.y), 1.5) << crop;
+  }
+  // Mirrored at the same size: the masks mirrored, the offsets left for the training to negate.
+  const TrainingCrop plain = CutTrainingCrop(image, source, 64, false, true);
+  const TrainingCrop mirrored = CutTrainingCrop(image, source, 64, true, true);
+  cv::Mat back;
+  cv::flip(mirrored.bird, back, 1);
+  EXPECT_EQ(cv::countNonZero(back != plain.bird), 0);
+  cv::flip(mirrored.offset, back, 1);
+  EXPECT_EQ(cv::norm(back, plain.offset, cv::NORM_INF), 0);
+}
+
 TEST(InstancesFromCentres, SplitsAComponentByItsPeaksAlongTheOffsets) {
   LearnedMaps maps;
   maps.bird = cv::Mat::zeros(20, 40, CV_32F);
