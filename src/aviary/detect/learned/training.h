@@ -112,7 +112,7 @@ struct TrainOptions {
   // Scale jitter (`--scale-jitter J`, 0: off): each crop is taken from a square of the crop's
   // side times a log-uniform factor in [1 / (1 + J), 1 + J] and resized to the crop, so that
   // the network meets each bird at other sizes than the scene gives it (docs/detect.md
-  // "Scale jitter").
+  // "Scale jitter does not help either": off by default).
   double scale_jitter = 0;
   unsigned seed = 1;
   int threads = 0;            // libtorch intra-op threads; 0: every core
