@@ -130,13 +130,21 @@ std::optional<Ray> Camera::Unproject(const Eigen::Vector2d& pixel) const {
 }
 
 bool Camera::Sees(const Eigen::Vector3d& point_in_world, double min_depth) const {
+  return SeenPixel(point_in_world, min_depth).has_value();
+}
+
+std::optional<Eigen::Vector2d> Camera::SeenPixel(const Eigen::Vector3d& point_in_world,
+                                                 double min_depth) const {
   const Eigen::Vector3d p = cam_from_world_ * point_in_world;
-  if (!(p.z() > min_depth)) return false;
+  if (!(p.z() > min_depth)) return std::nullopt;
   const Eigen::Vector2d n(p.x() / p.z(), p.y() / p.z());
-  if (n.squaredNorm() > max_normalized_radius2_) return false;
-  const Eigen::Vector2d pixel = PixelFromNormalized(n);
-  return pixel.x() >= -0.5 && pixel.x() < intrinsics_.width - 0.5 && pixel.y() >= -0.5 &&
-         pixel.y() < intrinsics_.height - 0.5;
+  if (n.squaredNorm() > max_normalized_radius2_) return std::nullopt;
+  const Eigen::Vector2d pixel = PixelFromNormalized(n);  // as Project() computes it
+  if (pixel.x() >= -0.5 && pixel.x() < intrinsics_.width - 0.5 && pixel.y() >= -0.5 &&
+      pixel.y() < intrinsics_.height - 0.5) {
+    return pixel;
+  }
+  return std::nullopt;
 }
 
 }  // namespace aviary

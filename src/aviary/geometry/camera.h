@@ -75,6 +75,11 @@ class Camera {
   // where the distortion model is valid, and projects inside the image
   // ([-0.5, width-0.5) x [-0.5, height-0.5)).
   bool Sees(const Eigen::Vector3d& point_in_world, double min_depth = 1e-6) const;
+  // Sees() and Project() in one: the pixel where the camera sees the point, nullopt where it
+  // does not. One transform and one distortion instead of two (the pointcloud's trifocal
+  // check asks both of six views for every triangulated point).
+  std::optional<Eigen::Vector2d> SeenPixel(const Eigen::Vector3d& point_in_world,
+                                           double min_depth = 1e-6) const;
 
  private:
   std::string name_;

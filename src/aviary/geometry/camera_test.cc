@@ -1,9 +1,10 @@
 #include "aviary/geometry/camera.h"
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include <opencv2/calib3d.hpp>
-#include <random>
 
 namespace aviary {
 namespace {
@@ -113,6 +114,27 @@ TEST(Camera, VisibilityRejectsBehindOutsideAndFoldedPoints) {
   EXPECT_FALSE(camera.Sees(off_axis));
   const Eigen::Vector2d folded = *camera.Project(off_axis);
   EXPECT_TRUE(folded.x() > -0.5 && folded.x() < 1919.5) << "test premise: folds into image";
+  EXPECT_FALSE(camera.SeenPixel(off_axis).has_value());
+}
+
+// SeenPixel is Sees and Project in one: the same answer, the same pixel to the bit.
+TEST(Camera, SeenPixelIsSeesAndProject) {
+  const Camera camera = DistortedCamera();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> coordinate(-4, 4);
+  int seen = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector3d x(coordinate(rng), coordinate(rng), coordinate(rng));
+    const auto pixel = camera.SeenPixel(x);
+    ASSERT_EQ(pixel.has_value(), camera.Sees(x)) << x.transpose();
+    if (!pixel) continue;
+    ++seen;
+    const auto projected = camera.Project(x);
+    ASSERT_TRUE(projected.has_value());
+    EXPECT_EQ(pixel->x(), projected->x());
+    EXPECT_EQ(pixel->y(), projected->y());
+  }
+  EXPECT_GT(seen, 500);  // the premise: many of the points are in view (measured: 743)
 }
 
 }  // namespace

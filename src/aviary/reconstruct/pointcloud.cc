@@ -449,14 +449,14 @@ class Pointcloud : public Reconstructor {
             for (int v = 0; v < static_cast<int>(views_.size()) && vetoes <= most_vetoes; ++v) {
               if (v == g.i || v == g.j) continue;
               const Camera& cv = views_[v].camera();
-              if (!cv.Sees(x)) continue;
-              const auto pixel = cv.Project(x);
-              if (pixel && pixels_[v].IsActive(views_[v], *pixel)) {
+              const auto pixel = cv.SeenPixel(x);
+              if (!pixel) continue;
+              if (pixels_[v].IsActive(views_[v], *pixel)) {
                 ++confirming;
                 continue;
               }
-              if (pixel && pixels_[v].IsNear(views_[v], *pixel)) continue;
-              if (pixel && views_[v].Hidden(*pixel, x, options_.occluder_margin)) {
+              if (pixels_[v].IsNear(views_[v], *pixel)) continue;
+              if (views_[v].Hidden(*pixel, x, options_.occluder_margin)) {
                 if (at_occluder < 0) {
                   at_occluder = NearOccluder(occluders_, x, options_.occluder_margin) ? 1 : 0;
                 }
