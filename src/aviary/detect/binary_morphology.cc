@@ -34,10 +34,6 @@ cv::Point Anchor(const cv::Mat& kernel, cv::Point anchor) {
   return {anchor.x < 0 ? kernel.cols / 2 : anchor.x, anchor.y < 0 ? kernel.rows / 2 : anchor.y};
 }
 
-}  // namespace
-
-namespace {
-
 // The bits of word i that lie in columns [begin, end), for the words begin / 64 ..
 // (end - 1) / 64.
 std::uint64_t RangeBits(int i, int begin, int end) {
