@@ -53,6 +53,10 @@ class DetectTrain : public Command {
     r.Add("crop", &t.crop, "side of the square training crops, pixels at the input scale");
     r.Add("bird_crops", &t.bird_crop_fraction, "share of crops centred on a bird",
           "--bird-crops");
+    r.Add("bird_crop_power", &t.bird_crop_power,
+          "a bird crop's bird is drawn with probability proportional to its area^P, then a "
+          "pixel of it (1: every bird pixel alike, 0: every bird alike)",
+          "--bird-crop-power");
     r.Add("lr", &t.lr, "Adam learning rate (halved for the last third of the epochs)");
     r.Add("dice", &t.dice_weight,
           "weight of a soft Dice term added to each output's class-balanced loss (0: none)");

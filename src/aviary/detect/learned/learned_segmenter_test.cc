@@ -411,8 +411,26 @@ TEST(LearnedSegmenter, ScaleJitterTrainsAnotherModelDeterministically) {
   EXPECT_EQ(Bytes(dir / "jitter.pt"), Bytes(dir / "jitter2.pt"));
 }
 
+TEST(LearnedSegmenter, BirdCropPowerTrainsAnotherModelDeterministically) {
+  testing::TempDir dir;
+  const auto train = SyntheticImages(12, 1), held = SyntheticImages(3, 2);
+  TrainOptions o = SmallOptions();
+  const TrainReport plain = TrainLearnedSegmenter(train, held, o, dir / "plain.pt");
+  o.bird_crop_power = 0;
+  const TrainReport by_bird = TrainLearnedSegmenter(train, held, o, dir / "by_bird.pt");
+  std::cerr << "held-out pixel recall: plain " << plain.held_out.recall() << ", by bird "
+            << by_bird.held_out.recall() << "\n";
+  EXPECT_GT(by_bird.held_out.recall(), 0.6);  // it still learns the birds (as the plain test)
+  EXPECT_NE(Bytes(dir / "plain.pt"), Bytes(dir / "by_bird.pt"));
+  TrainLearnedSegmenter(train, held, o, dir / "by_bird2.pt");
+  EXPECT_EQ(Bytes(dir / "by_bird.pt"), Bytes(dir / "by_bird2.pt"));
+}
+
 TEST(LearnedSegmenter, OptionsAreChecked) {
   TrainOptions o = SmallOptions();
+  o.bird_crop_power = 3;
+  EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--bird-crop-power 3"));
+  o = SmallOptions();
   o.colour_jitter = 0.7;
   EXPECT_THAT(ErrorOf([&] { o.Check(); }), HasSubstr("--colour-jitter 0.7"));
   o = SmallOptions();

@@ -28,6 +28,35 @@ std::vector<std::vector<cv::Point>> BirdPixels(const std::vector<TrainingImage>&
   return out;
 }
 
+}  // namespace
+
+BirdCropSampler::BirdCropSampler(const cv::Mat& bird, double power) {
+  AVIARY_CHECK(bird.type() == CV_8UC1);
+  cv::Mat labels;
+  const int n = cv::connectedComponents(bird, labels, 8, CV_32S);
+  std::vector<std::vector<cv::Point>> by_label(std::max(0, n - 1));
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (l[c] > 0) by_label[l[c] - 1].push_back({c, r});
+    }
+  }
+  std::vector<double> weights;
+  for (auto& pixels : by_label) {
+    weights.push_back(std::pow(static_cast<double>(pixels.size()), power));
+    birds_.push_back(std::move(pixels));
+  }
+  if (!birds_.empty()) pick_ = std::discrete_distribution<int>(weights.begin(), weights.end());
+}
+
+cv::Point BirdCropSampler::Draw(std::mt19937& rng) {
+  AVIARY_CHECK(!birds_.empty());
+  const std::vector<cv::Point>& pixels = birds_[pick_(rng)];
+  return pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
+}
+
+namespace {
+
 // Mean binary cross-entropy of the positives and of the negatives, averaged: each class
 // weighs half whatever its share of the pixels (birds are ~1% of a frame).
 //
@@ -106,6 +135,10 @@ void TrainOptions::Check() const {
   }
   if (!(bird_crop_fraction >= 0 && bird_crop_fraction <= 1)) {
     ThrowInput("--bird-crops {}: a fraction in [0, 1]", bird_crop_fraction);
+  }
+  if (!(bird_crop_power >= -1 && bird_crop_power <= 2)) {
+    ThrowInput("--bird-crop-power {}: in [-1, 2] (1: every bird pixel alike, 0: every bird alike)",
+               bird_crop_power);
   }
   if (!(lr > 0 && lr < 1)) ThrowInput("--lr {}: in (0, 1)", lr);
   if (!(dice_weight >= 0 && dice_weight <= 100)) ThrowInput("--dice {}: in [0, 100]", dice_weight);
@@ -226,7 +259,16 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.lr));
 
   std::mt19937 rng(options.seed);
+  // Bird crops: a bird pixel drawn alike over the image's bird pixels (bird_crop_power 1, the
+  // draws as before the option), or a bird drawn first (BirdCropSampler).
+  const bool by_bird = options.bird_crop_power != 1;
   const auto bird_pixels = BirdPixels(train);
+  std::vector<BirdCropSampler> samplers;
+  if (by_bird) {
+    for (const TrainingImage& image : train) {
+      samplers.emplace_back(image.bird, options.bird_crop_power);
+    }
+  }
   const int crop = options.crop;
   std::vector<cv::Mat> images(options.batch);
   torch::Tensor target = torch::empty({options.batch, outputs, crop, crop}, torch::kFloat);
@@ -262,7 +304,9 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
         if (on_bird) {
           const auto& pixels = bird_pixels[index];
           const cv::Point p =
-              pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
+              by_bird
+                  ? samplers[index].Draw(rng)
+                  : pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
           const int jitter = side / 4;
           x = p.x - side / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
           y = p.y - side / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,21 @@ struct TrainingCrop {
 };
 TrainingCrop CutTrainingCrop(const TrainingImage& image, const cv::Rect& source, int crop,
                              bool flip, bool centre_head);
+
+// The centre of a bird crop (TrainOptions::bird_crop_power): the birds are the 8-connected
+// components of a bird mask (CV_8UC1; birds that touch are one), one is drawn with
+// probability proportional to its area^power, then one of its pixels alike.
+class BirdCropSampler {
+ public:
+  BirdCropSampler(const cv::Mat& bird, double power);
+  bool empty() const { return birds_.empty(); }
+  int birds() const { return static_cast<int>(birds_.size()); }
+  cv::Point Draw(std::mt19937& rng);  // not on an empty mask
+
+ private:
+  std::vector<std::vector<cv::Point>> birds_;
+  std::discrete_distribution<int> pick_;
+};
 
 struct SimulatedSetOptions {
   int frames = 48;              // frames sampled evenly over the recording (every view each)
@@ -93,6 +109,13 @@ struct TrainOptions {
   int batch = 8;
   int crop = 96;              // square training crops, pixels at input scale
   double bird_crop_fraction = 0.5;  // share of crops centred on a bird pixel (the rest uniform)
+  // Which bird a bird crop is centred on (`--bird-crop-power P`): a bird (an 8-connected
+  // component of the bird mask) of an image is drawn with probability proportional to its
+  // area^P, then a pixel of it at random. 1: every bird pixel alike (as before the option:
+  // the large birds next to a camera then get most of the crops, the birds of 50-200 pixels a
+  // few per cent); 0: every bird alike. Not the default: docs/detect.md "Crops by bird do
+  // not help either".
+  double bird_crop_power = 1;
   double lr = 2e-3;           // Adam learning rate (halved for the last third of the epochs)
   // Weight of a soft Dice term added to each channel's class-balanced BCE (0: none): tighter
   // masks (docs/detect.md "Learned segmenter").

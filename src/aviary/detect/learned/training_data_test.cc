@@ -153,6 +153,30 @@ TEST(CutTrainingCrop, ResizedCropsKeepTheirTargetsTogether) {
   EXPECT_EQ(cv::norm(back, plain.offset, cv::NORM_INF), 0);
 }
 
+TEST(BirdCropSampler, DrawsBirdsByTheirAreaToThePower) {
+  // Two birds: 400 pixels (a 20x20 square) and 25 (5x5), apart.
+  cv::Mat bird = cv::Mat::zeros(60, 80, CV_8UC1);
+  bird(cv::Rect(5, 5, 20, 20)).setTo(1);
+  bird(cv::Rect(50, 30, 5, 5)).setTo(1);
+  const cv::Rect small(50, 30, 5, 5);
+  // The share of draws on the small bird: 25 / 425 by pixel, 1/2 by bird, 5 / 25 at 0.5.
+  for (const auto& [power, share] : {std::pair{1.0, 25.0 / 425}, {0.0, 0.5}, {0.5, 5.0 / 25}}) {
+    BirdCropSampler sampler(bird, power);
+    ASSERT_EQ(sampler.birds(), 2);
+    std::mt19937 rng(3);
+    int on_small = 0;
+    const int draws = 20000;
+    for (int k = 0; k < draws; ++k) {
+      const cv::Point p = sampler.Draw(rng);
+      ASSERT_EQ(bird.at<uchar>(p), 1) << p;  // always a bird pixel
+      on_small += small.contains(p);
+    }
+    // Binomial standard deviation at 20,000 draws is at most 0.0036: 0.015 is four of them.
+    EXPECT_NEAR(on_small / double(draws), share, 0.015) << "power " << power;
+  }
+  EXPECT_TRUE(BirdCropSampler(cv::Mat::zeros(8, 8, CV_8UC1), 0).empty());
+}
+
 TEST(InstancesFromCentres, SplitsAComponentByItsPeaksAlongTheOffsets) {
   LearnedMaps maps;
   maps.bird = cv::Mat::zeros(20, 40, CV_32F);
