@@ -315,6 +315,10 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
            "pointcloud: with --occluders, leave out the CNN masks with at least this share of "
            "their pixels on the occluders' silhouette (perches the network takes for birds; "
            "0: off)");
+  AddStage(r, p, "occluded_pair_views", &o->occluded_pair_views,
+           "pointcloud: with --occluders, keep a point no third view confirms or vetoes when "
+           "at least this many views that see it have their sight line through an occluder "
+           "(0: off)");
   AddStage(r, p, "weak_max_vetoes", &o->weak_max_vetoes,
            "pointcloud: keep points that fail the trifocal check but have the confirmations "
            "and at most this many vetoes, as weak points counted per candidate (0: off)");

@@ -444,7 +444,7 @@ class Pointcloud : public Reconstructor {
             // that does not see X does not vote, nor does one whose sight line to X passes
             // through an occluder (unless X is at the occluder itself: a shadow on a tray,
             // the top of a perch).
-            int confirming = 0, vetoes = 0;
+            int confirming = 0, vetoes = 0, occluded = 0;
             int at_occluder = -1;  // whether X is within the margin of an occluder; -1: not known
             for (int v = 0; v < static_cast<int>(views_.size()) && vetoes <= most_vetoes; ++v) {
               if (v == g.i || v == g.j) continue;
@@ -460,13 +460,18 @@ class Pointcloud : public Reconstructor {
                 if (at_occluder < 0) {
                   at_occluder = NearOccluder(occluders_, x, options_.occluder_margin) ? 1 : 0;
                 }
-                if (at_occluder == 0) continue;
+                if (at_occluder == 0) {
+                  ++occluded;
+                  continue;
+                }
               }
               ++vetoes;
             }
             const int needed =
                 options_.min_confirming_views + options_.confirmations_per_veto * vetoes;
-            const bool strong = confirming >= needed && vetoes <= options_.max_vetoes;
+            const bool strong = (confirming >= needed && vetoes <= options_.max_vetoes) ||
+                                (options_.occluded_pair_views > 0 && confirming == 0 &&
+                                 vetoes == 0 && occluded >= options_.occluded_pair_views);
             const bool weak = !strong && options_.weak_max_vetoes > 0 &&
                               confirming >= options_.min_confirming_views &&
                               vetoes <= options_.weak_max_vetoes;

@@ -77,6 +77,13 @@ void ReconstructOptions::Check() const {
   if (!(occluder_mask_share >= 0 && occluder_mask_share <= 1)) {
     ThrowInput("--occluder-mask-share is {}; expected 0 (off) .. 1", occluder_mask_share);
   }
+  if (occluded_pair_views < 0 || occluded_pair_views > 64) {
+    ThrowInput("--occluded-pair-views is {}; expected 0 (off) .. 64", occluded_pair_views);
+  }
+  if (occluded_pair_views > 0 && occluders.empty()) {
+    ThrowInput("--occluded-pair-views {} needs --occluders (the views it counts are those an "
+               "occluder hides the point from)", occluded_pair_views);
+  }
   if (!occluders.empty() && !std::filesystem::is_regular_file(occluders)) {
     ThrowInput("--occluders {}: file does not exist", occluders);
   }

@@ -77,6 +77,12 @@ struct ReconstructOptions {
   // 1167 masks on birds against 1019 of 3124 on none). 0: off. docs/reconstruct.md
   // "Occluders".
   double occluder_mask_share = 0.7;
+  // With occluders: a point that no third view confirms or vetoes is kept when at least this
+  // many of the views that see it abstain because an occluder hides it from them: a bird
+  // behind poles in all views but two has no third view to confirm it. 0: off (every point
+  // needs min_confirming_views). Off by default: the ghosts more than double, and they sit
+  // still (docs/reconstruct.md "Pairs no third view can check").
+  int occluded_pair_views = 0;
   // Pointcloud, weak points: a point that fails the check above but has min_confirming_views
   // confirmations and at most this many vetoes (no extra confirmation per veto) is kept as a
   // *weak* point; a candidate counts its weak points (Candidate::weak_points) and the tracker

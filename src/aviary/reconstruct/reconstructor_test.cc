@@ -387,6 +387,61 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
   for (const auto& f : RunAll(*boxed, frames)) EXPECT_EQ(CandidateNear(f, bird), nullptr);
 }
 
+// A bird behind posts in every view that sees it but two: no third view can confirm it.
+// --occluded-pair-views keeps the two views' points when at least that many views are
+// hidden, and not when one view sees the place without a mask (a veto).
+TEST(Pointcloud, ABirdOnlyTwoViewsCanSeeIsKeptWithOccludedPairViews) {
+  const Rig rig = TestRig();
+  const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
+  std::vector<int> seeing;
+  for (std::size_t v = 0; v < rig.size(); ++v) {
+    if (rig.cameras()[v].Sees(bird)) seeing.push_back(static_cast<int>(v));
+  }
+  ASSERT_GE(seeing.size(), 5u);
+  std::vector<DetectionFrame> frames;
+  for (long f = 0; f < 3; ++f) {
+    DetectionFrame frame = SphereFrame(rig, f, {other}, kRadius);
+    const DetectionFrame b = SphereFrame(rig, f, {bird}, kRadius);
+    for (int v : {seeing[0], seeing[1]}) {
+      for (const auto& m : b.views[v]) frame.views[v].push_back(m);
+    }
+    frames.push_back(std::move(frame));
+  }
+  // A post of radius 8 cm halfway along the sight line of every other view that sees the
+  // bird; `open` of them left out (that view then sees the bird's place, without a mask).
+  testing::TempDir dir;
+  auto posts = [&](int open) {
+    Occluders o;
+    for (std::size_t k = 2; k + open < seeing.size(); ++k) {
+      const Eigen::Vector3d mid = 0.5 * (rig.cameras()[seeing[k]].CentreInWorld() + bird);
+      o.capsules.push_back({mid - Eigen::Vector3d(0, 0, 0.3), mid + Eigen::Vector3d(0, 0, 0.3), 0.08});
+    }
+    return o;
+  };
+  WriteOccluders(dir / "all.toml", posts(0));
+  WriteOccluders(dir / "one_open.toml", posts(1));
+  const auto found = [&](const std::string& file, int occluded_pair_views) {
+    ReconstructOptions options;
+    options.threads = 1;
+    options.occluders = (dir / file).string();
+    options.occluded_pair_views = occluded_pair_views;
+    auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig, CamerasOf(rig), options);
+    const auto out = RunAll(*r, frames);
+    EXPECT_EQ(out.size(), 3u);
+    int n = 0;
+    for (const auto& f : out) {
+      EXPECT_LT(NearestDistance(f, other), 0.01) << file;  // the other bird as before
+      n += NearestDistance(f, bird) < 0.02;
+    }
+    return n;
+  };
+  EXPECT_EQ(found("all.toml", 0), 0);  // no third view confirms: none
+  EXPECT_EQ(found("all.toml", 2), 3);
+  // Asking for more hidden views than there are: none.
+  EXPECT_EQ(found("all.toml", static_cast<int>(seeing.size()) - 1), 0);
+  EXPECT_EQ(found("one_open.toml", 2), 0);  // the open view vetoes
+}
+
 // The network fires on a perch: in every view a CNN mask of a 3 cm sphere inside a 5 cm
 // perch (all on the perch's silhouette), beside a CNN mask of a bird away from it. With the
 // perch given as an occluder and --occluder-mask-share 0.5 the perch's masks are left out;
@@ -788,6 +843,13 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--occluder-mask-share is 1.5"),
             std::string::npos);
   bad = {};
+  bad.occluded_pair_views = -1;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--occluded-pair-views is -1"),
+            std::string::npos);
+  bad.occluded_pair_views = 2;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--occluded-pair-views 2 needs"),
+            std::string::npos);
+  bad.occluded_pair_views = 0;
   bad.occluders = "/nonexistent/occluders.toml";
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); })
                 .find("--occluders /nonexistent/occluders.toml: file does not exist"),
