@@ -250,24 +250,39 @@ TEST(TriangulateRays, MatchesTheDlt) {
 
 // Three frames of two spheres: `seen` found in every view, `missed` not found in the first
 // two of the views that see it (it must be seen by at least five).
-std::vector<DetectionFrame> MissedInTwoViews(const Rig& rig, const Eigen::Vector3d& seen,
-                                             const Eigen::Vector3d& missed) {
-  std::vector<int> seeing;
-  for (std::size_t v = 0; v < rig.size(); ++v) {
-    if (rig.cameras()[v].Sees(missed)) seeing.push_back(static_cast<int>(v));
-  }
-  EXPECT_GE(seeing.size(), 5u);
+// Three frames of two spheres: `seen` masked in every view, `partial` only in the views
+// `keep` accepts.
+template <typename Keep>
+std::vector<DetectionFrame> PartlyMasked(const Rig& rig, const Eigen::Vector3d& seen,
+                                         const Eigen::Vector3d& partial, Keep keep) {
   std::vector<DetectionFrame> frames;
   for (long f = 0; f < 3; ++f) {
     DetectionFrame frame = SphereFrame(rig, f, {seen}, kRadius);
-    const DetectionFrame b = SphereFrame(rig, f, {missed}, kRadius);
+    const DetectionFrame b = SphereFrame(rig, f, {partial}, kRadius);
     for (std::size_t v = 0; v < rig.size(); ++v) {
-      if (static_cast<int>(v) == seeing.at(0) || static_cast<int>(v) == seeing.at(1)) continue;
+      if (!keep(static_cast<int>(v))) continue;
       for (const auto& m : b.views[v]) frame.views[v].push_back(m);
     }
     frames.push_back(std::move(frame));
   }
   return frames;
+}
+
+// The views that see x.
+std::vector<int> Seeing(const Rig& rig, const Eigen::Vector3d& x) {
+  std::vector<int> seeing;
+  for (std::size_t v = 0; v < rig.size(); ++v) {
+    if (rig.cameras()[v].Sees(x)) seeing.push_back(static_cast<int>(v));
+  }
+  return seeing;
+}
+
+std::vector<DetectionFrame> MissedInTwoViews(const Rig& rig, const Eigen::Vector3d& seen,
+                                             const Eigen::Vector3d& missed) {
+  const std::vector<int> seeing = Seeing(rig, missed);
+  EXPECT_GE(seeing.size(), 5u);
+  return PartlyMasked(rig, seen, missed,
+                      [&](int v) { return v != seeing.at(0) && v != seeing.at(1); });
 }
 
 // The candidate of `f` within 3 cm of `x`, or null.
@@ -332,10 +347,7 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
   const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
   // `bird` missing from two of the views that see it, as if a pole stood in front of it there.
   const std::vector<DetectionFrame> frames = MissedInTwoViews(rig, other, bird);
-  std::vector<int> seeing;
-  for (std::size_t v = 0; v < rig.size(); ++v) {
-    if (rig.cameras()[v].Sees(bird)) seeing.push_back(static_cast<int>(v));
-  }
+  const std::vector<int> seeing = Seeing(rig, bird);
   testing::TempDir dir;
   // A short vertical post of radius 8 cm (wider than the bird seen from there) halfway along
   // each hidden view's sight line to the bird.
@@ -393,20 +405,10 @@ TEST(Pointcloud, ViewsWhoseSightLineAnOccluderBlocksAbstain) {
 TEST(Pointcloud, ABirdOnlyTwoViewsCanSeeIsKeptWithOccludedPairViews) {
   const Rig rig = TestRig();
   const Eigen::Vector3d bird = kBirds[0], other = kBirds[1];
-  std::vector<int> seeing;
-  for (std::size_t v = 0; v < rig.size(); ++v) {
-    if (rig.cameras()[v].Sees(bird)) seeing.push_back(static_cast<int>(v));
-  }
+  const std::vector<int> seeing = Seeing(rig, bird);
   ASSERT_GE(seeing.size(), 5u);
-  std::vector<DetectionFrame> frames;
-  for (long f = 0; f < 3; ++f) {
-    DetectionFrame frame = SphereFrame(rig, f, {other}, kRadius);
-    const DetectionFrame b = SphereFrame(rig, f, {bird}, kRadius);
-    for (int v : {seeing[0], seeing[1]}) {
-      for (const auto& m : b.views[v]) frame.views[v].push_back(m);
-    }
-    frames.push_back(std::move(frame));
-  }
+  const std::vector<DetectionFrame> frames =
+      PartlyMasked(rig, other, bird, [&](int v) { return v == seeing[0] || v == seeing[1]; });
   // A post of radius 8 cm halfway along the sight line of every other view that sees the
   // bird; `open` of them left out (that view then sees the bird's place, without a mask).
   testing::TempDir dir;

@@ -5,7 +5,9 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <string>
 #include <thread>
 #include <tuple>
 #include <utility>
@@ -392,38 +394,35 @@ TEST(LearnedSegmenter, ColourJitterCarriesTheModelToOtherLight) {
   EXPECT_EQ(Bytes(dir / "jitter.pt"), Bytes(dir / "jitter2.pt"));
 }
 
-// Scale jitter changes what the network is trained on (the crops' resizing itself is
-// CutTrainingCrop's test) and training stays deterministic with it. (On synthetic ellipses,
-// found by their colour, it does not change the held-out pixel figures much either way:
-// measured with held-out ellipses 0.5, 2 and 3 times the training's size.)
-TEST(LearnedSegmenter, ScaleJitterTrainsAnotherModelDeterministically) {
+// A training option that changes what the network is trained on: the model differs from the
+// plain recipe's, the network still learns the birds (as the plain test), and training stays
+// deterministic with it.
+void ExpectAnotherModelDeterministically(const std::function<void(TrainOptions*)>& set,
+                                         const std::string& name) {
   testing::TempDir dir;
   const auto train = SyntheticImages(12, 1), held = SyntheticImages(3, 2);
   TrainOptions o = SmallOptions();
   const TrainReport plain = TrainLearnedSegmenter(train, held, o, dir / "plain.pt");
-  o.scale_jitter = 0.5;
-  const TrainReport jitter = TrainLearnedSegmenter(train, held, o, dir / "jitter.pt");
-  std::cerr << "held-out pixel recall: plain " << plain.held_out.recall() << ", jitter "
-            << jitter.held_out.recall() << "\n";
-  EXPECT_GT(jitter.held_out.recall(), 0.6);  // it still learns the birds (as the plain test)
-  EXPECT_NE(Bytes(dir / "plain.pt"), Bytes(dir / "jitter.pt"));
-  TrainLearnedSegmenter(train, held, o, dir / "jitter2.pt");
-  EXPECT_EQ(Bytes(dir / "jitter.pt"), Bytes(dir / "jitter2.pt"));
+  set(&o);
+  const TrainReport other = TrainLearnedSegmenter(train, held, o, dir / "other.pt");
+  std::cerr << "held-out pixel recall: plain " << plain.held_out.recall() << ", " << name << " "
+            << other.held_out.recall() << "\n";
+  EXPECT_GT(other.held_out.recall(), 0.6) << name;
+  EXPECT_NE(Bytes(dir / "plain.pt"), Bytes(dir / "other.pt")) << name;
+  TrainLearnedSegmenter(train, held, o, dir / "other2.pt");
+  EXPECT_EQ(Bytes(dir / "other.pt"), Bytes(dir / "other2.pt")) << name;
 }
 
+// Scale jitter (the crops' resizing itself is CutTrainingCrop's test). On synthetic ellipses,
+// found by their colour, it does not change the held-out pixel figures much either way
+// (measured with held-out ellipses 0.5, 2 and 3 times the training's size).
+TEST(LearnedSegmenter, ScaleJitterTrainsAnotherModelDeterministically) {
+  ExpectAnotherModelDeterministically([](TrainOptions* o) { o->scale_jitter = 0.5; }, "jitter");
+}
+
+// Crops by bird (the draw itself is BirdCropSampler's test).
 TEST(LearnedSegmenter, BirdCropPowerTrainsAnotherModelDeterministically) {
-  testing::TempDir dir;
-  const auto train = SyntheticImages(12, 1), held = SyntheticImages(3, 2);
-  TrainOptions o = SmallOptions();
-  const TrainReport plain = TrainLearnedSegmenter(train, held, o, dir / "plain.pt");
-  o.bird_crop_power = 0;
-  const TrainReport by_bird = TrainLearnedSegmenter(train, held, o, dir / "by_bird.pt");
-  std::cerr << "held-out pixel recall: plain " << plain.held_out.recall() << ", by bird "
-            << by_bird.held_out.recall() << "\n";
-  EXPECT_GT(by_bird.held_out.recall(), 0.6);  // it still learns the birds (as the plain test)
-  EXPECT_NE(Bytes(dir / "plain.pt"), Bytes(dir / "by_bird.pt"));
-  TrainLearnedSegmenter(train, held, o, dir / "by_bird2.pt");
-  EXPECT_EQ(Bytes(dir / "by_bird.pt"), Bytes(dir / "by_bird2.pt"));
+  ExpectAnotherModelDeterministically([](TrainOptions* o) { o->bird_crop_power = 0; }, "by bird");
 }
 
 TEST(LearnedSegmenter, OptionsAreChecked) {
