@@ -348,6 +348,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
            "pointcloud: a cluster wider than this (m) is clustered again with half the eps");
   AddStage(r, p, "split_depth", &o->split_depth,
            "pointcloud: how many times a cluster may be split");
+  AddStage(r, p, "halve_extent", &o->halve_extent,
+           "pointcloud: a cluster still longer than this (m) after the finer clusterings is cut "
+           "in two along its principal axis (two perched birds whose clouds touch; 0: off)");
   AddStage(r, p, "split_shave", &o->split_shave,
            "pointcloud: a split drops the points the finer clustering leaves out (before "
            "2026-12-21; by default they join the part with their nearest point)");

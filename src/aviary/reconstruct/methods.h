@@ -89,6 +89,14 @@ class PointGrid {
   float radius_, radius2_;
 };
 
+// The cut of a cluster in two along its principal axis (the eigenvector of the points'
+// covariance with the largest eigenvalue) where the two sides' summed squared distances to
+// their own means along that axis are least: two perched birds whose clouds touch, which no
+// density threshold separates. Writes 0 or 1 per point and returns true when each side has
+// at least `min_points`; otherwise returns false and leaves `parts` unspecified.
+bool HalveAlongPrincipalAxis(const std::vector<Eigen::Vector3f>& points, int min_points,
+                             std::vector<int>* parts);
+
 // The split of a wide cluster as a partition: `parts` labels `points` (a finer clustering's
 // labels, -1 for noise); every point that is noise or in a part of fewer than `min_points`
 // points takes the label of the nearest point (ties: the lower index) in a part of at least

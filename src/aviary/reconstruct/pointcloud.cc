@@ -18,6 +18,7 @@
 #include <limits>
 #include <numbers>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -187,6 +188,9 @@ class Pointcloud : public Reconstructor {
     if (options_.mask_merge_distance > 0) {
       MergeByMasks(points, sources, views, options_.mask_merge_distance, &labels);
     }
+    // Last: the merge by masks would join the halves again (their means are nearer than
+    // mask_merge_distance).
+    if (options_.halve_extent > 0) HalveLongClusters(points, &labels);
     return labels;
   }
 
@@ -277,6 +281,39 @@ class Pointcloud : public Reconstructor {
           (*labels)[m[k]] = parts[k] < 0 ? -1 : next + parts[k];
         }
         next += static_cast<int>(sizes.size());
+        changed = true;
+      }
+      if (!changed) break;
+      RenumberLabels(labels);
+    }
+  }
+
+  // A cluster still longer than `halve_extent` on some axis after the finer clusterings and
+  // the split and merge by masks is cut in two along its principal axis (HalveAlongPrincipalAxis), up to split_depth times:
+  // two birds perched side by side whose clouds touch (a bird's cloud is at most about its
+  // length, 0.2 m, with its fringe).
+  void HalveLongClusters(const std::vector<Eigen::Vector3f>& points,
+                         std::vector<int>* labels) const {
+    for (int depth = 0; depth < std::max(1, options_.split_depth); ++depth) {
+      const std::vector<std::vector<int>> members = ClusterMembers(*labels);
+      int next = static_cast<int>(members.size());
+      bool changed = false;
+      for (const auto& m : members) {
+        if (m.empty()) continue;
+        Eigen::Vector3f lo = points[m[0]], hi = points[m[0]];
+        for (int k : m) {
+          lo = lo.cwiseMin(points[k]);
+          hi = hi.cwiseMax(points[k]);
+        }
+        if ((hi - lo).maxCoeff() <= options_.halve_extent) continue;
+        std::vector<Eigen::Vector3f> sub;
+        for (int k : m) sub.push_back(points[k]);
+        std::vector<int> parts;
+        if (!HalveAlongPrincipalAxis(sub, options_.min_cluster_points, &parts)) continue;
+        for (std::size_t k = 0; k < m.size(); ++k) {
+          if (parts[k] == 1) (*labels)[m[k]] = next;
+        }
+        ++next;
         changed = true;
       }
       if (!changed) break;
@@ -502,6 +539,48 @@ class Pointcloud : public Reconstructor {
 };
 
 }  // namespace
+
+// Eigen's eigen-solver for the axis; the 1-D cut by prefix sums over the sorted projections
+// (no library does this small step).
+bool HalveAlongPrincipalAxis(const std::vector<Eigen::Vector3f>& points, int min_points,
+                             std::vector<int>* parts) {
+  const int n = static_cast<int>(points.size());
+  if (n < 2 * std::max(1, min_points)) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p.cast<double>();
+  mean /= n;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    covariance += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  const Eigen::Vector3d axis = solver.eigenvectors().col(2);  // largest eigenvalue last
+  std::vector<std::pair<double, int>> along(n);
+  for (int k = 0; k < n; ++k) along[k] = {(points[k].cast<double>() - mean).dot(axis), k};
+  std::sort(along.begin(), along.end());
+  // The first `left` points on one side: SSE = sum x^2 - (sum x)^2 / count on each side.
+  std::vector<double> sum(n + 1, 0), squares(n + 1, 0);
+  for (int k = 0; k < n; ++k) {
+    sum[k + 1] = sum[k] + along[k].first;
+    squares[k + 1] = squares[k] + along[k].first * along[k].first;
+  }
+  int best_left = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (int left = std::max(1, min_points); left <= n - std::max(1, min_points); ++left) {
+    const double s1 = sum[left], s2 = sum[n] - sum[left];
+    const double sse = squares[left] - s1 * s1 / left + (squares[n] - squares[left]) -
+                       s2 * s2 / (n - left);
+    if (sse < best) {
+      best = sse;
+      best_left = left;
+    }
+  }
+  if (best_left < 0) return false;
+  parts->assign(n, 1);
+  for (int k = 0; k < best_left; ++k) (*parts)[along[k].second] = 0;
+  return true;
+}
 
 // Brute force: only clusters wider than split_extent come here, a few hundred points each.
 void AssignToNearestPart(const std::vector<Eigen::Vector3f>& points, int min_points,

@@ -46,6 +46,9 @@ void ReconstructOptions::Check() const {
   positive(ghost_radius, "--ghost-radius");
   positive(split_extent, "--split-extent");
   if (split_depth < 0) ThrowInput("--split-depth is {}; expected >= 0", split_depth);
+  if (!(halve_extent >= 0 && halve_extent <= 10)) {
+    ThrowInput("--halve-extent is {}; expected 0 (off) .. 10 m", halve_extent);
+  }
   if (mask_split_views < 0) ThrowInput("--mask-split-views is {}; expected >= 0", mask_split_views);
   if (!(own_share > 0 && own_share <= 1)) ThrowInput("--own-share is {}; expected in (0, 1]", own_share);
   if (!(mask_merge_distance >= 0) || !std::isfinite(mask_merge_distance)) {

@@ -113,6 +113,12 @@ struct ReconstructOptions {
   int min_cluster_points = 20;  // smaller clusters are dropped (fragments at a cloud's edge)
   double split_extent = 0.22;   // metres: a wider cluster is clustered again, finer
   int split_depth = 2;          // how many times (0: never)
+  // A cluster still longer than this (m) on some axis after the finer clusterings is cut in
+  // two along its principal axis where the halves are tightest, each half needing
+  // min_cluster_points (up to split_depth times, at least once): two perched birds whose
+  // clouds touch, which no density threshold separates. 0: off. docs/reconstruct.md
+  // "Halving long clusters".
+  double halve_extent = 0;
   // The split as before 2026-12-21: the points the finer clustering leaves as noise or in
   // parts below min_cluster_points are dropped. By default (false) the split partitions the
   // cluster: each such point joins the part holding its nearest point (docs/reconstruct.md

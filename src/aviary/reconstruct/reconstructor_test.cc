@@ -630,6 +630,39 @@ TEST(AssignToNearestPart, NoiseAndSmallPartsJoinTheNearestLargePart) {
   EXPECT_EQ(unchanged, parts);
 }
 
+TEST(HalveAlongPrincipalAxis, CutsTwoTouchingBlobsApart) {
+  // Two birds' clouds side by side along a diagonal of the xy plane, touching: 60 points
+  // spread over 0.12 m around each of two centres 0.16 m apart, the bridge between them as
+  // dense as the rest (a row with no density valley), and a little spread across the axis.
+  const Eigen::Vector3f axis = Eigen::Vector3f(1, 1, 0).normalized();
+  const Eigen::Vector3f across = Eigen::Vector3f(-1, 1, 0).normalized();
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> truth;
+  for (int bird = 0; bird < 2; ++bird) {
+    const int n = bird == 0 ? 60 : 45;  // unequal halves
+    for (int k = 0; k < n; ++k) {
+      const float t = 0.16f * bird - 0.06f + 0.12f * k / (n - 1);
+      points.push_back(Eigen::Vector3f(2, 1, 1.5f) + t * axis + 0.01f * ((k % 5) - 2) * across +
+                       Eigen::Vector3f(0, 0, 0.005f * (k % 3)));
+      truth.push_back(bird);
+    }
+  }
+  std::vector<int> parts;
+  ASSERT_TRUE(reconstruct_internal::HalveAlongPrincipalAxis(points, 20, &parts));
+  ASSERT_EQ(parts.size(), points.size());
+  // The cut falls in the 4 cm where the two spreads overlap: every point farther than 2 cm
+  // from the midpoint goes with its own bird (halves labelled either way round).
+  const int flip = parts[0] == truth[0] ? 0 : 1;
+  const Eigen::Vector3f mid = Eigen::Vector3f(2, 1, 1.5f) + 0.08f * axis;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (std::abs((points[k] - mid).dot(axis)) < 0.02f) continue;
+    EXPECT_EQ(parts[k] ^ flip, truth[k]) << k;
+  }
+  // Each half needs min_points: 53 cannot be had on both sides of 105 points.
+  EXPECT_FALSE(reconstruct_internal::HalveAlongPrincipalAxis(points, 53, &parts));
+  EXPECT_TRUE(reconstruct_internal::HalveAlongPrincipalAxis(points, 52, &parts));
+}
+
 TEST(Pointcloud, ASplitKeepsTheSparsePointsOfTheCluster) {
   // Two birds 10 cm apart (1 cm between the spheres), sampled thinly (8 pixels p per mask
   // pair, not 24): their clouds join at DBSCAN's eps into one wider than split_extent, and
@@ -843,6 +876,10 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad = {};
   bad.occluder_mask_share = 1.5;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--occluder-mask-share is 1.5"),
+            std::string::npos);
+  bad = {};
+  bad.halve_extent = -0.1;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--halve-extent is -0.1"),
             std::string::npos);
   bad = {};
   bad.occluded_pair_views = -1;
