@@ -351,6 +351,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "halve_extent", &o->halve_extent,
            "pointcloud: a cluster still longer than this (m) after the finer clusterings is cut "
            "in two along its principal axis (two perched birds whose clouds touch; 0: off)");
+  AddStage(r, p, "halve_mask_views", &o->halve_mask_views,
+           "pointcloud: with --halve-extent, cut only where the halves' points come mostly "
+           "from different masks in at least this many views (0: any cut)");
   AddStage(r, p, "split_shave", &o->split_shave,
            "pointcloud: a split drops the points the finer clustering leaves out (before "
            "2026-12-21; by default they join the part with their nearest point)");

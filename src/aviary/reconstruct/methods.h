@@ -129,6 +129,14 @@ struct SourcedCloud {
   }
 };
 
+// The views in which two parts of a cluster (parts[k], 0 or 1, for the point members[k] of
+// `sources`) have their points mostly from different masks: each part's most frequent mask
+// of the view among its points' two sources (ties: the lower mask), compared where both
+// parts have points from the view. The halves of one bird's cloud share its masks in every
+// view; two birds side by side are two masks in some view.
+int ViewsParted(const std::vector<int>& members, const std::vector<int>& parts,
+                const std::vector<PointSource>& sources, int views);
+
 // Candidates from a labelled cloud: one per cluster, in label order (median centre per axis,
 // point count, axis-aligned extent of the central 90% of the points: 5th to 95th percentile;
 // with `sources`, the weak points counted).

@@ -190,7 +190,7 @@ class Pointcloud : public Reconstructor {
     }
     // Last: the merge by masks would join the halves again (their means are nearer than
     // mask_merge_distance).
-    if (options_.halve_extent > 0) HalveLongClusters(points, &labels);
+    if (options_.halve_extent > 0) HalveLongClusters(points, sources, &labels);
     return labels;
   }
 
@@ -289,11 +289,18 @@ class Pointcloud : public Reconstructor {
   }
 
   // A cluster still longer than `halve_extent` on some axis after the finer clusterings and
-  // the split and merge by masks is cut in two along its principal axis (HalveAlongPrincipalAxis), up to split_depth times:
-  // two birds perched side by side whose clouds touch (a bird's cloud is at most about its
-  // length, 0.2 m, with its fringe).
+  // the split and merge by masks is cut in two along its principal axis
+  // (HalveAlongPrincipalAxis), up to split_depth times and at least once: two birds perched
+  // side by side whose clouds touch (a bird's cloud is at most about its length, 0.2 m, with
+  // its fringe).
+  //
+  // With halve_mask_views > 0 the cut must also part masks: in at least that many views the
+  // two halves' points come mostly from different masks of the view (two birds are two masks
+  // in some view; the halves of one bird's long cloud share its masks in every view).
   void HalveLongClusters(const std::vector<Eigen::Vector3f>& points,
+                         const std::vector<PointSource>& sources,
                          std::vector<int>* labels) const {
+    const int views = static_cast<int>(views_.size());
     for (int depth = 0; depth < std::max(1, options_.split_depth); ++depth) {
       const std::vector<std::vector<int>> members = ClusterMembers(*labels);
       int next = static_cast<int>(members.size());
@@ -310,6 +317,10 @@ class Pointcloud : public Reconstructor {
         for (int k : m) sub.push_back(points[k]);
         std::vector<int> parts;
         if (!HalveAlongPrincipalAxis(sub, options_.min_cluster_points, &parts)) continue;
+        if (options_.halve_mask_views > 0 &&
+            ViewsParted(m, parts, sources, views) < options_.halve_mask_views) {
+          continue;
+        }
         for (std::size_t k = 0; k < m.size(); ++k) {
           if (parts[k] == 1) (*labels)[m[k]] = next;
         }
@@ -539,6 +550,46 @@ class Pointcloud : public Reconstructor {
 };
 
 }  // namespace
+
+// Per view, each part's most frequent mask among its points' two sources; a cluster has few
+// masks per view, so a short list per (part, view) does.
+int ViewsParted(const std::vector<int>& members, const std::vector<int>& parts,
+                const std::vector<PointSource>& sources, int views) {
+  // counts[part][view]: (mask, points) pairs.
+  std::vector<std::vector<std::vector<std::pair<int, int>>>> counts(
+      2, std::vector<std::vector<std::pair<int, int>>>(views));
+  const auto add = [&](int part, int view, int mask) {
+    auto& c = counts[part][view];
+    for (auto& [m, n] : c) {
+      if (m == mask) {
+        ++n;
+        return;
+      }
+    }
+    c.push_back({mask, 1});
+  };
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const PointSource& s = sources[members[k]];
+    add(parts[k], s.view_a, s.mask_a);
+    add(parts[k], s.view_b, s.mask_b);
+  }
+  const auto most = [](const std::vector<std::pair<int, int>>& c) {
+    int best = -1, best_n = 0;
+    for (const auto& [m, n] : c) {
+      if (n > best_n || (n == best_n && m < best)) {
+        best = m;
+        best_n = n;
+      }
+    }
+    return best;
+  };
+  int parted = 0;
+  for (int v = 0; v < views; ++v) {
+    if (counts[0][v].empty() || counts[1][v].empty()) continue;
+    parted += most(counts[0][v]) != most(counts[1][v]);
+  }
+  return parted;
+}
 
 // Eigen's eigen-solver for the axis; the 1-D cut by prefix sums over the sorted projections
 // (no library does this small step).

@@ -49,6 +49,9 @@ void ReconstructOptions::Check() const {
   if (!(halve_extent >= 0 && halve_extent <= 10)) {
     ThrowInput("--halve-extent is {}; expected 0 (off) .. 10 m", halve_extent);
   }
+  if (halve_mask_views < 0 || halve_mask_views > 64) {
+    ThrowInput("--halve-mask-views is {}; expected 0..64", halve_mask_views);
+  }
   if (mask_split_views < 0) ThrowInput("--mask-split-views is {}; expected >= 0", mask_split_views);
   if (!(own_share > 0 && own_share <= 1)) ThrowInput("--own-share is {}; expected in (0, 1]", own_share);
   if (!(mask_merge_distance >= 0) || !std::isfinite(mask_merge_distance)) {

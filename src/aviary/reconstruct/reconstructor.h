@@ -119,6 +119,9 @@ struct ReconstructOptions {
   // clouds touch, which no density threshold separates. 0: off. docs/reconstruct.md
   // "Halving long clusters".
   double halve_extent = 0;
+  // With halve_extent: the cut must also part masks in at least this many views (the two
+  // halves' points mostly from different masks there); 0: any cut.
+  int halve_mask_views = 0;
   // The split as before 2026-12-21: the points the finer clustering leaves as noise or in
   // parts below min_cluster_points are dropped. By default (false) the split partitions the
   // cluster: each such point joins the part holding its nearest point (docs/reconstruct.md

@@ -663,6 +663,35 @@ TEST(HalveAlongPrincipalAxis, CutsTwoTouchingBlobsApart) {
   EXPECT_TRUE(reconstruct_internal::HalveAlongPrincipalAxis(points, 52, &parts));
 }
 
+TEST(ViewsParted, CountsTheViewsWhoseMainMasksDiffer) {
+  using reconstruct_internal::PointSource;
+  // Points 0-3 in part 0 and 4-7 in part 1 of a cluster of 4 views. View 0: mask 0 against
+  // mask 1 (parted). View 1: mask 2 for both (not parted). View 2: mask 3 mostly in part 0,
+  // mask 4 in part 1 (parted). View 3: only part 1 has points there (not compared).
+  const auto src = [](int va, int ma, int vb, int mb) {
+    PointSource s;
+    s.view_a = static_cast<std::uint8_t>(va);
+    s.mask_a = static_cast<std::uint16_t>(ma);
+    s.view_b = static_cast<std::uint8_t>(vb);
+    s.mask_b = static_cast<std::uint16_t>(mb);
+    return s;
+  };
+  const std::vector<PointSource> sources = {
+      src(0, 0, 1, 2), src(0, 0, 1, 2), src(0, 0, 2, 3), src(0, 0, 2, 3),  // part 0
+      src(0, 1, 1, 2), src(0, 1, 2, 4), src(0, 1, 2, 4), src(1, 2, 3, 5),  // part 1
+      src(2, 3, 1, 2)};  // not a member
+  const std::vector<int> members = {0, 1, 2, 3, 4, 5, 6, 7};
+  const std::vector<int> parts = {0, 0, 0, 0, 1, 1, 1, 1};
+  EXPECT_EQ(reconstruct_internal::ViewsParted(members, parts, sources, 4), 2);
+  // The same masks on both sides everywhere: none.
+  const std::vector<int> same = {0, 1, 4, 5};
+  EXPECT_EQ(reconstruct_internal::ViewsParted(same, {0, 0, 1, 1},
+                                              {src(0, 0, 1, 2), src(0, 0, 1, 2), src(0, 0, 1, 2),
+                                               src(0, 0, 1, 2), src(0, 0, 1, 2), src(0, 0, 1, 2)},
+                                              2),
+            0);
+}
+
 TEST(Pointcloud, ASplitKeepsTheSparsePointsOfTheCluster) {
   // Two birds 10 cm apart (1 cm between the spheres), sampled thinly (8 pixels p per mask
   // pair, not 24): their clouds join at DBSCAN's eps into one wider than split_extent, and
@@ -880,6 +909,10 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad = {};
   bad.halve_extent = -0.1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--halve-extent is -0.1"),
+            std::string::npos);
+  bad = {};
+  bad.halve_mask_views = -1;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--halve-mask-views is -1"),
             std::string::npos);
   bad = {};
   bad.occluded_pair_views = -1;
