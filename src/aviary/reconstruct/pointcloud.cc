@@ -245,6 +245,25 @@ class Pointcloud : public Reconstructor {
     return labels;
   }
 
+  // The longest side of the axis-aligned box around the points `members` (not empty).
+  static float LongestSide(const std::vector<Eigen::Vector3f>& points,
+                           const std::vector<int>& members) {
+    Eigen::Vector3f lo = points[members[0]], hi = points[members[0]];
+    for (int k : members) {
+      lo = lo.cwiseMin(points[k]);
+      hi = hi.cwiseMax(points[k]);
+    }
+    return (hi - lo).maxCoeff();
+  }
+
+  static std::vector<Eigen::Vector3f> Gather(const std::vector<Eigen::Vector3f>& points,
+                                             const std::vector<int>& members) {
+    std::vector<Eigen::Vector3f> out;
+    out.reserve(members.size());
+    for (int k : members) out.push_back(points[k]);
+    return out;
+  }
+
   // Birds perched side by side (12 cm apart) chain into one DBSCAN cluster. A cluster wider
   // than `split_extent` on some axis is clustered again with half the eps (the same
   // min_samples), up to `split_depth` times; its parts replace it when at least two of them
@@ -258,15 +277,8 @@ class Pointcloud : public Reconstructor {
       int next = static_cast<int>(members.size());
       bool changed = false;
       for (const auto& m : members) {
-        if (m.empty()) continue;
-        Eigen::Vector3f lo = points[m[0]], hi = points[m[0]];
-        for (int k : m) {
-          lo = lo.cwiseMin(points[k]);
-          hi = hi.cwiseMax(points[k]);
-        }
-        if ((hi - lo).maxCoeff() <= options_.split_extent) continue;
-        std::vector<Eigen::Vector3f> sub;
-        for (int k : m) sub.push_back(points[k]);
+        if (m.empty() || LongestSide(points, m) <= options_.split_extent) continue;
+        const std::vector<Eigen::Vector3f> sub = Gather(points, m);
         std::vector<int> parts = Dbscan(sub, d);
         int n_parts = 0;
         std::vector<int> sizes;
@@ -306,15 +318,8 @@ class Pointcloud : public Reconstructor {
       int next = static_cast<int>(members.size());
       bool changed = false;
       for (const auto& m : members) {
-        if (m.empty()) continue;
-        Eigen::Vector3f lo = points[m[0]], hi = points[m[0]];
-        for (int k : m) {
-          lo = lo.cwiseMin(points[k]);
-          hi = hi.cwiseMax(points[k]);
-        }
-        if ((hi - lo).maxCoeff() <= options_.halve_extent) continue;
-        std::vector<Eigen::Vector3f> sub;
-        for (int k : m) sub.push_back(points[k]);
+        if (m.empty() || LongestSide(points, m) <= options_.halve_extent) continue;
+        const std::vector<Eigen::Vector3f> sub = Gather(points, m);
         std::vector<int> parts;
         if (!HalveAlongPrincipalAxis(sub, options_.min_cluster_points, &parts)) continue;
         if (options_.halve_mask_views > 0 &&
