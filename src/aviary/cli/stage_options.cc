@@ -354,6 +354,9 @@ void RegisterReconstructOptions(OptionRegistry& r, ReconstructOptions* o,
   AddStage(r, p, "halve_mask_views", &o->halve_mask_views,
            "pointcloud: with --halve-extent, cut only where the halves' points come mostly "
            "from different masks in at least this many views (0: any cut)");
+  AddStage(r, p, "halve_floor", &o->halve_floor,
+           "pointcloud: with --halve-extent, leave the clusters with a point this near (m) "
+           "the floor uncut (0: off)");
   AddStage(r, p, "split_shave", &o->split_shave,
            "pointcloud: a split drops the points the finer clustering leaves out (before "
            "2026-12-21; by default they join the part with their nearest point)");

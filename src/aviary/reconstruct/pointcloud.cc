@@ -319,6 +319,11 @@ class Pointcloud : public Reconstructor {
       bool changed = false;
       for (const auto& m : members) {
         if (m.empty() || LongestSide(points, m) <= options_.halve_extent) continue;
+        if (options_.halve_floor > 0) {
+          float lowest = points[m[0]].z();
+          for (int k : m) lowest = std::min(lowest, points[k].z());
+          if (lowest < options_.volume[2] + options_.halve_floor) continue;
+        }
         const std::vector<Eigen::Vector3f> sub = Gather(points, m);
         std::vector<int> parts;
         if (!HalveAlongPrincipalAxis(sub, options_.min_cluster_points, &parts)) continue;

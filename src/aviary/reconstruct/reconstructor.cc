@@ -49,6 +49,9 @@ void ReconstructOptions::Check() const {
   if (!(halve_extent >= 0 && halve_extent <= 10)) {
     ThrowInput("--halve-extent is {}; expected 0 (off) .. 10 m", halve_extent);
   }
+  if (!(halve_floor >= 0 && halve_floor <= 10)) {
+    ThrowInput("--halve-floor is {}; expected 0 (off) .. 10 m", halve_floor);
+  }
   if (halve_mask_views < 0 || halve_mask_views > 64) {
     ThrowInput("--halve-mask-views is {}; expected 0..64", halve_mask_views);
   }

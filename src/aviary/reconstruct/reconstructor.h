@@ -122,6 +122,9 @@ struct ReconstructOptions {
   // With halve_extent: the cut must also part masks in at least this many views (the two
   // halves' points mostly from different masks there); 0: any cut.
   int halve_mask_views = 0;
+  // With halve_extent: clusters with a point within this (m) of the floor (volume's zmin)
+  // are not cut (a bird on the floor and its shadow's cloud lie side by side); 0: off.
+  double halve_floor = 0;
   // The split as before 2026-12-21: the points the finer clustering leaves as noise or in
   // parts below min_cluster_points are dropped. By default (false) the split partitions the
   // cluster: each such point joins the part holding its nearest point (docs/reconstruct.md

@@ -156,6 +156,41 @@ TEST(Pointcloud, NeighboursOnAPerchStayTwoBirds) {
   for (const auto& f : RunAll(*plain, frames)) EXPECT_EQ(f.candidates.size(), 1u);
 }
 
+// Without the mask rules the two touching clouds above are one cluster; --halve-extent cuts
+// it in two, one half per bird, unless it reaches within --halve-floor of the floor.
+TEST(Pointcloud, HalvingCutsTwoTouchingBirdsApartAwayFromTheFloor) {
+  ReconstructOptions options;
+  options.threads = 1;
+  options.pair_share = 0;
+  options.mask_split_views = 0;
+  options.mask_merge_distance = 0;
+  options.min_own_views = 0;
+  options.halve_extent = 0.15;
+  const auto candidates = [&](double z, double floor) {
+    const std::vector<Eigen::Vector3d> pair = {{3.0, 1.2, z}, {3.12, 1.2, z}};
+    std::vector<DetectionFrame> frames;
+    for (long f = 0; f < 3; ++f) frames.push_back(SphereFrame(rig_for_pairs(), f, pair, kRadius));
+    ReconstructOptions o = options;
+    o.halve_floor = floor;
+    auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig_for_pairs(),
+                               CamerasOf(rig_for_pairs()), o);
+    std::vector<int> counts;
+    for (const auto& f : RunAll(*r, frames)) {
+      counts.push_back(static_cast<int>(f.candidates.size()));
+      if (f.candidates.size() != 2) continue;
+      // Each half's mean within 5 cm of its bird (the one candidate between them is 6 cm off).
+      for (const auto& b : pair) EXPECT_LT(NearestDistance(f, b), 0.05) << b.transpose();
+    }
+    return counts;
+  };
+  EXPECT_EQ(candidates(1.5, 0), std::vector<int>({2, 2, 2}));
+  EXPECT_EQ(candidates(1.5, 0.4), std::vector<int>({2, 2, 2}));  // far above the floor
+  EXPECT_EQ(candidates(0.3, 0), std::vector<int>({2, 2, 2}));
+  EXPECT_EQ(candidates(0.3, 0.4), std::vector<int>({1, 1, 1}));  // its lowest points within 0.4 m
+  options.halve_extent = 0;  // the pair low down is one cluster without the halving
+  EXPECT_EQ(candidates(0.3, 0), std::vector<int>({1, 1, 1}));
+}
+
 TEST(Stereo, ExactSpheresGiveCandidatesWithinOneCentimetre) {
   const Rig rig = TestRig();
   std::vector<DetectionFrame> frames = {SphereFrame(rig, 5, kBirds, 0.06)};
@@ -909,6 +944,10 @@ TEST(Reconstruct, BadInputNamesTheProblem) {
   bad = {};
   bad.halve_extent = -0.1;
   EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--halve-extent is -0.1"),
+            std::string::npos);
+  bad = {};
+  bad.halve_floor = -1;
+  EXPECT_NE(testing::ErrorOf([&] { bad.Check(); }).find("--halve-floor is -1"),
             std::string::npos);
   bad = {};
   bad.halve_mask_views = -1;
