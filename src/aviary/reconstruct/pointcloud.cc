@@ -19,6 +19,7 @@
 #include <numbers>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -245,15 +246,12 @@ class Pointcloud : public Reconstructor {
     return labels;
   }
 
-  // The longest side of the axis-aligned box around the points `members` (not empty).
-  static float LongestSide(const std::vector<Eigen::Vector3f>& points,
-                           const std::vector<int>& members) {
-    Eigen::Vector3f lo = points[members[0]], hi = points[members[0]];
-    for (int k : members) {
-      lo = lo.cwiseMin(points[k]);
-      hi = hi.cwiseMax(points[k]);
-    }
-    return (hi - lo).maxCoeff();
+  // The axis-aligned box around the points `members`.
+  static Eigen::AlignedBox3f BoxOf(const std::vector<Eigen::Vector3f>& points,
+                                   const std::vector<int>& members) {
+    Eigen::AlignedBox3f box;
+    for (int k : members) box.extend(points[k]);
+    return box;
   }
 
   static std::vector<Eigen::Vector3f> Gather(const std::vector<Eigen::Vector3f>& points,
@@ -277,7 +275,7 @@ class Pointcloud : public Reconstructor {
       int next = static_cast<int>(members.size());
       bool changed = false;
       for (const auto& m : members) {
-        if (m.empty() || LongestSide(points, m) <= options_.split_extent) continue;
+        if (m.empty() || BoxOf(points, m).sizes().maxCoeff() <= options_.split_extent) continue;
         const std::vector<Eigen::Vector3f> sub = Gather(points, m);
         std::vector<int> parts = Dbscan(sub, d);
         int n_parts = 0;
@@ -318,11 +316,11 @@ class Pointcloud : public Reconstructor {
       int next = static_cast<int>(members.size());
       bool changed = false;
       for (const auto& m : members) {
-        if (m.empty() || LongestSide(points, m) <= options_.halve_extent) continue;
-        if (options_.halve_floor > 0) {
-          float lowest = points[m[0]].z();
-          for (int k : m) lowest = std::min(lowest, points[k].z());
-          if (lowest < options_.volume[2] + options_.halve_floor) continue;
+        if (m.empty()) continue;
+        const Eigen::AlignedBox3f box = BoxOf(points, m);
+        if (box.sizes().maxCoeff() <= options_.halve_extent) continue;
+        if (options_.halve_floor > 0 && box.min().z() < options_.volume[2] + options_.halve_floor) {
+          continue;
         }
         const std::vector<Eigen::Vector3f> sub = Gather(points, m);
         std::vector<int> parts;
@@ -606,7 +604,8 @@ int ViewsParted(const std::vector<int>& members, const std::vector<int>& parts,
 bool HalveAlongPrincipalAxis(const std::vector<Eigen::Vector3f>& points, int min_points,
                              std::vector<int>* parts) {
   const int n = static_cast<int>(points.size());
-  if (n < 2 * std::max(1, min_points)) return false;
+  const int least = std::max(1, min_points);  // points on each side
+  if (n < 2 * least) return false;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& p : points) mean += p.cast<double>();
   mean /= n;
@@ -626,9 +625,9 @@ bool HalveAlongPrincipalAxis(const std::vector<Eigen::Vector3f>& points, int min
     sum[k + 1] = sum[k] + along[k].first;
     squares[k + 1] = squares[k] + along[k].first * along[k].first;
   }
-  int best_left = -1;
+  int best_left = least;
   double best = std::numeric_limits<double>::infinity();
-  for (int left = std::max(1, min_points); left <= n - std::max(1, min_points); ++left) {
+  for (int left = least; left <= n - least; ++left) {
     const double s1 = sum[left], s2 = sum[n] - sum[left];
     const double sse = squares[left] - s1 * s1 / left + (squares[n] - squares[left]) -
                        s2 * s2 / (n - left);
@@ -637,7 +636,6 @@ bool HalveAlongPrincipalAxis(const std::vector<Eigen::Vector3f>& points, int min
       best_left = left;
     }
   }
-  if (best_left < 0) return false;
   parts->assign(n, 1);
   for (int k = 0; k < best_left; ++k) (*parts)[along[k].second] = 0;
   return true;

@@ -28,6 +28,11 @@ std::vector<std::vector<cv::Point>> BirdPixels(const std::vector<TrainingImage>&
   return out;
 }
 
+// One of `pixels` (not empty), each alike.
+cv::Point DrawAlike(const std::vector<cv::Point>& pixels, std::mt19937& rng) {
+  return pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
+}
+
 }  // namespace
 
 BirdCropSampler::BirdCropSampler(const cv::Mat& bird, double power) {
@@ -51,8 +56,7 @@ BirdCropSampler::BirdCropSampler(const cv::Mat& bird, double power) {
 
 cv::Point BirdCropSampler::Draw(std::mt19937& rng) {
   AVIARY_CHECK(!birds_.empty());
-  const std::vector<cv::Point>& pixels = birds_[pick_(rng)];
-  return pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
+  return DrawAlike(birds_[pick_(rng)], rng);
 }
 
 namespace {
@@ -260,15 +264,20 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
 
   std::mt19937 rng(options.seed);
   // Bird crops: a bird pixel drawn alike over the image's bird pixels (bird_crop_power 1, the
-  // draws as before the option), or a bird drawn first (BirdCropSampler).
+  // draws as before the option), or a bird drawn first (BirdCropSampler); only the one in use
+  // is built (each holds every bird pixel of the training images).
   const bool by_bird = options.bird_crop_power != 1;
-  const auto bird_pixels = BirdPixels(train);
+  const std::vector<std::vector<cv::Point>> bird_pixels =
+      by_bird ? std::vector<std::vector<cv::Point>>() : BirdPixels(train);
   std::vector<BirdCropSampler> samplers;
   if (by_bird) {
     for (const TrainingImage& image : train) {
       samplers.emplace_back(image.bird, options.bird_crop_power);
     }
   }
+  const auto has_birds = [&](int index) {
+    return by_bird ? !samplers[index].empty() : !bird_pixels[index].empty();
+  };
   const int crop = options.crop;
   std::vector<cv::Mat> images(options.batch);
   torch::Tensor target = torch::empty({options.batch, outputs, crop, crop}, torch::kFloat);
@@ -300,13 +309,10 @@ TrainReport TrainLearnedSegmenter(const std::vector<TrainingImage>& train,
         int x, y;
         const bool on_bird = std::uniform_real_distribution<double>(0, 1)(rng) <
                                  options.bird_crop_fraction &&
-                             !bird_pixels[index].empty();
+                             has_birds(index);
         if (on_bird) {
-          const auto& pixels = bird_pixels[index];
           const cv::Point p =
-              by_bird
-                  ? samplers[index].Draw(rng)
-                  : pixels[std::uniform_int_distribution<std::size_t>(0, pixels.size() - 1)(rng)];
+              by_bird ? samplers[index].Draw(rng) : DrawAlike(bird_pixels[index], rng);
           const int jitter = side / 4;
           x = p.x - side / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
           y = p.y - side / 2 + std::uniform_int_distribution<int>(-jitter, jitter)(rng);
