@@ -132,6 +132,16 @@ TEST(Pointcloud, ExactSpheresGiveCandidatesWithinOneCentimetre) {
   EXPECT_EQ(RunAll(*parallel, frames), out);
 }
 
+// The options with the pointcloud's mask rules off (strong pairs, the split and merge by
+// masks, ownership).
+ReconstructOptions WithoutMaskRules(ReconstructOptions options) {
+  options.pair_share = 0;
+  options.mask_split_views = 0;
+  options.mask_merge_distance = 0;
+  options.min_own_views = 0;
+  return options;
+}
+
 TEST(Pointcloud, NeighboursOnAPerchStayTwoBirds) {
   // Two birds 12 cm apart (3 cm between the spheres), as on a perch; their clouds touch.
   const std::vector<Eigen::Vector3d> pair = {{3.0, 1.2, 1.5}, {3.12, 1.2, 1.5}};
@@ -146,11 +156,7 @@ TEST(Pointcloud, NeighboursOnAPerchStayTwoBirds) {
     ASSERT_EQ(f.candidates.size(), 2u) << "frame " << f.frame.value();
     for (const auto& b : pair) EXPECT_LT(NearestDistance(f, b), 0.03) << b.transpose();
   }
-  ReconstructOptions off = options;
-  off.pair_share = 0;
-  off.mask_split_views = 0;
-  off.mask_merge_distance = 0;
-  off.min_own_views = 0;
+  const ReconstructOptions off = WithoutMaskRules(options);
   auto plain = MakeReconstructor(ReconstructMethod::kPointcloud, rig_for_pairs(), CamerasOf(rig_for_pairs()), off);
   // What the mask rules are for: without them the two clouds are one candidate between the birds.
   for (const auto& f : RunAll(*plain, frames)) EXPECT_EQ(f.candidates.size(), 1u);
@@ -161,10 +167,7 @@ TEST(Pointcloud, NeighboursOnAPerchStayTwoBirds) {
 TEST(Pointcloud, HalvingCutsTwoTouchingBirdsApartAwayFromTheFloor) {
   ReconstructOptions options;
   options.threads = 1;
-  options.pair_share = 0;
-  options.mask_split_views = 0;
-  options.mask_merge_distance = 0;
-  options.min_own_views = 0;
+  options = WithoutMaskRules(options);
   options.halve_extent = 0.15;
   const auto candidates = [&](double z, double floor) {
     const std::vector<Eigen::Vector3d> pair = {{3.0, 1.2, z}, {3.12, 1.2, z}};
