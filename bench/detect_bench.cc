@@ -6,7 +6,8 @@
 //   BM_Motion        decoding + MOG2 + clean-up + components, with the two timed apart in the
 //                    same loop: counters decode_ms, motion_ms and motion_over_decode; on the
 //                    grey or the colour frame, without or with hysteresis (weak:9), the
-//                    enclosed-shadow join (join_tenths:5), at half resolution (downscale:2);
+//                    enclosed-shadow join (join_tenths:5), at half resolution (downscale:2),
+//                    with the ghost test (ghost:4, --ghost-still-frames 4);
 //   BM_BackgroundModel the background model alone on decoded frames: two OpenCV MOG2 models
 //                    (kind 0), one (kind 1), or DualThresholdMog2's one model with both labels
 //                    (kind 2);
@@ -122,6 +123,7 @@ void BM_Motion(benchmark::State& state) {
   options.weak_var_threshold = static_cast<double>(state.range(1));  // hysteresis (0: off)
   options.shadow_join_share = static_cast<double>(state.range(2)) / 10;  // tenths (0: off)
   options.downscale = static_cast<int>(state.range(3));  // --motion-downscale
+  options.ghost_still_frames = static_cast<int>(state.range(4));  // --ghost-still-frames
   MotionDetector detector(options, views);
   std::vector<cv::Mat> images;
   for (int f = 0; f < 20; ++f) {  // a short warm-up: the model's start-up is not timed
@@ -148,12 +150,13 @@ void BM_Motion(benchmark::State& state) {
   state.counters["masks_per_view_frame"] = double(masks) / view_frames;
 }
 BENCHMARK(BM_Motion)
-    ->ArgNames({"colour", "weak", "join_tenths", "downscale"})
-    ->Args({0, 0, 0, 1})
-    ->Args({1, 0, 0, 1})
-    ->Args({1, 9, 0, 1})
-    ->Args({1, 9, 5, 1})
-    ->Args({1, 9, 0, 2})
+    ->ArgNames({"colour", "weak", "join_tenths", "downscale", "ghost"})
+    ->Args({0, 0, 0, 1, 0})
+    ->Args({1, 0, 0, 1, 0})
+    ->Args({1, 9, 0, 1, 0})
+    ->Args({1, 9, 0, 1, 4})
+    ->Args({1, 9, 5, 1, 0})
+    ->Args({1, 9, 0, 2, 0})
     ->Unit(benchmark::kMillisecond);
 
 // The background model alone on 16 decoded frames of every view (decoding not timed): two

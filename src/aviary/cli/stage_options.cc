@@ -46,6 +46,15 @@ void RegisterMotionOptions(OptionRegistry& r, MotionDetectorOptions* m, MotionFl
         "a shadow component whose surroundings lie at least this share on the foreground "
         "joins the foreground (a camouflaged bird's shadow-labelled patches; 0: off)",
         "--shadow-join-share");
+  r.Add("motion.ghost_still_frames", &m->ghost_still_frames,
+        "ghosts: foreground pixels unchanged over this many frames whose outline has the "
+        "model's edges and not the frame's (the seat a learnt bird left) are learnt at once "
+        "and leave the foreground (0: off)",
+        "--ghost-still-frames");
+  r.Add("motion.ghost_edge_ratio", &m->ghost_edge_ratio,
+        "with --ghost-still-frames: a still component is a ghost when the model's edges along "
+        "its outline are at least this many times the frame's",
+        "--ghost-edge-ratio");
   r.Add("motion.input", &flags->input,
         "what MOG2 models: colour (the BGR frame) or grey (its grey conversion; MOG2's shadow "
         "test then takes every darker pixel for a shadow)",

@@ -428,7 +428,7 @@ DualThresholdMog2::DualThresholdMog2(int history, double strict_threshold,
       weak_(static_cast<float>(weak_threshold)),
       detect_shadows_(detect_shadows),
       vectorised_(VectorisedAvailable()) {
-  AVIARY_CHECK(history >= 1 && weak_threshold > 0 && weak_threshold < strict_threshold);
+  AVIARY_CHECK(history >= 1 && weak_threshold > 0 && weak_threshold <= strict_threshold);
 }
 
 void DualThresholdMog2::Initialize(const cv::Mat& image) {
@@ -466,6 +466,46 @@ void DualThresholdMog2::Apply(const cv::Mat& image, double learning_rate, cv::Ma
                         UpdateRows<1>(image, rows.begin(), rows.end(), alpha, prune, strict, weak);
                       }
                     });
+}
+
+void DualThresholdMog2::StrongestMeans(const cv::Rect& box, cv::Mat* out) const {
+  out->release();
+  if (frames_ == 0) return;
+  AVIARY_CHECK((box & cv::Rect(cv::Point(), size_)) == box);
+  const int channels = CV_MAT_CN(type_);
+  const std::size_t pixels = used_.size();
+  out->create(box.size(), type_);
+  for (int y = 0; y < box.height; ++y) {
+    std::uint8_t* row = out->ptr<std::uint8_t>(y);
+    for (int x = 0; x < box.width; ++x) {
+      const std::size_t p = static_cast<std::size_t>(box.y + y) * size_.width + box.x + x;
+      for (int c = 0; c < channels; ++c) {
+        // Mode 0 is the strongest (the update keeps the modes sorted by weight); its mean
+        // field c is plane 2 + c.
+        row[x * channels + c] = cv::saturate_cast<std::uint8_t>(model_[(2 + c) * pixels + p]);
+      }
+    }
+  }
+}
+
+void DualThresholdMog2::Restart(const std::vector<MaskRun>& runs, const cv::Mat& image) {
+  AVIARY_CHECK(frames_ > 0 && image.size() == size_ && image.type() == type_);
+  const int channels = image.channels();
+  const std::size_t pixels = used_.size();
+  for (const MaskRun& run : runs) {
+    AVIARY_CHECK(run.row >= 0 && run.row < size_.height && run.col_begin >= 0 &&
+                 run.col_end <= size_.width);
+    const std::uint8_t* src = image.ptr<std::uint8_t>(run.row);
+    for (int x = run.col_begin; x < run.col_end; ++x) {
+      const std::size_t p = static_cast<std::size_t>(run.row) * size_.width + x;
+      model_[p] = 1.f;                       // mode 0's weight
+      model_[pixels + p] = kVarianceInit;    // its variance
+      for (int c = 0; c < channels; ++c) {  // its mean
+        model_[(2 + c) * pixels + p] = src[x * channels + c];
+      }
+      used_[p] = 1;
+    }
+  }
 }
 
 // The channel count a compile-time constant: its loops unrolled (a quarter faster in colour).

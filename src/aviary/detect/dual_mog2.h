@@ -23,11 +23,13 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "aviary/detect/masks.h"
+
 namespace aviary {
 
 class DualThresholdMog2 {
  public:
-  // history and the two thresholds (squared Mahalanobis distances, weak < strict) as
+  // history and the two thresholds (squared Mahalanobis distances, weak <= strict) as
   // cv::createBackgroundSubtractorMOG2's history and varThreshold; shadows labelled 127 when
   // detect_shadows, as MOG2 does.
   DualThresholdMog2(int history, double strict_threshold, double weak_threshold,
@@ -37,6 +39,16 @@ class DualThresholdMog2 {
   // background, 127 shadow, 255 foreground). learning_rate < 0: MOG2's automatic rate,
   // 1 / min(2 * frames seen, history); 1 or a change of size or type starts a new model.
   void Apply(const cv::Mat& image, double learning_rate, cv::Mat* strict, cv::Mat* weak);
+
+  // The strongest mode's mean, rounded, at every pixel of `box` (inside the model's frame), as
+  // an image of the frames' type: what the model takes for the background there. Empty
+  // before the first frame.
+  void StrongestMeans(const cv::Rect& box, cv::Mat* out) const;
+  // Forgets the mixture at the pixels of `runs` (inside the model's frame) and starts it
+  // again from `image` (the frame last applied) there, as MOG2 does on its first frame: one
+  // mode of weight 1 at the pixel's value, with the initial variance. The next frame labels
+  // them background where they keep that value (MotionDetectorOptions::ghost_still_frames).
+  void Restart(const std::vector<MaskRun>& runs, const cv::Mat& image);
 
   // Whether this CPU runs the eight-pixel AVX2 update (checked once, at run time), and whether
   // this model uses it (by default where the CPU has it). The two paths give the same bits

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 
 #include <opencv2/imgproc.hpp>
@@ -36,6 +37,12 @@ void MotionDetectorOptions::Check() const {
   }
   if (!(shadow_join_share >= 0 && shadow_join_share <= 1)) {
     ThrowInput("--shadow-join-share must be in [0, 1] (0: off) (got {})", shadow_join_share);
+  }
+  if (ghost_still_frames < 0 || ghost_still_frames > 100) {
+    ThrowInput("--ghost-still-frames must be in 0..100 (0: off) (got {})", ghost_still_frames);
+  }
+  if (!(ghost_edge_ratio > 0 && ghost_edge_ratio < 1e6)) {
+    ThrowInput("--ghost-edge-ratio must be in (0, 1e6) (got {})", ghost_edge_ratio);
   }
 }
 
@@ -255,6 +262,12 @@ struct MotionDetector::View {
   CleanUp clean_up;  // per view: it keeps scratch rows, and views run in parallel
   bool shadow_ready = false;  // `shadow` holds this frame's shadow masks
   long frames_seen = 0;  // frames the model has learned
+  // Ghosts: the last ghost_still_frames inputs (a ring; `recent_next` the oldest once full),
+  // this frame's still foreground pixels, the model's background around a component.
+  std::vector<cv::Mat> recent;
+  int recent_next = 0;
+  cv::Mat still, background;
+  long ghost_pixels = 0;
 };
 
 namespace {
@@ -327,16 +340,140 @@ bool JoinEnclosedShadows(const cv::Mat& labels, cv::Mat* stats, const cv::Mat& c
   return any;
 }
 
+// A pixel of a ghost keeps its value within this in every channel from frame to frame: the
+// background a bird uncovered does not move, and the H.264 noise of a still surface is a few
+// grey levels; a bird's pixels change by tens as it flies.
+constexpr int kStillChange = 10;
+// A component with fewer outline pixels than this says too little about its edges.
+constexpr int kMinGhostOutline = 8;
+
+// The summed absolute central differences, across and down, of every channel of `image` at
+// (x, y) (neighbours clamped to the image): the edge strength the ghost test compares.
+int Gradient(const cv::Mat& image, int x, int y) {
+  const int channels = image.channels();
+  const int x0 = std::max(x - 1, 0), x1 = std::min(x + 1, image.cols - 1);
+  const int y0 = std::max(y - 1, 0), y1 = std::min(y + 1, image.rows - 1);
+  const std::uint8_t* row = image.ptr<std::uint8_t>(y);
+  const std::uint8_t* up = image.ptr<std::uint8_t>(y0);
+  const std::uint8_t* down = image.ptr<std::uint8_t>(y1);
+  int sum = 0;
+  for (int c = 0; c < channels; ++c) {
+    sum += std::abs(row[x1 * channels + c] - row[x0 * channels + c]) +
+           std::abs(down[x * channels + c] - up[x * channels + c]);
+  }
+  return sum;
+}
+
 }  // namespace
+
+// MotionDetectorOptions::ghost_still_frames: finds the ghosts among this frame's foreground
+// (view.foreground), restarts the model there and takes them out of the foreground. Why by
+// hand: OpenCV's MOG2 can neither say what it holds at a pixel nor forget it there; ghost
+// tests of this kind (a ghost's outline has the edges of what the background model holds, a
+// real object's the edges of the frame) are the literature's, not a library's.
+void MotionDetector::AbsorbGhosts(View& view) {
+  const int k = options_.ghost_still_frames;
+  if (static_cast<int>(view.recent.size()) < k) return;  // not yet N frames to compare with
+  const cv::Mat& input = view.input;
+  cv::Mat& foreground = view.foreground;
+  const int channels = input.channels();
+  const int rows = foreground.rows, cols = foreground.cols;
+  // A foreground pixel is still when it is within kStillChange of its value in each of the
+  // last N frames, in every channel. Only the foreground's pixels are compared, so the cost
+  // is one copy of the frame (the ring) and the foreground's pixels, not the frame's.
+  view.still.create(foreground.size(), CV_8UC1);
+  view.still.setTo(0);
+  bool any = false;
+  for (int y = 0; y < rows; ++y) {
+    const std::uint8_t* on = foreground.ptr<std::uint8_t>(y);
+    const std::uint8_t* now = input.ptr<std::uint8_t>(y);
+    std::uint8_t* still = view.still.ptr<std::uint8_t>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (x + 8 <= cols) {  // the foreground is sparse: skip empty stretches 8 pixels at once
+        std::uint64_t word;
+        std::memcpy(&word, on + x, 8);
+        if (word == 0) {
+          x += 7;
+          continue;
+        }
+      }
+      if (on[x] == 0) continue;
+      bool kept = true;
+      for (int j = 0; j < k && kept; ++j) {
+        const std::uint8_t* then = view.recent[j].ptr<std::uint8_t>(y) + x * channels;
+        for (int c = 0; c < channels && kept; ++c) {
+          kept = std::abs(now[x * channels + c] - then[c]) <= kStillChange;
+        }
+      }
+      if (kept) {
+        still[x] = 255;
+        any = true;
+      }
+    }
+  }
+  if (!any) return;
+  const int f = options_.downscale;
+  const int min_area = (options_.min_area + f * f - 1) / (f * f);
+  for (const InstanceMask& part : ComponentMasks(view.still, min_area, camera_t(0), frame_t(0))) {
+    const cv::Rect box =
+        (part.bbox() + cv::Size(2, 2) - cv::Point(1, 1)) & cv::Rect(0, 0, cols, rows);
+    view.dual_model->StrongestMeans(box, &view.background);
+    const cv::Mat frame = input(box);
+    long frame_edges = 0, model_edges = 0;
+    int outline = 0;
+    for (const MaskRun& run : part.runs) {
+      const std::uint8_t* on = foreground.ptr<std::uint8_t>(run.row);
+      const std::uint8_t* up = run.row > 0 ? foreground.ptr<std::uint8_t>(run.row - 1) : nullptr;
+      const std::uint8_t* down =
+          run.row + 1 < rows ? foreground.ptr<std::uint8_t>(run.row + 1) : nullptr;
+      for (int x = run.col_begin; x < run.col_end; ++x) {
+        const bool edge = (x > 0 && on[x - 1] == 0) || (x + 1 < cols && on[x + 1] == 0) ||
+                          (up != nullptr && up[x] == 0) || (down != nullptr && down[x] == 0);
+        if (!edge) continue;
+        ++outline;
+        frame_edges += Gradient(frame, x - box.x, run.row - box.y);
+        model_edges += Gradient(view.background, x - box.x, run.row - box.y);
+      }
+    }
+    if (outline < kMinGhostOutline ||
+        !(static_cast<double>(model_edges) >= options_.ghost_edge_ratio * frame_edges)) {
+      continue;
+    }
+    view.dual_model->Restart(part.runs, input);
+    for (const MaskRun& run : part.runs) {
+      std::fill(foreground.ptr<std::uint8_t>(run.row) + run.col_begin,
+                foreground.ptr<std::uint8_t>(run.row) + run.col_end, 0);
+    }
+    view.ghost_pixels += part.area();
+  }
+}
+
+// The input just learnt, into the ring of the last ghost_still_frames inputs (the oldest
+// overwritten).
+void MotionDetector::RememberInput(View& view) {
+  const int k = options_.ghost_still_frames;
+  if (k == 0) return;
+  if (static_cast<int>(view.recent.size()) < k) {
+    view.recent.push_back(view.input.clone());
+  } else {
+    view.input.copyTo(view.recent[view.recent_next]);
+    view.recent_next = (view.recent_next + 1) % k;
+  }
+}
 
 MotionDetector::MotionDetector(const MotionDetectorOptions& options, int views)
     : options_(options) {
   options_.Check();
   for (int v = 0; v < views; ++v) {
     auto view = std::make_unique<View>(options_);
-    if (options_.weak_var_threshold > 0) {
+    // The ghost test restarts the model where it finds a ghost, which OpenCV's MOG2 cannot
+    // do: without hysteresis it runs the same model with its weak label unused (the strict
+    // label is OpenCV's, dual_mog2_test.cc).
+    if (options_.weak_var_threshold > 0 || options_.ghost_still_frames > 0) {
       view->dual_model = std::make_unique<DualThresholdMog2>(
-          options_.history, options_.var_threshold, options_.weak_var_threshold,
+          options_.history, options_.var_threshold,
+          options_.weak_var_threshold > 0 ? options_.weak_var_threshold
+                                          : options_.var_threshold,
           options_.detect_shadows);
       view->dual_model->set_vectorised(options_.vectorised_model);
     } else {
@@ -379,11 +516,19 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
     view.model->apply(view.input, view.raw, options_.learning_rate);
   }
   ++view.frames_seen;
-  if (!masks) return;
+  if (!masks) {
+    RememberInput(view);
+    return;
+  }
   CleanUp& clean_up = view.clean_up;
-  const cv::Mat* weak_raw = view.dual_model ? &view.weak_raw : nullptr;
+  const cv::Mat* weak_raw =
+      view.dual_model && options_.weak_var_threshold > 0 ? &view.weak_raw : nullptr;
   clean_up.Clean(view.raw, weak_raw, &clean_up.foreground, false);
   clean_up.foreground.Unpack(&view.foreground);
+  if (options_.ghost_still_frames > 0) {
+    AbsorbGhosts(view);
+    RememberInput(view);
+  }
   // The components' label images only for the enclosed-shadow join, which reads them;
   // otherwise Detect takes the masks from the runs (ComponentMasks).
   const bool join = options_.shadow_join_share > 0;
@@ -448,6 +593,10 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
 
 const cv::Mat& MotionDetector::foreground(int view_index) const {
   return views_.at(view_index)->foreground;
+}
+
+long MotionDetector::ghost_pixels(int view_index) const {
+  return views_.at(view_index)->ghost_pixels;
 }
 
 const cv::Mat& MotionDetector::shadows(int view_index) const {

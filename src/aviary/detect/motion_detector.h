@@ -48,6 +48,25 @@ struct MotionDetectorOptions {
   // (probably through the fusion with the CNN's masks; docs/detect.md "Enclosed
   // shadow patches").
   double shadow_join_share = 0;
+  // Ghosts (ghost_still_frames 0: off). A bird that sat long enough to be learnt leaves,
+  // when it flies, the background it hid as foreground: the model holds the bird there, so
+  // the empty seat is a mask (a "ghost") for about 50 frames (the bird's mode keeps the
+  // background's weight share until (1 - 1/history)^n falls under 0.9), joined to the bird's
+  // mask on its first frames of flight and then apart, in every view that saw it sit. With
+  // N > 0, the foreground pixels that have kept their value (within 10 in every channel)
+  // over the last N frames are grouped into components, and a component whose outline (its
+  // pixels next to the background) has edges in the model's background and not in the
+  // frame (the summed gradient magnitudes along it, the model's at least ghost_edge_ratio
+  // times the frame's) is a ghost: the model restarts there from the frame
+  // (DualThresholdMog2::Restart) and its pixels leave the foreground. A bird that has just
+  // landed is still too, but its edges are in the frame, not in the model, and it stays.
+  // Runs on DualThresholdMog2 (without hysteresis too: OpenCV's MOG2 cannot be restarted at
+  // a pixel). 4 and 2: on s8's first minute the seats' 3D ghosts 334 -> 37 and flying
+  // recall +0.009, with the WILD tables of s8 and of the demo's scene kept; lower ratios
+  // give better whole-scene tracks and lose WILD sequences (docs/detect.md "Ghosts of
+  // take-offs").
+  int ghost_still_frames = 4;
+  double ghost_edge_ratio = 2;
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
   // MOG2's shadow test has no colour to check (its colour distortion is 0 by construction):
   // every pixel darker than the background by a ratio in [0.5, 1] is a "shadow", and dark
@@ -118,12 +137,17 @@ class MotionDetector {
   // The shadow masks' pixels (255) of the last Detect of `view` (shadow_masks and
   // detect_shadows only).
   const cv::Mat& shadows(int view) const;
+  // Foreground pixels of `view` taken for ghosts (ghost_still_frames) so far, at the reduced
+  // size with downscale > 1.
+  long ghost_pixels(int view) const;
 
  private:
   struct View;
   // Feeds the model(s); with `masks`, also builds the cleaned-up (and hysteresis) foreground
   // and labels its components (labels, stats) for Detect.
   void Update(int view, const cv::Mat& image, bool masks);
+  void AbsorbGhosts(View& view);  // ghost_still_frames: see the option
+  void RememberInput(View& view);
   MotionDetectorOptions options_;
   std::vector<std::unique_ptr<View>> views_;
 };

@@ -39,6 +39,16 @@ void AddSpecks(double density, std::uint8_t value, bool dilate, std::mt19937& rn
   if (dilate) cv::dilate(*image, *image, cv::Mat());
 }
 
+// Adds Gaussian noise of standard deviation `sigma` (OpenCV's generator) to every channel of
+// a CV_8UC3 image, saturated: a camera's noise.
+void AddNoise(double sigma, cv::Mat* image) {
+  cv::Mat noise(image->size(), CV_16SC3), noisy;
+  cv::randn(noise, 0, sigma);
+  image->convertTo(noisy, CV_16SC3);
+  noisy += noise;
+  noisy.convertTo(*image, CV_8UC3);
+}
+
 // LabelComponents picks OpenCV's block-based algorithm for speed; the masks' order follows its
 // labels, so they must be OpenCV's default labels (and stats, centroids) exactly: random masks
 // of odd and even sizes, sparse to dense, specks and dilated blobs.
@@ -386,11 +396,7 @@ TEST(MotionDetector, HysteresisGrowsTheStrictSeedsOverTheFaintBody) {
     cv::circle(image, cored, 8, cv::Scalar(122, 127, 132), cv::FILLED);
     cv::circle(image, cored, 3, cv::Scalar(220, 220, 220), cv::FILLED);
     cv::circle(image, coreless, 8, cv::Scalar(122, 127, 132), cv::FILLED);
-    cv::Mat noise(image.size(), CV_16SC3), noisy;
-    cv::randn(noise, 0, 2);
-    image.convertTo(noisy, CV_16SC3);
-    noisy += noise;
-    noisy.convertTo(image, CV_8UC3);
+    AddNoise(2, &image);
     return image;
   };
   struct Result {
@@ -466,6 +472,87 @@ TEST(MotionDetector, DownscaledFindsTheMovingDiscInFramePixels) {
   }
 }
 
+// A bird that sat from the first frame (so the model learnt it) flies off at frame 300; another
+// lands at frame 280 and stays. The seat the first leaves is a ghost: foreground for tens of
+// frames without --ghost-still-frames, learnt within a few with it; the flying bird and the
+// bird that landed are found either way.
+TEST(MotionDetector, GhostsOfTakeOffsAreLearntLandedBirdsStay) {
+  const cv::Point seat(60, 80), landing(170, 80);
+  const int take_off = 300, lands = 280;
+  cv::Mat background(140, 240, CV_8UC3);
+  cv::theRNG().state = 4242;
+  cv::randu(background, 60, 140);
+  cv::GaussianBlur(background, background, cv::Size(9, 9), 3);
+  const auto flier = [&](int f) {
+    return cv::Point(seat.x + 3 * (f - take_off), seat.y - (f - take_off));
+  };
+  const auto frame = [&](int f) {
+    cv::Mat image = background.clone();
+    const cv::Point at = f < take_off ? seat : flier(f);
+    cv::circle(image, at, 8, cv::Scalar(20, 30, 25), cv::FILLED);
+    if (f >= lands) cv::circle(image, landing, 8, cv::Scalar(30, 20, 40), cv::FILLED);
+    AddNoise(2, &image);
+    return image;
+  };
+  const auto covers = [](const std::vector<InstanceMask>& masks, cv::Point p) {
+    for (const auto& mask : masks) {
+      for (const auto& run : mask.runs) {
+        if (run.row == p.y && run.col_begin <= p.x && p.x < run.col_end) return true;
+      }
+    }
+    return false;
+  };
+  // The third without hysteresis (OpenCV's MOG2 without the ghost test, DualThresholdMog2
+  // with it); the last takes every still component for a ghost (an edge ratio no outline
+  // fails).
+  struct Setting {
+    int still;
+    double ratio, weak;
+  };
+  for (const auto& [still, ratio, weak] : {Setting{0, 2, 9}, Setting{4, 2, 9}, Setting{0, 2, 0},
+                                           Setting{4, 2, 0}, Setting{4, 1e-3, 9}}) {
+    SCOPED_TRACE(::testing::Message() << "--ghost-still-frames " << still << " --ghost-edge-ratio "
+                                      << ratio << " --weak-var-threshold " << weak);
+    MotionDetectorOptions options;
+    options.ghost_still_frames = still;
+    options.ghost_edge_ratio = ratio;
+    options.weak_var_threshold = weak;
+    MotionDetector detector(options, 1);
+    for (int f = 0; f < 270; ++f) detector.Learn(0, frame(f));
+    int seat_masked = 0, flier_found = 0, landed_found = 0;
+    for (int f = 270; f < 345; ++f) {
+      const auto masks = detector.Detect(0, frame(f), frame_t(f));
+      if (f < take_off) {
+        EXPECT_FALSE(covers(masks, seat)) << "frame " << f;  // the sitting bird was learnt
+      }
+      // The flier's disc leaves the seat's centre at take_off + 3; the ghost test needs it
+      // unchanged for 4 frames more.
+      if (f >= take_off + 8) {
+        seat_masked += covers(masks, seat);
+        flier_found += covers(masks, flier(f));
+      }
+      if (f >= lands + 5 && f < lands + 40) landed_found += covers(masks, landing);
+    }
+    // 37 frames from take_off + 8 to 344: the ghost on all of them without the option (the
+    // bird's mode keeps the background's share for about 50 frames), on none with it.
+    EXPECT_EQ(seat_masked, still == 0 ? 37 : 0);
+    EXPECT_EQ(flier_found, 37);
+    if (still == 0) {
+      EXPECT_EQ(landed_found, 35);
+      EXPECT_EQ(detector.ghost_pixels(0), 0);
+    } else if (ratio > 1) {
+      // The landed bird is still too, but its edges are the frame's: it stays. The ghost is
+      // about the seat's disc (201 pixels) and no more.
+      EXPECT_EQ(landed_found, 35);
+      EXPECT_GT(detector.ghost_pixels(0), 100);
+      EXPECT_LT(detector.ghost_pixels(0), 320);
+    } else {
+      EXPECT_EQ(landed_found, 0);  // without the edge test it is learnt as well
+      EXPECT_GT(detector.ghost_pixels(0), 320);
+    }
+  }
+}
+
 TEST(MotionDetector, BadOptionsNameTheFlag) {
   // Each option set to `value` must be refused with a message naming `flag`.
   const auto expect_refused = [](auto field, double value, const char* flag) {
@@ -488,6 +575,13 @@ TEST(MotionDetector, BadOptionsNameTheFlag) {
   for (const int downscale : {0, 9}) {
     expect_refused(&MotionDetectorOptions::downscale, downscale, "--motion-downscale");
   }
+  for (const int still : {-1, 101}) {
+    expect_refused(&MotionDetectorOptions::ghost_still_frames, still, "--ghost-still-frames");
+  }
+  for (const double ratio : {0.0, -1.0, std::nan("")}) {
+    expect_refused(&MotionDetectorOptions::ghost_edge_ratio, ratio, "--ghost-edge-ratio");
+  }
+
   // A frame too small for the factor is refused when it comes, naming the flag.
   MotionDetectorOptions eight;
   eight.downscale = 8;

@@ -37,12 +37,17 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
   std::map<double, std::pair<long, long>> motion_checksum;  // weak -> (masks, pixels)
   ASSERT_EQ(MotionDetectorOptions{}.shadow_join_share, 0.0);  // the defaults: no join
   const double join = 0.5;
-  for (const auto& [weak, shadow_masks, join_share] : std::vector<std::tuple<double, bool, double>>{
-           {0.0, false, 0.0}, {0.0, true, 0.0}, {0.0, true, join},
-           {9.0, false, 0.0}, {9.0, true, 0.0}, {9.0, true, join}}) {
+  // All but the last without the ghost test (on by default, --ghost-still-frames 4), whose
+  // checksums they give; the last with it: people who stand still are not taken for ghosts
+  // (their edges are the frame's), and the same bounds hold.
+  using Setting = std::tuple<double, bool, double, int>;
+  for (const auto& [weak, shadow_masks, join_share, ghost] : std::vector<Setting>{
+           {0.0, false, 0.0, 0}, {0.0, true, 0.0, 0}, {0.0, true, join, 0},
+           {9.0, false, 0.0, 0}, {9.0, true, 0.0, 0}, {9.0, true, join, 0}, {9.0, true, 0.0, 4}}) {
     SCOPED_TRACE(weak);
     SCOPED_TRACE(shadow_masks);
     SCOPED_TRACE(join_share);
+    SCOPED_TRACE(ghost);
     const auto path = testing::SharedDataDir() / "opencv-vtest" / "vtest.avi";
     cv::VideoCapture video(path.string(), cv::CAP_FFMPEG);
     ASSERT_TRUE(video.isOpened()) << path << " cannot be opened";
@@ -50,6 +55,7 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
     options.weak_var_threshold = weak;
     options.shadow_masks = shadow_masks;
     options.shadow_join_share = join_share;
+    options.ghost_still_frames = ghost;
     options.max_pixels = std::numeric_limits<int>::max();
     MotionDetector detector(options, 1);
     cv::Mat frame;
@@ -97,15 +103,27 @@ TEST(MotionVideo, PedestriansFoundStaticBackgroundQuiet) {
     const double facade_fraction = double(facade) / (double(kFacade.area()) * kDetected);
     const double frame_fraction = double(foreground) / (768.0 * 576 * kDetected);
     std::printf(
-        "vtest frames %d..%d, weak threshold %g, shadow masks %d, join %g: pedestrian-size "
+        "vtest frames %d..%d, weak threshold %g, shadow masks %d, join %g, ghost %d: "
+        "pedestrian-size "
         "blobs per frame %.2f (fewest %d, most %d, %.3f taller than wide), largest blob %d px, "
         "foreground %.5f of the frame, %.6f of the lawn, %.6f of the facade\n",
-        kWarmup, kWarmup + kDetected - 1, weak, shadow_masks ? 1 : 0, join_share, per_frame, fewest, most, upright_fraction, largest,
+        kWarmup, kWarmup + kDetected - 1, weak, shadow_masks ? 1 : 0, join_share, ghost,
+        per_frame, fewest, most, upright_fraction, largest,
         frame_fraction, lawn_fraction, facade_fraction);
     if (!shadow_masks) {
       motion_checksum[weak] = {motion_masks, motion_pixels};
     } else {
-      if (join_share == 0) {
+      if (ghost > 0) {
+        std::printf("  ghost test: %ld ghost pixels, motion masks %ld (%ld pixels) against %ld "
+                    "(%ld) without it\n",
+                    detector.ghost_pixels(0), motion_masks, motion_pixels,
+                    motion_checksum.at(weak).first, motion_checksum.at(weak).second);
+        // A few hundred pixels learnt (the models then differ a little from frame to frame):
+        // the people's masks about the same.
+        EXPECT_LT(detector.ghost_pixels(0), 5000);
+        EXPECT_NEAR(motion_pixels, motion_checksum.at(weak).second,
+                    0.02 * motion_checksum.at(weak).second);
+      } else if (join_share == 0) {
         EXPECT_EQ(motion_checksum.at(weak), std::make_pair(motion_masks, motion_pixels));
       } else {  // the joined patches add to the people's masks, a few percent
         EXPECT_GE(motion_pixels, motion_checksum.at(weak).second);
