@@ -138,5 +138,38 @@ TEST(DualThresholdMog2, ANewSizeStartsANewModel) {
   EXPECT_EQ(cv::countNonZero(weak != first), 0);
 }
 
+// StrongestMeans gives what the model learnt; Restart makes the model take the frame at the
+// given pixels for its background at once, and leaves every other pixel as it was.
+TEST(DualThresholdMog2, StrongestMeansAndRestart) {
+  const cv::Mat grey(20, 30, CV_8UC3, cv::Scalar(100, 110, 120));
+  cv::Mat dark = grey.clone();
+  dark.setTo(cv::Scalar(20, 30, 40));
+  for (const bool vectorised : Paths()) {
+    SCOPED_TRACE(vectorised ? "vectorised" : "scalar");
+    DualThresholdMog2 dual(500, 64, 9, true);
+    dual.set_vectorised(vectorised);
+    cv::Mat strict, weak, means;
+    for (int f = 0; f < 50; ++f) dual.Apply(grey, -1, &strict, &weak);
+    const cv::Rect box(3, 4, 10, 6);
+    dual.StrongestMeans(box, &means);
+    ASSERT_EQ(means.size(), box.size());
+    ASSERT_EQ(means.type(), CV_8UC3);
+    EXPECT_EQ(cv::countNonZero(means.reshape(1) != grey(box).reshape(1)), 0);
+    // The dark frame: foreground everywhere; restarted on rows 5..7, columns 2..11, it is
+    // background there on the next dark frame and still foreground elsewhere.
+    dual.Apply(dark, -1, &strict, &weak);
+    EXPECT_EQ(cv::countNonZero(strict == 255), static_cast<int>(grey.total()));
+    std::vector<MaskRun> runs;
+    for (int row = 5; row < 8; ++row) runs.push_back({row, 2, 12});
+    dual.Restart(runs, dark);
+    dual.StrongestMeans(cv::Rect(2, 5, 10, 3), &means);
+    EXPECT_EQ(cv::countNonZero(means.reshape(1) != dark(cv::Rect(2, 5, 10, 3)).reshape(1)), 0);
+    dual.Apply(dark, -1, &strict, &weak);
+    EXPECT_EQ(cv::countNonZero(strict(cv::Rect(2, 5, 10, 3))), 0);
+    EXPECT_EQ(cv::countNonZero(weak(cv::Rect(2, 5, 10, 3))), 0);
+    EXPECT_EQ(cv::countNonZero(strict == 255), static_cast<int>(grey.total()) - 30);
+  }
+}
+
 }  // namespace
 }  // namespace aviary
