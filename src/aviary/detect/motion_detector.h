@@ -62,9 +62,9 @@ struct MotionDetectorOptions {
   // landed is still too, but its edges are in the frame, not in the model, and it stays.
   // Runs on DualThresholdMog2 (without hysteresis too: OpenCV's MOG2 cannot be restarted at
   // a pixel). 4 and 2: on s8's first minute the seats' 3D ghosts 334 -> 37 and flying
-  // recall +0.009, with the WILD tables of s8 and of the demo's scene kept; lower ratios
-  // give better whole-scene tracks and lose WILD sequences (docs/detect.md "Ghosts of
-  // take-offs").
+  // recall +0.009, with the pointcloud WILD tables of s8 and of the demo's scene kept; lower
+  // ratios give better whole-scene tracks and lose WILD sequences (docs/detect.md "Ghosts
+  // of take-offs").
   int ghost_still_frames = 4;
   double ghost_edge_ratio = 2;
   // The model learns the BGR frame (true) or its grey conversion (false). On one channel
