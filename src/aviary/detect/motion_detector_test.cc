@@ -502,9 +502,9 @@ TEST(MotionDetector, GhostsOfTakeOffsAreLearntLandedBirdsStay) {
     }
     return false;
   };
-  // The third without hysteresis (OpenCV's MOG2 without the ghost test, DualThresholdMog2
-  // with it); the last takes every still component for a ghost (an edge ratio no outline
-  // fails).
+  // The third and fourth without hysteresis (OpenCV's MOG2 without the ghost test,
+  // DualThresholdMog2 with it); the last takes every still component for a ghost (an edge
+  // ratio no outline fails).
   struct Setting {
     int still;
     double ratio, weak;
@@ -581,7 +581,6 @@ TEST(MotionDetector, BadOptionsNameTheFlag) {
   for (const double ratio : {0.0, -1.0, std::nan("")}) {
     expect_refused(&MotionDetectorOptions::ghost_edge_ratio, ratio, "--ghost-edge-ratio");
   }
-
   // A frame too small for the factor is refused when it comes, naming the flag.
   MotionDetectorOptions eight;
   eight.downscale = 8;
