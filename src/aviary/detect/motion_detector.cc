@@ -347,6 +347,19 @@ constexpr int kStillChange = 10;
 // A component with fewer outline pixels than this says too little about its edges.
 constexpr int kMinGhostOutline = 8;
 
+// Whether the pixel (x, y), of value `now` (`channels` bytes), is within kStillChange of its
+// value in each of `frames`, in every channel.
+bool Unchanged(const std::vector<cv::Mat>& frames, int y, int x, const std::uint8_t* now,
+               int channels) {
+  for (const cv::Mat& frame : frames) {
+    const std::uint8_t* then = frame.ptr<std::uint8_t>(y) + x * channels;
+    for (int c = 0; c < channels; ++c) {
+      if (std::abs(now[c] - then[c]) > kStillChange) return false;
+    }
+  }
+  return true;
+}
+
 // The summed absolute central differences, across and down, of every channel of `image` at
 // (x, y) (neighbours clamped to the image): the edge strength the ghost test compares.
 int Gradient(const cv::Mat& image, int x, int y) {
@@ -397,24 +410,14 @@ void MotionDetector::AbsorbGhosts(View& view) {
           continue;
         }
       }
-      if (on[x] == 0) continue;
-      bool kept = true;
-      for (int j = 0; j < k && kept; ++j) {
-        const std::uint8_t* then = view.recent[j].ptr<std::uint8_t>(y) + x * channels;
-        for (int c = 0; c < channels && kept; ++c) {
-          kept = std::abs(now[x * channels + c] - then[c]) <= kStillChange;
-        }
-      }
-      if (kept) {
-        still[x] = 255;
-        any = true;
-      }
+      if (on[x] == 0 || !Unchanged(view.recent, y, x, now + x * channels, channels)) continue;
+      still[x] = 255;
+      any = true;
     }
   }
   if (!any) return;
-  const int f = options_.downscale;
-  const int min_area = (options_.min_area + f * f - 1) / (f * f);
-  for (const InstanceMask& part : ComponentMasks(view.still, min_area, camera_t(0), frame_t(0))) {
+  for (const InstanceMask& part :
+       ComponentMasks(view.still, ReducedMinArea(), camera_t(0), frame_t(0))) {
     const cv::Rect box =
         (part.bbox() + cv::Size(2, 2) - cv::Point(1, 1)) & cv::Rect(0, 0, cols, rows);
     view.dual_model->StrongestMeans(box, &view.background);
@@ -562,6 +565,11 @@ void MotionDetector::Update(int view_index, const cv::Mat& image, bool masks) {
   }
 }
 
+int MotionDetector::ReducedMinArea() const {
+  const int f = options_.downscale;
+  return (options_.min_area + f * f - 1) / (f * f);
+}
+
 void MotionDetector::Learn(int view, const cv::Mat& image) { Update(view, image, false); }
 
 std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& image,
@@ -569,7 +577,7 @@ std::vector<InstanceMask> MotionDetector::Detect(int view_index, const cv::Mat& 
   Update(view_index, image, true);  // also labels the foreground's components
   View& view = *views_[view_index];
   const int f = options_.downscale;
-  const int min_area = (options_.min_area + f * f - 1) / (f * f);  // at the reduced size
+  const int min_area = ReducedMinArea();
   const bool join = options_.shadow_join_share > 0;  // label images made (Update)
   std::vector<InstanceMask> masks =
       join ? MasksFromLabels(view.labels, view.stats, min_area, camera_t(view_index), frame)

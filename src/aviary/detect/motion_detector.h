@@ -146,6 +146,7 @@ class MotionDetector {
   // Feeds the model(s); with `masks`, also builds the cleaned-up (and hysteresis) foreground
   // and labels its components (labels, stats) for Detect.
   void Update(int view, const cv::Mat& image, bool masks);
+  int ReducedMinArea() const;  // min_area at the reduced size (downscale)
   void AbsorbGhosts(View& view);  // ghost_still_frames: see the option
   void RememberInput(View& view);
   MotionDetectorOptions options_;

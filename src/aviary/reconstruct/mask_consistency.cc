@@ -61,6 +61,17 @@ std::vector<std::vector<int>> ClusterMembers(const std::vector<int>& labels) {
   return members;
 }
 
+int ViewsParted(const std::vector<int>& members, const std::vector<int>& parts,
+                const std::vector<PointSource>& sources, int views) {
+  std::vector<int> side[2];
+  for (std::size_t k = 0; k < members.size(); ++k) side[parts[k]].push_back(members[k]);
+  const std::vector<int> a = DominantMasks(sources, side[0], views);
+  const std::vector<int> b = DominantMasks(sources, side[1], views);
+  int parted = 0;
+  for (int v = 0; v < views; ++v) parted += a[v] >= 0 && b[v] >= 0 && a[v] != b[v];
+  return parted;
+}
+
 void RenumberLabels(std::vector<int>* labels) {
   std::unordered_map<int, int> map;
   for (int& l : *labels) {

@@ -559,46 +559,6 @@ class Pointcloud : public Reconstructor {
 
 }  // namespace
 
-// Per view, each part's most frequent mask among its points' two sources; a cluster has few
-// masks per view, so a short list per (part, view) does.
-int ViewsParted(const std::vector<int>& members, const std::vector<int>& parts,
-                const std::vector<PointSource>& sources, int views) {
-  // counts[part][view]: (mask, points) pairs.
-  std::vector<std::vector<std::vector<std::pair<int, int>>>> counts(
-      2, std::vector<std::vector<std::pair<int, int>>>(views));
-  const auto add = [&](int part, int view, int mask) {
-    auto& c = counts[part][view];
-    for (auto& [m, n] : c) {
-      if (m == mask) {
-        ++n;
-        return;
-      }
-    }
-    c.push_back({mask, 1});
-  };
-  for (std::size_t k = 0; k < members.size(); ++k) {
-    const PointSource& s = sources[members[k]];
-    add(parts[k], s.view_a, s.mask_a);
-    add(parts[k], s.view_b, s.mask_b);
-  }
-  const auto most = [](const std::vector<std::pair<int, int>>& c) {
-    int best = -1, best_n = 0;
-    for (const auto& [m, n] : c) {
-      if (n > best_n || (n == best_n && m < best)) {
-        best = m;
-        best_n = n;
-      }
-    }
-    return best;
-  };
-  int parted = 0;
-  for (int v = 0; v < views; ++v) {
-    if (counts[0][v].empty() || counts[1][v].empty()) continue;
-    parted += most(counts[0][v]) != most(counts[1][v]);
-  }
-  return parted;
-}
-
 // Eigen's eigen-solver for the axis; the 1-D cut by prefix sums over the sorted projections
 // (no library does this small step).
 bool HalveAlongPrincipalAxis(const std::vector<Eigen::Vector3f>& points, int min_points,
