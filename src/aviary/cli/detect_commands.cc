@@ -1,5 +1,6 @@
 // `aviary detect` (instance masks from a recording) and `aviary eval detections` (their
 // precision and recall against a simulated dataset's truth).
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -37,7 +38,8 @@ class Detect : public Command {
     r.Add("cnn_in", &cnn_in_,
           "replay the CNN masks of a --cnn-out file instead of running a model (re-tune "
           "background subtraction, fusion and the CNN filters without the network); the "
-          "file's masks already follow its own run's --cnn-every",
+          "file's masks already follow its own run's --cnn-every and opening (they are opened "
+          "again only by an explicit --cnn-opening)",
           "--cnn-in");
     RegisterMotionOptions(r, &m, &motion_flags_);
   }
@@ -76,6 +78,16 @@ class Detect : public Command {
         ThrowInput("--cnn-in replays recorded masks: --cnn-rerun-change has no CNN to run "
                    "again (--cnn-every and --cnn-drop-change apply to the replayed masks)");
       }
+      // The recorded masks were opened by their own run already. Opening them again by the
+      // default share moves a few outline pixels (the disc depends on each piece's size, so
+      // the opening is not idempotent on the pixel grid: s8's first minute replayed gave
+      // 475,271 masks where its direct run had written 474,713), and the replay would no
+      // longer write its recording run's detections. Only an explicit --cnn-opening (on the
+      // command line or in --config) opens them again; the effective options say 0 otherwise.
+      const bool opening_given = std::ranges::any_of(r.entries(), [](const auto& entry) {
+        return entry.key == "cnn.opening" && entry.set;
+      });
+      if (!opening_given) segmenter_.opening = 0;
       const SegmenterFactory recorded = RecordedSegmenters(
           cnn_in_, DetectionCamerasOf(recording), segmenter_.score_threshold);
       const double elongation = segmenter_.max_elongation, opening = segmenter_.opening;

@@ -248,6 +248,11 @@ TEST(DetectCli, ModelFusedAndAlone) {
                                  rec.string(), (dir / "none.rle").string(), cnn_out.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("CNN: replayed on 20 view-frames, 0 masks"));
+  // Without --cnn-opening the recorded masks are not opened again (their run opened them):
+  // the log says no opening and the effective options hold 0, not the default 0.5.
+  EXPECT_THAT(r.err, Not(HasSubstr("opened by")));
+  EXPECT_THAT(ReadTextFile(fs::path((dir / "none.rle").string() + ".options.toml")),
+              HasSubstr("opening = 0.0\n"));
   // Replayed on every 5th frame and reused between, as a --cnn-every 5 run would; the disc
   // does not move, so the stale-mask drop keeps it and the detections are the same.
   r = RunAviary(dir, fmt::format("detect --recording '{}' --out '{}' --cnn-in '{}' --start 20 "

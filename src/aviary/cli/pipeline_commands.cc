@@ -105,6 +105,9 @@ class RunCommand : public Command {
     r.Required(r.Add("out", &out_, "output directory to create (must not exist or be empty)"));
     r.Add("start", &options_.start, "first frame to process");
     r.Add("frames", &options_.frames, "frames to process from --start (-1: to the end)");
+    r.Add("tokens", &options_.tokens,
+          "frame-sets in flight at once, which bounds the memory (docs/pipeline.md); 0: 2 x the "
+          "cores, at least 3");
     stages_.Register(r, &options_);
   }
   void Run(const OptionRegistry& r) override {

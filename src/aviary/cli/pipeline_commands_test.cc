@@ -67,6 +67,14 @@ TEST(PipelineCli, RunThenBenchmarkBothWaysAndBadInput) {
         << tracked["seq_id"];
   }
 
+  // aviary run from the recording with one frame-set in flight: the benchmark's run's files.
+  r = RunAviary(dir, fmt::format("run --recording '{}' --open-size 0 --tokens 1 --out '{}'",
+                                 (sim / "recording").string(), (dir / "one").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"detections.rle", "candidates.csv", "tracks_mot3d.txt"}) {
+    EXPECT_EQ(ReadTextFile(dir / "one" / f), ReadTextFile(dir / "run" / f)) << f;
+  }
+
   // aviary run from the detections, stereo: its own directory, the MOT file scores.
   r = RunAviary(dir, fmt::format("run --detections '{}' --calibration '{}' --method stereo "
                                  "--out '{}'",
@@ -90,6 +98,10 @@ TEST(PipelineCli, RunThenBenchmarkBothWaysAndBadInput) {
                                  (dir / "missing.pt").string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("missing.pt"));
+  r = RunAviary(dir, fmt::format("run --recording '{}' --out '{}' --tokens -1",
+                                 (sim / "recording").string(), (dir / "x").string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--tokens -1: expected >= 0"));
   r = RunAviary(dir, fmt::format("run --out '{}'", (dir / "x").string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--recording is required"));
