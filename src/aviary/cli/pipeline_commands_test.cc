@@ -108,5 +108,85 @@ TEST(PipelineCli, RunThenBenchmarkBothWaysAndBadInput) {
   EXPECT_FALSE(fs::exists(dir / "x"));
 }
 
+// scripts/score-held-out-scenes.sh at its shortest (2 s scenes at 320x200; the ONNX test
+// model, which finds coloured blobs, not birds: the script's plumbing and its pooling are what
+// is checked, not figures).
+TEST(HeldOutScript, ScoresEachSceneAndPoolsTheirCounts) {
+  testing::TempDir dir;
+  const fs::path build =
+      fs::path(AVIARY_CLI_PATH).parent_path().parent_path().parent_path().parent_path();
+  const fs::path script = fs::path(AVIARY_SOURCE_DIR) / "scripts/score-held-out-scenes.sh";
+  const std::string model =
+      (fs::path(AVIARY_SOURCE_DIR) / "src/aviary/detect/testdata/colour_blobs.onnx").string();
+  const auto run = [&](const std::string& args) {
+    return testing::RunShell(
+        dir, fmt::format("AVIARY_HELD_OUT_DURATION=2 AVIARY_HELD_OUT_WIDTH=320 "
+                         "AVIARY_HELD_OUT_HEIGHT=200 '{}' {}",
+                         script.string(), args));
+  };
+  const fs::path out = dir / "held";
+  RunResult r = run(fmt::format("'{}' '{}' '{}' 4 5", build.string(), model, out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* line : {"| seed 4 |", "| seed 5 |", "| pooled |", "summary.json"}) {
+    EXPECT_THAT(r.out, HasSubstr(line));
+  }
+  const auto summary = nlohmann::json::parse(ReadTextFile(out / "summary.json"));
+  ASSERT_EQ(summary["scenes"].size(), 2u);
+  const auto& pooled = summary["pooled"];
+  // The pooled counts are the scenes' sums, and each figure is its counts' ratio; the
+  // scenes' counts are those of their own eval files.
+  for (const char* key : {"fused_perched", "fused_flying", "motion_perched", "motion_flying"}) {
+    long truths = 0, found = 0;
+    for (const int seed : {4, 5}) {
+      const std::string d = std::string(key).substr(0, std::string(key).find('_'));
+      const std::string state = std::string(key).substr(std::string(key).find('_') + 1);
+      const auto eval =
+          nlohmann::json::parse(ReadTextFile(out / fmt::format("{}-s{}.json", d, seed)));
+      const auto& scene = summary["scenes"][seed - 4][key];
+      EXPECT_EQ(scene["truths"], eval[state]["truths"]) << key << seed;
+      EXPECT_EQ(scene["found"], eval[state]["found"]) << key << seed;
+      EXPECT_NEAR(scene["recall"].get<double>(), eval[state]["recall"].get<double>(), 1e-12);
+      truths += scene["truths"].get<long>();
+      found += scene["found"].get<long>();
+    }
+    EXPECT_EQ(pooled[key]["truths"].get<long>(), truths) << key;
+    ASSERT_GT(truths, 0) << key;
+    EXPECT_NEAR(pooled[key]["recall"].get<double>(), static_cast<double>(found) / truths, 1e-12);
+  }
+  for (const char* method : {"pointcloud", "occluders", "stereo"}) {
+    long ghosts = 0, frames = 0;
+    for (const int seed : {4, 5}) {
+      const auto eval =
+          nlohmann::json::parse(ReadTextFile(out / fmt::format("{}-s{}.json", method, seed)));
+      const auto& scene = summary["scenes"][seed - 4][method];
+      EXPECT_NEAR(scene["recall_0.1"].get<double>(), eval["recall_0.1"].get<double>(), 1e-9);
+      EXPECT_NEAR(scene["ghosts_per_frame"].get<double>(),
+                  eval["ghosts_per_frame"].get<double>(), 1e-12);
+      ghosts += eval["ghosts"].get<long>();
+      frames += eval["frames"].get<long>();
+    }
+    EXPECT_NEAR(pooled[method]["ghosts_per_frame"].get<double>(),
+                static_cast<double>(ghosts) / frames, 1e-12)
+        << method;
+  }
+
+  // Bad arguments: a message and nothing written.
+  const fs::path other = dir / "other";
+  r = run(fmt::format("'{}' '{}'", build.string(), model));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("usage:"));
+  r = run(fmt::format("'{}' '{}' '{}'", build.string(), (dir / "none.pt").string(),
+                      other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("no model file"));
+  r = run(fmt::format("'{}' '{}' '{}' 9 x", build.string(), model, other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("each SEED must be a non-negative integer (got 'x')"));
+  r = run(fmt::format("'{}' '{}' '{}'", (dir / "nobuild").string(), model, other.string()));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("no aviary binary at"));
+  EXPECT_FALSE(fs::exists(other));
+}
+
 }  // namespace
 }  // namespace aviary
