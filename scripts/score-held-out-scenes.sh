@@ -3,7 +3,8 @@
 # detection and reconstruction figures per scene and pooled over them, so that a change is
 # judged on more than the one held-out scene (s8) that docs/detect.md's sweeps chose their
 # defaults on (measured 2026-12-22: the reference model's perched recall is 0.776 on s8's first
-# minute and 0.68-0.80 on seeds 9, 10 and 11; docs/detect.md "Held-out scenes").
+# minute and 0.53-0.68 on seeds 9, 10 and 11, 0.629 pooled; docs/pipeline.md "Held-out
+# scenes").
 #
 # For each seed: `aviary simulate --seed S --duration 60` (960x600, the default difficulty;
 # reused when OUT_DIR/sS/dataset.toml exists), then with the defaults
