@@ -70,10 +70,12 @@ for s in "${seeds[@]}"; do
     case $m in
       pointcloud) args=(--method pointcloud) ;;
       stereo) args=(--method stereo) ;;
-      occluders) args=(--method pointcloud --occluders "$scene/occluders.toml" --halve-extent 0.28) ;;
+      occluders)
+        args=(--method pointcloud --occluders "$scene/occluders.toml" --halve-extent 0.28) ;;
     esac
-    "$aviary" -q reconstruct --recording "$scene/recording" --calibration "$scene/calibration.toml" \
-      --detections "$out/fused-s$s.rle" "${args[@]}" --out "$out/$m-s$s.csv" > /dev/null
+    "$aviary" -q reconstruct --recording "$scene/recording" \
+      --calibration "$scene/calibration.toml" --detections "$out/fused-s$s.rle" "${args[@]}" \
+      --out "$out/$m-s$s.csv" > /dev/null
     "$aviary" -q eval candidates --dataset "$scene" --candidates "$out/$m-s$s.csv" \
       --json "$out/$m-s$s.json" > /dev/null
   done
