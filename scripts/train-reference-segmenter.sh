@@ -19,6 +19,10 @@
 #   needs no more options; the held-out pixel figures it prints are at the 0.8 threshold.
 # AVIARY_REF_DURATION and AVIARY_REF_EPOCHS (default 60 and 180) shorten the run, to check
 # the script itself; the figures need the defaults.
+# AVIARY_REF_CROP_POWER (default 1: M3L) is `detect train --bird-crop-power`. At 0.5 the script
+# makes OUT_DIR/M3Lp0.5.pt (M3Lp0.5s<seed>.pt), the training seed picked on fresh scenes
+# 9-11 and better than M3L on 12-14 (docs/pipeline.md "Held-out scenes"; not yet the figures'
+# model).
 set -euo pipefail
 if [[ $# -lt 2 || $# -gt 3 ]]; then
   echo "usage: $0 BUILD_DIR OUT_DIR [TRAINING_SEED]" >&2
@@ -29,12 +33,18 @@ out=$2
 seed=${3:-1}
 duration=${AVIARY_REF_DURATION:-60}
 epochs=${AVIARY_REF_EPOCHS:-180}
+power=${AVIARY_REF_CROP_POWER:-1}
 if [[ ! -x $aviary ]]; then
   echo "$0: no aviary binary at $aviary (build first: make build)" >&2
   exit 1
 fi
 if ! [[ $seed =~ ^[0-9]+$ ]]; then
   echo "$0: TRAINING_SEED must be a non-negative integer (got '$seed')" >&2
+  exit 2
+fi
+# `detect train`'s range, checked here so that a bad value fails before the renders.
+if ! awk -v p="$power" 'BEGIN { exit !(p ~ /^-?[0-9]+(\.[0-9]+)?$/ && p >= -1 && p <= 2) }'; then
+  echo "$0: AVIARY_REF_CROP_POWER must be a number in [-1, 2] (got '$power')" >&2
   exit 2
 fi
 mkdir -p "$out"
@@ -47,13 +57,16 @@ for s in 2 3 6; do
   fi
   scenes+=("$scene")
 done
-model="$out/M3L.pt"
-[[ $seed == 1 ]] || model="$out/M3Ls$seed.pt"
+name=M3L
+[[ $power =~ ^1(\.0*)?$ ]] || name="M3Lp$power"
+model="$out/$name.pt"
+[[ $seed == 1 ]] || model="$out/${name}s$seed.pt"
 datasets=$(IFS=,; echo "${scenes[*]}")
 # The one-scene recipe of model C2 (docs/detect.md, "A centre head"), 22 frames of each scene
 # instead of 64 of one, and three times its 60 epochs of 100 batches.
 "$aviary" detect train --dataset "$datasets" --frames 22 --out "$model" --seed "$seed" \
   --input-scale 1 --widths 8,16,32,64 --epochs "$epochs" --steps 100 --batch 8 --crop 64 \
   --bird-crops 0.3 --lr 3e-3 --min-area 20 --threads 1 --head centre --centre-sigma 4 \
-  --peak-radius 3 --offset-weight 0.2 --threshold 0.8 --core-threshold 0.3 --score-threshold 0.9
+  --peak-radius 3 --offset-weight 0.2 --threshold 0.8 --core-threshold 0.3 --score-threshold 0.9 \
+  --bird-crop-power "$power"
 echo "model: $model"

@@ -175,6 +175,10 @@ TEST(TrainReferenceScript, RendersTrainsAndStoresTheInferenceSettings) {
   r = run(fmt::format("'{}' '{}' x1", build.string(), other.string()));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("TRAINING_SEED must be a non-negative integer (got 'x1')"));
+  r = RunShell(dir, fmt::format("AVIARY_REF_CROP_POWER=2.5 '{}' '{}' '{}'", script.string(),
+                                build.string(), other.string()));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("AVIARY_REF_CROP_POWER must be a number in [-1, 2] (got '2.5')"));
   r = run(fmt::format("'{}' '{}'", (dir / "nobuild").string(), other.string()));
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.err, HasSubstr("no aviary binary at"));
