@@ -135,11 +135,12 @@ TEST(HeldOutScript, ScoresEachSceneAndPoolsTheirCounts) {
   const auto& pooled = summary["pooled"];
   // The pooled counts are the scenes' sums, and each figure is its counts' ratio; the
   // scenes' counts are those of their own eval files.
-  for (const char* key : {"fused_perched", "fused_flying", "motion_perched", "motion_flying"}) {
+  for (const auto& [d, state] : std::vector<std::pair<std::string, std::string>>{
+           {"fused", "perched"}, {"fused", "flying"}, {"motion", "perched"},
+           {"motion", "flying"}}) {
+    const std::string key = d + "_" + state;
     long truths = 0, found = 0;
     for (const int seed : {4, 5}) {
-      const std::string d = std::string(key).substr(0, std::string(key).find('_'));
-      const std::string state = std::string(key).substr(std::string(key).find('_') + 1);
       const auto eval =
           nlohmann::json::parse(ReadTextFile(out / fmt::format("{}-s{}.json", d, seed)));
       const auto& scene = summary["scenes"][seed - 4][key];

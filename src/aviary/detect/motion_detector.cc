@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <optional>
 
 #include <opencv2/imgproc.hpp>
@@ -266,6 +265,7 @@ struct MotionDetector::View {
   // this frame's still foreground pixels, the model's background around a component.
   std::vector<cv::Mat> recent;
   int recent_next = 0;
+  std::vector<MaskRun> foreground_runs;  // this frame's, reused from frame to frame
   cv::Mat still, background;
   long ghost_pixels = 0;
 };
@@ -396,21 +396,14 @@ void MotionDetector::AbsorbGhosts(View& view) {
   // is one copy of the frame (the ring) and the foreground's pixels, not the frame's.
   view.still.create(foreground.size(), CV_8UC1);
   view.still.setTo(0);
+  view.foreground_runs.clear();
+  AppendRuns(foreground, cv::Point(), &view.foreground_runs);  // skips the empty stretches
   bool any = false;
-  for (int y = 0; y < rows; ++y) {
-    const std::uint8_t* on = foreground.ptr<std::uint8_t>(y);
-    const std::uint8_t* now = input.ptr<std::uint8_t>(y);
-    std::uint8_t* still = view.still.ptr<std::uint8_t>(y);
-    for (int x = 0; x < cols; ++x) {
-      if (x + 8 <= cols) {  // the foreground is sparse: skip empty stretches 8 pixels at once
-        std::uint64_t word;
-        std::memcpy(&word, on + x, 8);
-        if (word == 0) {
-          x += 7;
-          continue;
-        }
-      }
-      if (on[x] == 0 || !Unchanged(view.recent, y, x, now + x * channels, channels)) continue;
+  for (const MaskRun& run : view.foreground_runs) {
+    const std::uint8_t* now = input.ptr<std::uint8_t>(run.row);
+    std::uint8_t* still = view.still.ptr<std::uint8_t>(run.row);
+    for (int x = run.col_begin; x < run.col_end; ++x) {
+      if (!Unchanged(view.recent, run.row, x, now + x * channels, channels)) continue;
       still[x] = 255;
       any = true;
     }
