@@ -3,6 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sstream>
+
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "aviary/cli/run_aviary.h"
@@ -94,6 +97,70 @@ TEST_F(ReconstructCli, TruthMasksGiveMostBirdsWithinTenCentimetres) {
                                  Sim().string(), pc.string()));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("mean views"));
+}
+
+// The definitions of docs/reconstruct.md "Evaluation" on hand-made candidates for frame 0:
+// one at every bird's body centre, a second one 4 cm from a bird that has no other bird
+// within 0.3 m (a duplicate), and one 0.5 m or more from every bird (a ghost).
+TEST_F(ReconstructCli, EvalCountsGhostsMergesAndDuplicates) {
+  testing::TempDir dir;
+  std::vector<Eigen::Vector3d> centres;
+  std::istringstream lines(ReadTextFile(Sim() / "truth/trajectories.csv"));
+  std::string line;
+  std::getline(lines, line);  // the header
+  while (std::getline(lines, line) && line.rfind("0,", 0) == 0) {
+    std::vector<double> v;
+    std::istringstream fields(line);
+    std::string field;
+    for (int k = 0; std::getline(fields, field, ',') && k < 8; ++k) {
+      if (k >= 2) v.push_back(std::stod(field));
+    }
+    ASSERT_EQ(v.size(), 6u) << line;
+    const Eigen::Vector3d head(v[0], v[1], v[2]), tail(v[3], v[4], v[5]);
+    centres.push_back(0.5 * (head + tail));
+  }
+  ASSERT_GE(centres.size(), 10u);
+  const auto nearest_other = [&](const Eigen::Vector3d& x, std::size_t skip) {
+    double best = 1e9;
+    for (std::size_t b = 0; b < centres.size(); ++b) {
+      if (b != skip) best = std::min(best, (centres[b] - x).norm());
+    }
+    return best;
+  };
+  std::size_t lonely = centres.size();
+  for (std::size_t b = 0; b < centres.size() && lonely == centres.size(); ++b) {
+    if (nearest_other(centres[b], b) > 0.3) lonely = b;
+  }
+  ASSERT_LT(lonely, centres.size());
+  Eigen::Vector3d empty(0.5, 0.5, 0.5);
+  for (double x = 0.5; x < 6 && nearest_other(empty, centres.size()) < 0.5; x += 0.25) {
+    empty.x() = x;
+  }
+  ASSERT_GE(nearest_other(empty, centres.size()), 0.5);
+  CandidateFrame frame;
+  frame.frame = frame_t(0);
+  for (const Eigen::Vector3d& c : centres) frame.candidates.push_back({c});
+  frame.candidates.push_back({centres[lonely] + Eigen::Vector3d(0.04, 0, 0)});
+  frame.candidates.push_back({empty});
+  const fs::path csv = dir / "hand.csv";
+  WriteCandidates(csv, {frame});
+  const auto j = Evaluate(dir, Sim(), csv);
+  EXPECT_EQ(j["frames"].get<long>(), 1);
+  EXPECT_EQ(j["candidates"].get<long>(), static_cast<long>(centres.size()) + 2);
+  EXPECT_EQ(j["ghosts"].get<long>(), 1);
+  EXPECT_EQ(j["duplicates"].get<long>(), 1);
+  EXPECT_EQ(j["merges"].get<long>(), 0);
+  EXPECT_DOUBLE_EQ(j["duplicates_per_frame"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["recall_0.05"].get<double>(), 1.0);
+
+  // Without the candidate at the lonely bird the one 4 cm off is its nearest: found, and no
+  // longer a duplicate.
+  frame.candidates.erase(frame.candidates.begin() + static_cast<long>(lonely));
+  WriteCandidates(csv, {frame});
+  const auto k = Evaluate(dir, Sim(), csv);
+  EXPECT_EQ(k["duplicates"].get<long>(), 0);
+  EXPECT_EQ(k["ghosts"].get<long>(), 1);
+  EXPECT_DOUBLE_EQ(k["recall_0.1"].get<double>(), 1.0);
 }
 
 TEST_F(ReconstructCli, DetectsFirstWithoutDetections) {

@@ -52,6 +52,20 @@ std::map<long, std::vector<TruthBird>> ReadTruth(const fs::path& path) {
   return out;
 }
 
+// The index of the candidate nearest to `x` (the first of equals; -1: none).
+int NearestCandidate(const std::vector<Candidate>& cs, const Eigen::Vector3d& x) {
+  double best = std::numeric_limits<double>::infinity();
+  int best_c = -1;
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    const double d = (cs[k].position_in_world - x).norm();
+    if (d < best) {
+      best = d;
+      best_c = static_cast<int>(k);
+    }
+  }
+  return best_c;
+}
+
 }  // namespace
 
 void CandidateEvalOptions::Check() const {
@@ -110,24 +124,30 @@ CandidateEvalReport EvaluateCandidates(const fs::path& dataset, const fs::path& 
     const auto& cs = frame.candidates;
     ++report.frames;
     report.candidates += static_cast<long>(cs.size());
-    // Ghosts: no present bird within the radius.
-    for (const Candidate& c : cs) {
-      bool near = false;
-      for (const TruthBird& b : birds) near |= (c.position_in_world - b.centre).norm() <= options.match_radius;
-      report.ghosts += !near;
+    // Ghosts: no present bird within the radius. Duplicates: a present bird within it, but
+    // every such bird has another candidate nearer (the nearest candidate of no bird).
+    std::vector<char> near(cs.size(), 0), nearest_of_some(cs.size(), 0);
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      for (const TruthBird& b : birds) {
+        if ((cs[k].position_in_world - b.centre).norm() <= options.match_radius) near[k] = 1;
+      }
+      report.ghosts += !near[k];
+    }
+    for (const TruthBird& b : birds) {
+      const int k = NearestCandidate(cs, b.centre);
+      if (k >= 0 && (cs[k].position_in_world - b.centre).norm() <= options.match_radius) {
+        nearest_of_some[k] = 1;
+      }
+    }
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      report.duplicates += near[k] && !nearest_of_some[k];
     }
     std::vector<int> claimed(cs.size(), 0);
     for (const TruthBird& b : birds) {
       if (b.bird + 1 >= 256 || views_seeing[b.bird + 1] < options.min_views) continue;
-      double best = std::numeric_limits<double>::infinity();
-      int best_c = -1;
-      for (std::size_t k = 0; k < cs.size(); ++k) {
-        const double d = (cs[k].position_in_world - b.centre).norm();
-        if (d < best) {
-          best = d;
-          best_c = static_cast<int>(k);
-        }
-      }
+      const int best_c = NearestCandidate(cs, b.centre);
+      const double best = best_c < 0 ? std::numeric_limits<double>::infinity()
+                                     : (cs[best_c].position_in_world - b.centre).norm();
       if (best_c >= 0 && best <= options.match_radius) ++claimed[best_c];
       if (static_cast<std::size_t>(b.bird) >= report.per_bird.size()) {
         report.per_bird.resize(b.bird + 1);
@@ -159,8 +179,9 @@ std::string CandidateEvalTable(const CandidateEvalReport& r, bool per_bird) {
   row("overall", r.all);
   row("perched", r.perched);
   row("flying", r.flying);
-  out += fmt::format("ghosts per frame {:.3f}, merges per frame {:.3f}\n", r.ghosts_per_frame(),
-                     r.merges_per_frame());
+  out += fmt::format(
+      "ghosts per frame {:.3f}, merges per frame {:.3f}, duplicates per frame {:.3f}\n",
+      r.ghosts_per_frame(), r.merges_per_frame(), r.duplicates_per_frame());
   if (per_bird) {
     out += fmt::format("{:<6} {:>8} {:>8} {:>12} {:>11} {:>11}\n", "bird", "frames", "perched",
                        "recall@0.05", "recall@0.1", "mean views");
@@ -184,11 +205,13 @@ std::string CandidateEvalJson(const CandidateEvalReport& r, const CandidateEvalO
                       {"recall_0.1", r.all.recall_010()},
                       {"ghosts_per_frame", r.ghosts_per_frame()},
                       {"merges_per_frame", r.merges_per_frame()},
+                      {"duplicates_per_frame", r.duplicates_per_frame()},
                       {"frames", r.frames},
                       {"candidates", r.candidates},
                       {"birds", r.all.birds},
                       {"ghosts", r.ghosts},
                       {"merges", r.merges},
+                      {"duplicates", r.duplicates},
                       {"perched", counts(r.perched)},
                       {"flying", counts(r.flying)},
                       {"min_pixels", options.min_pixels},

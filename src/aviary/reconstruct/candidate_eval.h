@@ -17,7 +17,8 @@ struct CandidateEvalOptions {
   int min_views = 2;
   // A candidate farther than this from every bird present (seen or not) is a ghost; a
   // candidate that is the nearest candidate of two or more scored birds, each within this,
-  // is a merge (metres).
+  // is a merge; a candidate within this of a present bird that is the nearest candidate of
+  // no present bird (each bird near it has a nearer one) is a duplicate (metres).
   double match_radius = 0.1;
   void Check() const;
 };
@@ -42,10 +43,14 @@ struct CandidateEvalReport {
   long candidates = 0;
   long ghosts = 0;
   long merges = 0;
+  // A second candidate at a bird (a piece of its cloud, or a cloud between two neighbours):
+  // neither a ghost nor a merge, but a second track for the tracker.
+  long duplicates = 0;
   RecallCounts all, perched, flying;  // perched: perched, hopping or floor
   std::vector<BirdRecall> per_bird;    // by bird id (birds never scored: all counts 0)
   double ghosts_per_frame() const { return frames ? double(ghosts) / frames : 0; }
   double merges_per_frame() const { return frames ? double(merges) / frames : 0; }
+  double duplicates_per_frame() const { return frames ? double(duplicates) / frames : 0; }
 };
 
 // Every frame of the candidates file must be in the truth (InputError otherwise, naming the
@@ -56,7 +61,8 @@ CandidateEvalReport EvaluateCandidates(const std::filesystem::path& dataset,
 
 // The figures; with `per_bird`, one row per scored bird after them.
 std::string CandidateEvalTable(const CandidateEvalReport& report, bool per_bird = false);
-// {"recall_0.05", "recall_0.1", "ghosts_per_frame", "merges_per_frame", "frames", ...,
+// {"recall_0.05", "recall_0.1", "ghosts_per_frame", "merges_per_frame",
+//  "duplicates_per_frame", "frames", ...,
 //  "perched": {...}, "flying": {...}, "per_bird": [{"bird", "birds", "recall_0.05",
 //  "recall_0.1", "mean_views_seeing", "perched"}]} (docs/reconstruct.md).
 std::string CandidateEvalJson(const CandidateEvalReport& report, const CandidateEvalOptions& options);
