@@ -10,16 +10,18 @@
 # reused when OUT_DIR/sS/dataset.toml exists), then with the defaults
 #   - `aviary detect --model MODEL` (fused) and `aviary detect` (background subtraction alone),
 #     each scored by `aviary eval detections`;
-#   - `aviary reconstruct` on the fused masks: pointcloud, stereo, and pointcloud with the
-#     scene's occluders and `--halve-extent 0.28`, each scored by `aviary eval candidates`.
+#   - `aviary reconstruct` on the fused masks: pointcloud, stereo, pointcloud with the
+#     scene's occluders and `--halve-extent 0.28`, and the same with `--mask-split-views 1`
+#     (the setting of the fewest merges on the fresh scenes), each scored by `aviary eval
+#     candidates`.
 # Prints one table row per scene and method and the pooled figures (counts summed over the
-# scenes: recall = found / truths, ghosts and merges per frame over all frames), and writes
-# them to OUT_DIR/summary.json.
+# scenes: recall = found / truths, ghosts, merges and duplicates per frame over all frames),
+# and writes them to OUT_DIR/summary.json.
 #
 # Usage: scripts/score-held-out-scenes.sh BUILD_DIR MODEL OUT_DIR [SEED...]
 #   SEED... defaults to 9 10 11 (the reference model trains on 2, 3 and 6; s8 is the sweeps').
 # AVIARY_HELD_OUT_DURATION, _WIDTH and _HEIGHT (default 60, 960, 600) shorten the run, to
-# check the script itself; the figures need the defaults. About 7 minutes a scene on 2 cores.
+# check the script itself; the figures need the defaults. About 8 minutes a scene on 2 cores.
 set -euo pipefail
 if [[ $# -lt 3 ]]; then
   echo "usage: $0 BUILD_DIR MODEL OUT_DIR [SEED...]" >&2
@@ -66,12 +68,15 @@ for s in "${seeds[@]}"; do
       --json "$out/$d-s$s.json" > /dev/null
   done
   echo "seed $s: reconstructing (pointcloud, stereo, pointcloud with the occluders)" >&2
-  for m in pointcloud stereo occluders; do
+  for m in pointcloud stereo occluders split; do
     case $m in
       pointcloud) args=(--method pointcloud) ;;
       stereo) args=(--method stereo) ;;
       occluders)
         args=(--method pointcloud --occluders "$scene/occluders.toml" --halve-extent 0.28) ;;
+      split)
+        args=(--method pointcloud --occluders "$scene/occluders.toml" --halve-extent 0.28
+          --mask-split-views 1) ;;
     esac
     "$aviary" -q reconstruct --recording "$scene/recording" \
       --calibration "$scene/calibration.toml" --detections "$out/fused-s$s.rle" "${args[@]}" \
@@ -86,7 +91,7 @@ import sys
 
 out, model, seeds = sys.argv[1], sys.argv[2], sys.argv[3:]
 DETECTIONS = [f"{d}_{state}" for d in ("fused", "motion") for state in ("perched", "flying")]
-METHODS = ("pointcloud", "occluders", "stereo")
+METHODS = ("pointcloud", "occluders", "split", "stereo")
 
 
 def load(name):
@@ -97,7 +102,8 @@ def load(name):
 def counts_of_candidates(c):
     # eval candidates gives recalls over `birds`: found counts make them poolable.
     return {"birds": c["birds"], "frames": c["frames"], "ghosts": c["ghosts"],
-            "merges": c["merges"], "found_0.05": round(c["recall_0.05"] * c["birds"]),
+            "merges": c["merges"], "duplicates": c["duplicates"],
+            "found_0.05": round(c["recall_0.05"] * c["birds"]),
             "found_0.1": round(c["recall_0.1"] * c["birds"]),
             "flying_birds": c["flying"]["birds"],
             "flying_found_0.1": round(c["flying"]["recall_0.1"] * c["flying"]["birds"])}
@@ -115,7 +121,8 @@ def figures(key, c):
             "recall_0.1": share(c["found_0.1"], c["birds"]),
             "flying_recall_0.1": share(c["flying_found_0.1"], c["flying_birds"]),
             "ghosts_per_frame": share(c["ghosts"], c["frames"]),
-            "merges_per_frame": share(c["merges"], c["frames"]), **c}
+            "merges_per_frame": share(c["merges"], c["frames"]),
+            "duplicates_per_frame": share(c["duplicates"], c["frames"]), **c}
 
 
 scenes = []
@@ -141,15 +148,15 @@ def row(name, counts):
     for m in METHODS:
         f = figures(m, counts[m])
         cells.append(f"{f['recall_0.1']:.3f}, {f['ghosts_per_frame']:.2f} / "
-                     f"{f['merges_per_frame']:.3f}")
+                     f"{f['merges_per_frame']:.3f} / {f['duplicates_per_frame']:.2f}")
     return "| " + " | ".join(cells) + " |"
 
 
 print(f"model {model}; detection P / R at mask IoU 0.5; 3D: recall within 0.1 m, "
-      "ghosts / merges per frame")
+      "ghosts / merges / duplicates per frame")
 print("| scene | fused perched | fused flying | MOG2 alone perched | MOG2 alone flying | "
-      "pointcloud | pointcloud, occluders, halving 0.28 | stereo |")
-print("|---|---|---|---|---|---|---|---|")
+      "pointcloud | pointcloud, occluders, halving 0.28 | the same, one split view | stereo |")
+print("|---|---|---|---|---|---|---|---|---|")
 for name, counts in scenes + [("pooled", pooled)]:
     print(row(name, counts))
 summary = {"model": model, "seeds": [int(s) for s in seeds],

@@ -1,28 +1,31 @@
 #!/usr/bin/env bash
-# The learned segmenter behind docs/detect.md's figures on the held-out scene s8 since
-# 2026-12-21 (model M3L, "Three scenes, three times the batches"): three simulated training
-# scenes at the evaluation's 960x600 (seeds 2, 3 and 6, 60 s at 10 Hz), then one `aviary
-# detect train` over all three with three times the one-scene recipe's batches (18,000).
-# About 3 min of rendering per scene and about 10 min of training (CPU; a GPU is used when
-# libtorch sees one). Scenes already rendered in OUT_DIR are reused. The training runs on one
-# libtorch thread: that is how M3L was trained, and on one thread the training is
-# bit-reproducible, so a newcomer's model is M3L (measured 2026-12-21: the same 474,713 masks
-# and figures over s8's first minute). With two threads it took as long (606 against 602 s on
-# 2 cores) and gave another, worse model (docs/detect.md "A retraining of the reference
+# The reference learned segmenter, M3Lp0.5 since 2026-12-22 (docs/pipeline.md "Held-out
+# scenes"; before it M3L, docs/detect.md "Three scenes, three times the batches"): three
+# simulated training scenes at the evaluation's 960x600 (seeds 2, 3 and 6, 60 s at 10 Hz),
+# then one `aviary detect train` over all three with three times the one-scene recipe's
+# batches (18,000), bird crops drawn by area^0.5 (`--bird-crop-power 0.5`). About 3 min of
+# rendering per scene and about 10 min of training (CPU; a GPU is used when libtorch sees one).
+# Scenes already rendered in OUT_DIR are reused. The training runs on one libtorch thread: on
+# one thread the training is bit-reproducible, so a newcomer's model is the figures' (measured:
+# M3L's 474,713 masks over s8's first minute on 2026-12-21; M3Lp0.5.pt the same bytes as the
+# ninth session's P05.pt on 2026-12-22). With two threads it took as long (606 against 602 s
+# on 2 cores) and gave another, worse model (docs/detect.md "A retraining of the reference
 # model").
 #
 # Usage: scripts/train-reference-segmenter.sh BUILD_DIR OUT_DIR [TRAINING_SEED]
-#   writes OUT_DIR/train-s{2,3,6}-960/ and OUT_DIR/M3L.pt (OUT_DIR/M3Ls<seed>.pt for a seed
-#   other than 1). The model carries the figures' inference settings (bird threshold 0.8,
+#   writes OUT_DIR/train-s{2,3,6}-960/ and OUT_DIR/M3Lp0.5.pt (OUT_DIR/M3Lp0.5s<seed>.pt for a
+#   seed other than 1). The model carries the figures' inference settings (bird threshold 0.8,
 #   peak threshold 0.3, instance score 0.9: the same as `aviary detect --segnet-threshold 0.8
-#   --segnet-core-threshold 0.3 --score-threshold 0.90`), so `aviary detect --model M3L.pt`
-#   needs no more options; the held-out pixel figures it prints are at the 0.8 threshold.
+#   --segnet-core-threshold 0.3 --score-threshold 0.90`), so `aviary detect --model
+#   M3Lp0.5.pt` needs no more options; the held-out pixel figures it prints are at the 0.8
+#   threshold.
 # AVIARY_REF_DURATION and AVIARY_REF_EPOCHS (default 60 and 180) shorten the run, to check
 # the script itself; the figures need the defaults.
-# AVIARY_REF_CROP_POWER (default 1: M3L) is `detect train --bird-crop-power`. At 0.5 the script
-# makes OUT_DIR/M3Lp0.5.pt (M3Lp0.5s<seed>.pt), the training seed picked on fresh scenes
-# 9-11 and better than M3L on 12-14 (docs/pipeline.md "Held-out scenes"; not yet the figures'
-# model).
+# AVIARY_REF_CROP_POWER (default 0.5) is `detect train --bird-crop-power`; the file is named
+# M3Lp<power>.pt, and M3L.pt at 1: the reference model until 2026-12-22, behind the figures
+# that docs/detect.md and docs/reconstruct.md label M3L. Of six models of this recipe (powers 1
+# and 0.5, training seeds 1-3), 0.5 with seed 1 found the most perched birds on fresh scenes
+# 9-11, and more than M3L on three more (12-14) that played no part in picking it.
 set -euo pipefail
 if [[ $# -lt 2 || $# -gt 3 ]]; then
   echo "usage: $0 BUILD_DIR OUT_DIR [TRAINING_SEED]" >&2
@@ -33,7 +36,7 @@ out=$2
 seed=${3:-1}
 duration=${AVIARY_REF_DURATION:-60}
 epochs=${AVIARY_REF_EPOCHS:-180}
-power=${AVIARY_REF_CROP_POWER:-1}
+power=${AVIARY_REF_CROP_POWER:-0.5}
 if [[ ! -x $aviary ]]; then
   echo "$0: no aviary binary at $aviary (build first: make build)" >&2
   exit 1

@@ -154,8 +154,8 @@ TEST(HeldOutScript, ScoresEachSceneAndPoolsTheirCounts) {
     ASSERT_GT(truths, 0) << key;
     EXPECT_NEAR(pooled[key]["recall"].get<double>(), static_cast<double>(found) / truths, 1e-12);
   }
-  for (const char* method : {"pointcloud", "occluders", "stereo"}) {
-    long ghosts = 0, frames = 0;
+  for (const char* method : {"pointcloud", "occluders", "split", "stereo"}) {
+    long ghosts = 0, duplicates = 0, frames = 0;
     for (const int seed : {4, 5}) {
       const auto eval =
           nlohmann::json::parse(ReadTextFile(out / fmt::format("{}-s{}.json", method, seed)));
@@ -164,10 +164,14 @@ TEST(HeldOutScript, ScoresEachSceneAndPoolsTheirCounts) {
       EXPECT_NEAR(scene["ghosts_per_frame"].get<double>(),
                   eval["ghosts_per_frame"].get<double>(), 1e-12);
       ghosts += eval["ghosts"].get<long>();
+      duplicates += eval["duplicates"].get<long>();
       frames += eval["frames"].get<long>();
     }
     EXPECT_NEAR(pooled[method]["ghosts_per_frame"].get<double>(),
                 static_cast<double>(ghosts) / frames, 1e-12)
+        << method;
+    EXPECT_NEAR(pooled[method]["duplicates_per_frame"].get<double>(),
+                static_cast<double>(duplicates) / frames, 1e-12)
         << method;
   }
 

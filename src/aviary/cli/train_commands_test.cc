@@ -157,9 +157,12 @@ TEST(TrainReferenceScript, RendersTrainsAndStoresTheInferenceSettings) {
   for (const int seed : {2, 3, 6}) {
     EXPECT_TRUE(fs::exists(out / fmt::format("train-s{}-960/dataset.toml", seed))) << seed;
   }
-  const fs::path model = out / "M3Ls4.pt";  // a seed other than 1 names the file
+  // The default crop power (0.5) and a seed other than 1 name the file.
+  const fs::path model = out / "M3Lp0.5s4.pt";
   ASSERT_TRUE(fs::exists(model)) << r.out << r.err;
   EXPECT_THAT(r.err, HasSubstr("epoch 1 of 1"));
+  EXPECT_THAT(ReadTextFile(fs::path(model.string() + ".options.toml")),
+              HasSubstr("\nbird_crop_power = 0.5\n"));
   const std::string bytes = ReadTextFile(model);
   const std::string header = bytes.substr(0, bytes.find("payload_bytes"));
   for (const char* line :
