@@ -130,12 +130,16 @@ struct ReconstructOptions {
   // cluster: each such point joins the part holding its nearest point (docs/reconstruct.md
   // "The split as a partition").
   bool split_shave = false;
-  // Every point knows the two masks it came from. A cluster is split by one view's masks
-  // when this many views see its parts as different masks (0: never).
   // Per camera pair, a mask pair's points must be at least this share of the most either
   // mask shares with any mask of the other view (crossing rays of two birds give few; 0: off).
   double pair_share = 0.5;
-  int mask_split_views = 2;
+  // Every point knows the two masks it came from. A cluster is split by one view's masks
+  // when this many views see its parts as different masks (0: never). 3 since 2026-12-22
+  // (2 before): at 2 a bird whose cloud the network's masks cut differently in two views
+  // comes out as two candidates, a duplicate; at 3, on seven scenes and two segmenters, the
+  // duplicates fall by 14-57% and the tracks gain (MOTA +0.004 to +0.024) for a few more
+  // merges (docs/reconstruct.md "Duplicates").
+  int mask_split_views = 3;
   // Clusters whose means are this near (m) are merged unless mask_split_views views see
   // them as different masks: pieces of one bird's cloud (0: never).
   double mask_merge_distance = 0.25;

@@ -743,6 +743,9 @@ TEST(Pointcloud, ASplitKeepsTheSparsePointsOfTheCluster) {
   ReconstructOptions options;
   options.threads = 1;
   options.max_samples_per_mask = 8;
+  // Fewer than three of the rig's views see the two birds as two masks: the split by masks at
+  // two views (the default until 2026-12-22) parts what the partition leaves of them.
+  options.mask_split_views = 2;
   const auto run = [&](bool shave, long* noise) {
     options.split_shave = shave;
     auto r = MakeReconstructor(ReconstructMethod::kPointcloud, rig_for_pairs(),
