@@ -2,9 +2,9 @@
 # Scores a detection model on fresh simulated scenes that no figure was tuned on: the issue's
 # detection and reconstruction figures per scene and pooled over them, so that a change is
 # judged on more than the one held-out scene (s8) that docs/detect.md's sweeps chose their
-# defaults on (measured 2026-12-22: the reference model's perched recall is 0.776 on s8's first
-# minute and 0.53-0.68 on seeds 9, 10 and 11, 0.629 pooled; docs/pipeline.md "Held-out
-# scenes").
+# defaults on (measured 2026-12-22: M3L's perched recall is 0.776 on s8's first minute and
+# 0.53-0.68 on seeds 9, 10 and 11, 0.629 pooled; the reference model since, M3Lp0.5, 0.801
+# and 0.678 pooled; docs/pipeline.md "Held-out scenes").
 #
 # For each seed: `aviary simulate --seed S --duration 60` (960x600, the default difficulty;
 # reused when OUT_DIR/sS/dataset.toml exists), then with the defaults
@@ -19,7 +19,7 @@
 # and writes them to OUT_DIR/summary.json.
 #
 # Usage: scripts/score-held-out-scenes.sh BUILD_DIR MODEL OUT_DIR [SEED...]
-#   SEED... defaults to 9 10 11 (the reference model trains on 2, 3 and 6; s8 is the sweeps').
+#   SEED... defaults to 9 10 11 (the reference models train on 2, 3 and 6; s8 is the sweeps').
 # AVIARY_HELD_OUT_DURATION, _WIDTH and _HEIGHT (default 60, 960, 600) shorten the run, to
 # check the script itself; the figures need the defaults. About 8 minutes a scene on 2 cores.
 set -euo pipefail
