@@ -67,7 +67,7 @@ for s in "${seeds[@]}"; do
     "$aviary" -q eval detections --dataset "$scene" --detections "$out/$d-s$s.rle" \
       --json "$out/$d-s$s.json" > /dev/null
   done
-  echo "seed $s: reconstructing (pointcloud, stereo, pointcloud with the occluders)" >&2
+  echo "seed $s: reconstructing (pointcloud, stereo, with the occluders, split)" >&2
   for m in pointcloud stereo occluders split; do
     case $m in
       pointcloud) args=(--method pointcloud) ;;
