@@ -133,22 +133,15 @@ CandidateEvalReport EvaluateCandidates(const fs::path& dataset, const fs::path& 
       }
       report.ghosts += !near[k];
     }
-    for (const TruthBird& b : birds) {
-      const int k = NearestCandidate(cs, b.centre);
-      if (k >= 0 && (cs[k].position_in_world - b.centre).norm() <= options.match_radius) {
-        nearest_of_some[k] = 1;
-      }
-    }
-    for (std::size_t k = 0; k < cs.size(); ++k) {
-      report.duplicates += near[k] && !nearest_of_some[k];
-    }
     std::vector<int> claimed(cs.size(), 0);
     for (const TruthBird& b : birds) {
-      if (b.bird + 1 >= 256 || views_seeing[b.bird + 1] < options.min_views) continue;
       const int best_c = NearestCandidate(cs, b.centre);
       const double best = best_c < 0 ? std::numeric_limits<double>::infinity()
                                      : (cs[best_c].position_in_world - b.centre).norm();
-      if (best_c >= 0 && best <= options.match_radius) ++claimed[best_c];
+      const bool within = best_c >= 0 && best <= options.match_radius;
+      if (within) nearest_of_some[best_c] = 1;  // every present bird, scored or not
+      if (b.bird + 1 >= 256 || views_seeing[b.bird + 1] < options.min_views) continue;
+      if (within) ++claimed[best_c];
       if (static_cast<std::size_t>(b.bird) >= report.per_bird.size()) {
         report.per_bird.resize(b.bird + 1);
       }
@@ -163,6 +156,9 @@ CandidateEvalReport EvaluateCandidates(const fs::path& dataset, const fs::path& 
       }
     }
     for (int n : claimed) report.merges += n >= 2;
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      report.duplicates += near[k] && !nearest_of_some[k];
+    }
   }
   return report;
 }
